@@ -1,0 +1,20 @@
+# The engine core: one static library, linked into the Python module, the unit tests and the
+# benchmarks.
+add_library(cortexflow_core STATIC
+  geometry/box.cpp
+  geometry/shapes.cpp
+  lb/lattice_block.cpp
+  lb/lb_fluid.cpp
+  lb/lb_parameters.cpp
+  lb/streaming_plan.cpp
+  parallel/communicator.cpp
+  system/build_info.cpp
+  system/system.cpp
+)
+target_include_directories(cortexflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(cortexflow_core SYSTEM PUBLIC ${RANDOM123_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(cortexflow_core PRIVATE CORTEXFLOW_VERSION="${PROJECT_VERSION}")
+target_link_libraries(cortexflow_core
+  PUBLIC Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX MPI::MPI_CXX
+  PRIVATE cortexflow_options PkgConfig::FFTW3 ${HDF5_C_LIBRARIES})
+# cortexflow_options carries the warning and -march flags; consumers link it themselves.

@@ -1,0 +1,30 @@
+#pragma once
+// Relaxation rates of the two-relaxation-time collision (Ginzburg, Verhaeghe & d'Humieres,
+// Commun. Comput. Phys. 3, 427 (2008); Krueger et al. 2017, section 10.7). BGK is the special
+// case of equal rates for the even and odd parts. The even rate sets the kinematic viscosity,
+// nu = c_s^2 (1/omega_even - 1/2) (lattice units); the odd rate follows from the "magic"
+// parameter Lambda = (1/omega_even - 1/2)(1/omega_odd - 1/2). Lambda = 3/16 puts halfway
+// bounce-back walls exactly halfway between nodes for Poiseuille flow, Lambda = 1/4 cancels the
+// fourth-order error of advection-diffusion, Lambda = 1/12 the third-order error.
+
+namespace cortexflow::lb {
+
+enum class CollisionModel { bgk, trt };
+
+struct RelaxationRates {
+  double omega_even; ///< relaxation rate of the even (symmetric) non-equilibrium part
+  double omega_odd;  ///< relaxation rate of the odd (antisymmetric) non-equilibrium part
+};
+
+/// Rates for `model` from the lattice relaxation time tau_lb = 1/omega_even and Lambda.
+inline RelaxationRates relaxation_rates(CollisionModel model, double relaxation_time,
+                                        double magic_parameter) {
+  const double omega_even = 1.0 / relaxation_time;
+  if (model == CollisionModel::bgk) {
+    return {omega_even, omega_even};
+  }
+  const double odd_time = magic_parameter / (relaxation_time - 0.5) + 0.5;
+  return {omega_even, 1.0 / odd_time};
+}
+
+} // namespace cortexflow::lb

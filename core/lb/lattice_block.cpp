@@ -1,0 +1,24 @@
+#include "lb/lattice_block.hpp"
+
+#include "utils/errors.hpp"
+
+namespace cortexflow::lb {
+
+LatticeBlock::LatticeBlock(const std::array<int, 3>& interior, int halo)
+    : interior_(interior), halo_(halo) {
+  if (halo_ < 1) {
+    throw_parameter_error("LatticeBlock", "halo", halo_, "an integer >= 1");
+  }
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    if (interior_[axis] < 1) {
+      throw_parameter_error("LatticeBlock", "interior[" + std::to_string(axis) + "]",
+                            interior_[axis], "an integer >= 1");
+    }
+    padded_[axis] = interior_[axis] + 2 * halo_;
+  }
+  stride_y_ = padded_[2];
+  stride_x_ = Index{padded_[1]} * padded_[2];
+  padded_count_ = Index{padded_[0]} * stride_x_;
+}
+
+} // namespace cortexflow::lb

@@ -1,0 +1,55 @@
+#pragma once
+// A block of the lattice with a halo layer around it. Nodes are stored with z fastest, then
+// y, then x (C order, as NumPy's (nx, ny, nz) arrays), padded by `halo` nodes on each side.
+// A single process owns one block covering the whole lattice; the MPI decomposition gives
+// each rank its own block and only adds the exchange of the halo (DESIGN.md section 5).
+
+#include "lb/d3q19.hpp"
+
+#include <array>
+#include <cstdint>
+
+namespace cortexflow::lb {
+
+using Index = std::int64_t;
+
+class LatticeBlock {
+public:
+  /// `interior` nodes per axis (each >= 1) and `halo` layers (>= 1) on every side.
+  explicit LatticeBlock(const std::array<int, 3>& interior, int halo = 1);
+
+  [[nodiscard]] const std::array<int, 3>& interior() const { return interior_; }
+  [[nodiscard]] const std::array<int, 3>& padded() const { return padded_; }
+  [[nodiscard]] int halo() const { return halo_; }
+  /// Number of padded nodes: the length of one population array.
+  [[nodiscard]] Index padded_count() const { return padded_count_; }
+  [[nodiscard]] Index interior_count() const {
+    return Index{interior_[0]} * interior_[1] * interior_[2];
+  }
+  /// Linear index of the node with interior coordinates (x, y, z); the halo has coordinates
+  /// -halo .. -1 and n .. n + halo - 1.
+  [[nodiscard]] Index index(int x, int y, int z) const {
+    return (Index{x + halo_} * padded_[1] + (y + halo_)) * padded_[2] + (z + halo_);
+  }
+  /// Linear-index offset from a node to its neighbour along D3Q19 direction i.
+  [[nodiscard]] Index neighbour_offset(int i) const {
+    const auto& c = d3q19::c[static_cast<std::size_t>(i)];
+    return Index{c[0]} * stride_x_ + Index{c[1]} * stride_y_ + c[2];
+  }
+  [[nodiscard]] Index stride_x() const { return stride_x_; }
+  [[nodiscard]] Index stride_y() const { return stride_y_; }
+  [[nodiscard]] bool is_interior(int x, int y, int z) const {
+    return x >= 0 && x < interior_[0] && y >= 0 && y < interior_[1] && z >= 0 &&
+           z < interior_[2];
+  }
+
+private:
+  std::array<int, 3> interior_;
+  std::array<int, 3> padded_{};
+  int halo_;
+  Index stride_x_ = 0;
+  Index stride_y_ = 0;
+  Index padded_count_ = 0;
+};
+
+} // namespace cortexflow::lb

@@ -1,0 +1,420 @@
+#include "lb/lb_fluid.hpp"
+
+#include "lb/d3q19.hpp"
+#include "lb/equilibrium.hpp"
+#include "lb/stream_collide.hpp"
+#include "utils/errors.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace cortexflow::lb {
+
+namespace {
+
+/// The integer n with length = n * agrid, or a ParameterError.
+int nodes_along(double length, double agrid, int axis) {
+  const double ratio = length / agrid;
+  const double rounded = std::round(ratio);
+  if (rounded < 1.0 || std::abs(ratio - rounded) > 1e-9 * std::max(1.0, ratio)) {
+    std::ostringstream allowed;
+    allowed.precision(12);
+    allowed << "a multiple of agrid = " << agrid << " (box_l[" << axis << "] / agrid = " << ratio
+            << "); change box_l or agrid";
+    throw_parameter_error("System", "box_l[" + std::to_string(axis) + "]", length, allowed.str());
+  }
+  return static_cast<int>(rounded);
+}
+
+} // namespace
+
+LBFluid::LBFluid(const LBParameters& parameters) : units_(parameters) {}
+
+void LBFluid::require_attached(const char* what) const {
+  if (!block_) {
+    throw ParameterError(std::string("LBFluid: ") + what +
+                         " needs a lattice; attach the fluid to a system first (system.lb = lb)");
+  }
+}
+
+const LatticeBlock& LBFluid::block() const {
+  require_attached("block");
+  return *block_;
+}
+
+const StreamingPlan& LBFluid::plan() const {
+  require_attached("the streaming plan");
+  return *plan_;
+}
+
+std::array<int, 3> LBFluid::shape() const { return block().interior(); }
+
+const std::vector<std::uint8_t>& LBFluid::boundary_mask() const {
+  require_attached("boundary_mask");
+  return solid_;
+}
+
+void LBFluid::attach(const geometry::Box& box, double time_step) {
+  require_positive("System", "time_step", time_step);
+  const double tau = units_.parameters().tau;
+  const double ratio = tau / time_step;
+  const double rounded = std::round(ratio);
+  if (rounded < 1.0 || std::abs(ratio - rounded) > 1e-9 * ratio) {
+    std::ostringstream allowed;
+    allowed.precision(12);
+    allowed << "an integer multiple of the system time_step = " << time_step
+            << " (tau / time_step = " << ratio << ")";
+    throw_parameter_error("LBFluid", "tau", tau, allowed.str());
+  }
+  std::array<int, 3> nodes{};
+  for (int axis = 0; axis < 3; ++axis) {
+    nodes[static_cast<std::size_t>(axis)] =
+        nodes_along(box.lengths()[axis], units_.parameters().agrid, axis);
+  }
+  for (const auto& shape : shapes_) {
+    shape->check_fits(box);
+  }
+  box_ = box;
+  steps_per_lb_step_ = static_cast<int>(rounded);
+  block_.emplace(nodes, 1);
+  const auto count = static_cast<std::size_t>(block_->padded_count());
+  populations_.assign(count * d3q19::q, 0.0);
+  next_populations_.assign(count * d3q19::q, 0.0);
+  for (int i = 0; i < d3q19::q; ++i) {
+    const double value = d3q19::w[static_cast<std::size_t>(i)] * units_.parameters().density;
+    std::fill_n(populations_.begin() + static_cast<std::ptrdiff_t>(i * count), count, value);
+  }
+  for (auto& component : force_field_) {
+    component.clear();
+  }
+  rebuild_boundaries();
+}
+
+void LBFluid::add_boundary(std::shared_ptr<const geometry::Shape> shape) {
+  if (!shape) {
+    throw ParameterError("LBFluid: add_boundary needs a shape, got None");
+  }
+  if (box_) {
+    shape->check_fits(*box_);
+  }
+  shapes_.push_back(std::move(shape));
+  if (block_) {
+    try {
+      rebuild_boundaries();
+    } catch (...) {
+      shapes_.pop_back();
+      rebuild_boundaries();
+      throw;
+    }
+  }
+}
+
+void LBFluid::rebuild_boundaries() {
+  const auto& n = block_->interior();
+  const double a = units_.parameters().agrid;
+  solid_.assign(static_cast<std::size_t>(block_->interior_count()), 0);
+  // Nodes sit at cell centres, (i + 1/2) agrid, as in ESPResSo; a node is solid when it lies
+  // inside any shape. The halfway wall then lies between the last fluid and first solid node.
+  std::size_t k = 0;
+  for (int x = 0; x < n[0]; ++x) {
+    for (int y = 0; y < n[1]; ++y) {
+      for (int z = 0; z < n[2]; ++z, ++k) {
+        const geometry::Vector3 position((x + 0.5) * a, (y + 0.5) * a, (z + 0.5) * a);
+        for (const auto& shape : shapes_) {
+          if (shape->signed_distance(position) < 0.0) {
+            solid_[k] = 1;
+            break;
+          }
+        }
+      }
+    }
+  }
+  StreamingPlan plan(*block_, solid_, box_->periodic());
+  if (plan.fluid_count() == 0) {
+    throw ParameterError("LBFluid: the boundaries leave no fluid node in the box; check the "
+                         "shapes' positions and sizes (last added: " +
+                         (shapes_.empty() ? std::string("none") : shapes_.back()->describe()) + ")");
+  }
+  // The state is the set of populations at fluid nodes; halo and solid slots only buffer
+  // populations during a step, so a new plan needs no change of the state.
+  plan_.emplace(std::move(plan));
+  ++configuration_version_;
+}
+
+void LBFluid::collide_and_stream() {
+  const auto rates = units_.rates();
+  ForceInput<double> force;
+  const double to_lattice = units_.force_density_to_lattice();
+  const auto& ext = units_.parameters().ext_force_density;
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    force.uniform[axis] = ext[axis] * to_lattice;
+  }
+  const double* src = populations_.data();
+  double* dst = next_populations_.data();
+  const auto& runs = plan_->fluid_runs();
+  if (has_force_density_field()) {
+    force.field_x = force_field_[0].data();
+    force.field_y = force_field_[1].data();
+    force.field_z = force_field_[2].data();
+    stream_collide<double, ForcingMode::field>(*block_, runs, src, dst, rates, force);
+  } else if (ext[0] != 0.0 || ext[1] != 0.0 || ext[2] != 0.0) {
+    stream_collide<double, ForcingMode::uniform>(*block_, runs, src, dst, rates, force);
+  } else {
+    stream_collide<double, ForcingMode::none>(*block_, runs, src, dst, rates, force);
+  }
+  populations_.swap(next_populations_);
+}
+
+void LBFluid::close_periodic_halo() { plan_->halo_copies().apply(populations_.data()); }
+
+void LBFluid::apply_bounce_back() { plan_->bounce_back().apply(populations_.data()); }
+
+void LBFluid::set_ext_force_density(const std::array<double, 3>& force_density) {
+  LBParameters parameters = units_.parameters();
+  parameters.ext_force_density = force_density;
+  units_ = LBUnits(parameters);
+  ++configuration_version_;
+}
+
+void LBFluid::set_force_density_field(const std::vector<double>& values) {
+  require_attached("force_density");
+  const auto& n = block_->interior();
+  const auto expected = static_cast<std::size_t>(block_->interior_count()) * 3;
+  if (values.size() != expected) {
+    std::ostringstream allowed;
+    allowed << "an array of shape (" << n[0] << ", " << n[1] << ", " << n[2] << ", 3)";
+    throw_parameter_error("LBFluid", "force_density size", values.size(), allowed.str());
+  }
+  for (double v : values) {
+    if (!std::isfinite(v)) {
+      throw_parameter_error("LBFluid", "force_density entry", v, "finite numbers only");
+    }
+  }
+  const double to_lattice = units_.force_density_to_lattice();
+  for (auto& component : force_field_) {
+    component.assign(static_cast<std::size_t>(block_->padded_count()), 0.0);
+  }
+  std::size_t k = 0;
+  for (int x = 0; x < n[0]; ++x) {
+    for (int y = 0; y < n[1]; ++y) {
+      for (int z = 0; z < n[2]; ++z, ++k) {
+        const auto node = static_cast<std::size_t>(block_->index(x, y, z));
+        for (std::size_t axis = 0; axis < 3; ++axis) {
+          force_field_[axis][node] = values[3 * k + axis] * to_lattice;
+        }
+      }
+    }
+  }
+  ++configuration_version_;
+}
+
+void LBFluid::clear_force_density_field() {
+  for (auto& component : force_field_) {
+    component.clear();
+    component.shrink_to_fit();
+  }
+  ++configuration_version_;
+}
+
+std::vector<double> LBFluid::force_density_field() const {
+  require_attached("force_density");
+  const auto& n = block_->interior();
+  std::vector<double> out(static_cast<std::size_t>(block_->interior_count()) * 3, 0.0);
+  if (!has_force_density_field()) {
+    return out;
+  }
+  const double to_physical = 1.0 / units_.force_density_to_lattice();
+  std::size_t k = 0;
+  for (int x = 0; x < n[0]; ++x) {
+    for (int y = 0; y < n[1]; ++y) {
+      for (int z = 0; z < n[2]; ++z, ++k) {
+        const auto node = static_cast<std::size_t>(block_->index(x, y, z));
+        for (std::size_t axis = 0; axis < 3; ++axis) {
+          out[3 * k + axis] = force_field_[axis][node] * to_physical;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+std::array<double, 3> LBFluid::node_force_lattice(Index node) const {
+  const double to_lattice = units_.force_density_to_lattice();
+  const auto& ext = units_.parameters().ext_force_density;
+  std::array<double, 3> force = {ext[0] * to_lattice, ext[1] * to_lattice, ext[2] * to_lattice};
+  if (has_force_density_field()) {
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      force[axis] += force_field_[axis][static_cast<std::size_t>(node)];
+    }
+  }
+  return force;
+}
+
+std::vector<double> LBFluid::density() const {
+  require_attached("density");
+  const auto& n = block_->interior();
+  const Index count = block_->padded_count();
+  std::vector<double> out(static_cast<std::size_t>(block_->interior_count()),
+                          units_.parameters().density);
+  std::size_t k = 0;
+  for (int x = 0; x < n[0]; ++x) {
+    for (int y = 0; y < n[1]; ++y) {
+      for (int z = 0; z < n[2]; ++z, ++k) {
+        if (solid_[k] != 0) {
+          continue;
+        }
+        const Index node = block_->index(x, y, z);
+        double rho = 0.0;
+        for (int i = 0; i < d3q19::q; ++i) {
+          rho += populations_[static_cast<std::size_t>(i * count + node)];
+        }
+        out[k] = rho;
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<double> LBFluid::velocity() const {
+  require_attached("velocity");
+  const auto& n = block_->interior();
+  const Index count = block_->padded_count();
+  const double to_physical = 1.0 / units_.velocity_to_lattice();
+  std::vector<double> out(static_cast<std::size_t>(block_->interior_count()) * 3, 0.0);
+  std::size_t k = 0;
+  for (int x = 0; x < n[0]; ++x) {
+    for (int y = 0; y < n[1]; ++y) {
+      for (int z = 0; z < n[2]; ++z, ++k) {
+        if (solid_[k] != 0) {
+          continue;
+        }
+        const Index node = block_->index(x, y, z);
+        double rho = 0.0;
+        std::array<double, 3> j{};
+        for (int i = 0; i < d3q19::q; ++i) {
+          const double f = populations_[static_cast<std::size_t>(i * count + node)];
+          const auto& c = d3q19::c[static_cast<std::size_t>(i)];
+          rho += f;
+          j[0] += c[0] * f;
+          j[1] += c[1] * f;
+          j[2] += c[2] * f;
+        }
+        const auto force = node_force_lattice(node);
+        for (std::size_t axis = 0; axis < 3; ++axis) {
+          out[3 * k + axis] = (j[axis] + 0.5 * force[axis]) / rho * to_physical;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+void LBFluid::set_velocity(const std::vector<double>& values) {
+  require_attached("velocity");
+  const auto& n = block_->interior();
+  if (values.size() != static_cast<std::size_t>(block_->interior_count()) * 3) {
+    std::ostringstream allowed;
+    allowed << "an array of shape (" << n[0] << ", " << n[1] << ", " << n[2] << ", 3)";
+    throw_parameter_error("LBFluid", "velocity size", values.size(), allowed.str());
+  }
+  for (double v : values) {
+    if (!std::isfinite(v)) {
+      throw_parameter_error("LBFluid", "velocity entry", v, "finite numbers only");
+    }
+  }
+  const auto rho_field = density();
+  const Index count = block_->padded_count();
+  const double to_lattice = units_.velocity_to_lattice();
+  std::size_t k = 0;
+  for (int x = 0; x < n[0]; ++x) {
+    for (int y = 0; y < n[1]; ++y) {
+      for (int z = 0; z < n[2]; ++z, ++k) {
+        if (solid_[k] != 0) {
+          continue;
+        }
+        const Index node = block_->index(x, y, z);
+        const double rho = rho_field[k];
+        const auto force = node_force_lattice(node);
+        // Populations carry j = rho u - F/2, so that the half-force corrected velocity is u.
+        std::array<double, 3> u{};
+        for (std::size_t axis = 0; axis < 3; ++axis) {
+          u[axis] = values[3 * k + axis] * to_lattice - 0.5 * force[axis] / rho;
+        }
+        const auto f = equilibrium(rho, u);
+        for (int i = 0; i < d3q19::q; ++i) {
+          populations_[static_cast<std::size_t>(i * count + node)] = f[static_cast<std::size_t>(i)];
+        }
+      }
+    }
+  }
+}
+
+double LBFluid::total_mass() const {
+  require_attached("total_mass");
+  double sum = 0.0;
+  for (double rho : density()) {
+    sum += rho;
+  }
+  // Solid nodes report the set density; only fluid mass counts.
+  const auto solid_count = static_cast<double>(block_->interior_count() - fluid_node_count());
+  return (sum - solid_count * units_.parameters().density) * units_.node_volume();
+}
+
+std::array<double, 3> LBFluid::total_momentum() const {
+  require_attached("total_momentum");
+  const auto& n = block_->interior();
+  const Index count = block_->padded_count();
+  std::array<double, 3> sum{};
+  std::size_t k = 0;
+  for (int x = 0; x < n[0]; ++x) {
+    for (int y = 0; y < n[1]; ++y) {
+      for (int z = 0; z < n[2]; ++z, ++k) {
+        if (solid_[k] != 0) {
+          continue;
+        }
+        const Index node = block_->index(x, y, z);
+        for (int i = 0; i < d3q19::q; ++i) {
+          const double f = populations_[static_cast<std::size_t>(i * count + node)];
+          const auto& c = d3q19::c[static_cast<std::size_t>(i)];
+          for (std::size_t axis = 0; axis < 3; ++axis) {
+            sum[axis] += c[axis] * f;
+          }
+        }
+      }
+    }
+  }
+  const double to_physical = units_.node_volume() / units_.velocity_to_lattice();
+  return {sum[0] * to_physical, sum[1] * to_physical, sum[2] * to_physical};
+}
+
+void LBFluid::check_finite(std::int64_t step) const {
+  const auto& runs = plan_->fluid_runs();
+  const auto& n = block_->interior();
+  const Index count = block_->padded_count();
+  bool finite = true;
+#pragma omp parallel for schedule(static) reduction(&& : finite)
+  for (Index row = 0; row < Index{n[0]} * n[1]; ++row) {
+    const Index base = block_->index(static_cast<int>(row / n[1]), static_cast<int>(row % n[1]), 0);
+    for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
+         r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
+      double sum = 0.0;
+      for (int i = 0; i < d3q19::q; ++i) {
+        for (int z = runs.z_begin[static_cast<std::size_t>(r)];
+             z < runs.z_end[static_cast<std::size_t>(r)]; ++z) {
+          sum += populations_[static_cast<std::size_t>(i * count + base + z)];
+        }
+      }
+      finite = finite && std::isfinite(sum);
+    }
+  }
+  if (!finite) {
+    std::ostringstream message;
+    message << "LBFluid: the fluid became unstable (non-finite populations) by step " << step
+            << "; lower the driving force or the velocity (Mach number u/c_s well below 0.1), or "
+               "raise the relaxation time (kinematic_viscosity * tau / agrid^2 = "
+            << units_.lattice_viscosity() << ")";
+    throw SimulationError(message.str());
+  }
+}
+
+} // namespace cortexflow::lb

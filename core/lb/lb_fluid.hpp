@@ -1,0 +1,110 @@
+#pragma once
+// The lattice-Boltzmann fluid: D3Q19 populations in structure-of-arrays layout on a lattice
+// block with a halo, BGK or TRT collision with Guo forcing, periodic closure and halfway
+// bounce-back from shapes. The state between steps is the set of post-streaming
+// (pre-collision) populations with halo and bounce-back applied, so every observable is a
+// local sum over one node.
+
+#include "geometry/box.hpp"
+#include "geometry/shapes.hpp"
+#include "lb/lattice_block.hpp"
+#include "lb/lb_parameters.hpp"
+#include "lb/streaming_plan.hpp"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace cortexflow::lb {
+
+class LBFluid {
+public:
+  /// Validates the parameters (ParameterError on bad input); the lattice is built on attach().
+  explicit LBFluid(const LBParameters& parameters);
+
+  [[nodiscard]] const LBUnits& units() const { return units_; }
+
+  /// Builds the lattice for `box`: every box length must be a multiple of agrid, tau a
+  /// multiple of the system's `time_step`. Populations start at rest with the set density.
+  void attach(const geometry::Box& box, double time_step);
+  [[nodiscard]] bool attached() const { return block_.has_value(); }
+  /// Integrator steps per LB step (tau / time_step).
+  [[nodiscard]] int steps_per_lb_step() const { return steps_per_lb_step_; }
+  [[nodiscard]] const LatticeBlock& block() const;
+  [[nodiscard]] std::array<int, 3> shape() const;
+
+  /// Adds a solid region. Checked against the box when attached (now or later).
+  void add_boundary(std::shared_ptr<const geometry::Shape> shape);
+  [[nodiscard]] const std::vector<std::shared_ptr<const geometry::Shape>>& boundaries() const {
+    return shapes_;
+  }
+  /// One entry per interior node (C order), 1 where solid.
+  [[nodiscard]] const std::vector<std::uint8_t>& boundary_mask() const;
+  [[nodiscard]] const StreamingPlan& plan() const;
+
+  // The parts of one LB step, each a separate pipeline effect (see system/effect.hpp).
+  /// Fused collide and push-stream into the second buffer, then swap the buffers.
+  void collide_and_stream();
+  /// Moves populations pushed into the halo to their periodic images.
+  void close_periodic_halo();
+  /// Halfway bounce-back at solid nodes and non-periodic box faces.
+  void apply_bounce_back();
+  [[nodiscard]] bool has_periodic_halo() const { return !plan().halo_copies().empty(); }
+  [[nodiscard]] bool has_bounce_back() const { return !plan().bounce_back().empty(); }
+
+  /// Uniform body force density (simulation units); may change between runs.
+  void set_ext_force_density(const std::array<double, 3>& force_density);
+  [[nodiscard]] std::array<double, 3> ext_force_density() const {
+    return units_.parameters().ext_force_density;
+  }
+  /// Per-node force density field, shape (nx, ny, nz, 3) in C order, simulation units. It acts
+  /// in every step until cleared; the immersed-boundary coupling spreads into it.
+  void set_force_density_field(const std::vector<double>& values);
+  void clear_force_density_field();
+  [[nodiscard]] bool has_force_density_field() const { return !force_field_[0].empty(); }
+  [[nodiscard]] std::vector<double> force_density_field() const;
+
+  /// Density per node (nx, ny, nz); solid nodes report the set density.
+  [[nodiscard]] std::vector<double> density() const;
+  /// Velocity per node (nx, ny, nz, 3), half-force corrected u = (j + F/2) / rho; solid nodes
+  /// report zero.
+  [[nodiscard]] std::vector<double> velocity() const;
+  /// Sets every fluid node to the equilibrium with its current density and the given physical
+  /// velocity (nx, ny, nz, 3), accounting for the half-force shift.
+  void set_velocity(const std::vector<double>& values);
+  /// Total mass and momentum of the populations (simulation units; momentum without the
+  /// half-force term, so with a body force F it grows by exactly F V t).
+  [[nodiscard]] double total_mass() const;
+  [[nodiscard]] std::array<double, 3> total_momentum() const;
+  /// Throws SimulationError when any population is not finite (an unstable run).
+  void check_finite(std::int64_t step) const;
+
+  [[nodiscard]] std::int64_t fluid_node_count() const { return plan().fluid_count(); }
+  /// Incremented whenever the set of effects this fluid needs may have changed.
+  [[nodiscard]] std::int64_t configuration_version() const { return configuration_version_; }
+
+  /// Direct access for tests and couplings: populations, slot = i * padded_count + node.
+  [[nodiscard]] const std::vector<double>& populations() const { return populations_; }
+  std::vector<double>& populations() { return populations_; }
+
+private:
+  void require_attached(const char* what) const;
+  void rebuild_boundaries();
+  [[nodiscard]] std::array<double, 3> node_force_lattice(Index node) const;
+
+  LBUnits units_;
+  std::optional<geometry::Box> box_;
+  std::optional<LatticeBlock> block_;
+  std::optional<StreamingPlan> plan_;
+  int steps_per_lb_step_ = 1;
+  std::vector<std::shared_ptr<const geometry::Shape>> shapes_;
+  std::vector<std::uint8_t> solid_;
+  std::vector<double> populations_;
+  std::vector<double> next_populations_;
+  std::array<std::vector<double>, 3> force_field_; ///< lattice units, per padded node
+  std::int64_t configuration_version_ = 0;
+};
+
+} // namespace cortexflow::lb

@@ -1,0 +1,65 @@
+#pragma once
+// Everything push streaming needs besides the bulk kernel, precomputed once from the boundary
+// mask (DESIGN.md section 2, step 4):
+//  - the runs of consecutive fluid nodes along z that the fused stream-collide kernel visits,
+//    so that the kernel has no branch per node and never touches solid nodes;
+//  - the halo copies that close periodic axes: a population pushed out of the block into the
+//    halo is moved to the periodic image inside the block;
+//  - the halfway bounce-back links: a population pushed from fluid node x into a solid node
+//    y = x + c_i comes back to x as direction -c_i in the same step (Ladd 1994; Krueger et al.
+//    2017, section 5.2.3), which puts the no-slip wall halfway between x and y.
+// Populations are addressed by "slots": slot = i * padded_count + node.
+
+#include "lb/lattice_block.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace cortexflow::lb {
+
+/// A list of slot-to-slot copies applied in order: data[to[k]] = data[from[k]].
+struct SlotCopyList {
+  std::vector<Index> from;
+  std::vector<Index> to;
+
+  [[nodiscard]] std::size_t size() const { return from.size(); }
+  [[nodiscard]] bool empty() const { return from.empty(); }
+  template <class T> void apply(T* data) const {
+    const std::size_t n = from.size();
+    const Index* f = from.data();
+    const Index* t = to.data();
+#pragma omp parallel for schedule(static) if (n > 16384)
+    for (std::size_t k = 0; k < n; ++k) {
+      data[t[k]] = data[f[k]];
+    }
+  }
+};
+
+/// Runs [z_begin, z_end) of fluid nodes, grouped by row (x, y) in compressed-row form.
+struct FluidRuns {
+  std::vector<Index> row_begin; // size rows + 1; runs of row r are row_begin[r] .. row_begin[r+1]
+  std::vector<int> z_begin;
+  std::vector<int> z_end;
+};
+
+class StreamingPlan {
+public:
+  /// `solid` has one entry per interior node (C order), nonzero where the node is solid.
+  /// Along a non-periodic axis the halo is solid: the box face is then a halfway wall.
+  StreamingPlan(const LatticeBlock& block, const std::vector<std::uint8_t>& solid,
+                const std::array<bool, 3>& periodic);
+
+  [[nodiscard]] const FluidRuns& fluid_runs() const { return runs_; }
+  [[nodiscard]] const SlotCopyList& halo_copies() const { return halo_copies_; }
+  [[nodiscard]] const SlotCopyList& bounce_back() const { return bounce_back_; }
+  [[nodiscard]] Index fluid_count() const { return fluid_count_; }
+
+private:
+  FluidRuns runs_;
+  SlotCopyList halo_copies_;
+  SlotCopyList bounce_back_;
+  Index fluid_count_ = 0;
+};
+
+} // namespace cortexflow::lb

@@ -1,0 +1,112 @@
+#include "system/system.hpp"
+
+#include "parallel/communicator.hpp"
+#include "utils/errors.hpp"
+
+namespace cortexflow::system {
+
+namespace {
+
+geometry::Vector3 to_vector(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+
+} // namespace
+
+System::System(const SystemParameters& parameters)
+    : box_(to_vector(parameters.box_l), parameters.periodic), time_step_(parameters.time_step),
+      seed_(parameters.seed) {
+  require_positive("System", "time_step", time_step_);
+  parallel::ensure_initialized();
+}
+
+void System::set_lb(std::shared_ptr<lb::LBFluid> fluid) {
+  if (fluid) {
+    fluid->attach(box_, time_step_);
+  }
+  lb_ = std::move(fluid);
+  built_for_version_ = -1;
+}
+
+void System::rebuild_pipeline_if_needed() {
+  const std::int64_t version = lb_ ? lb_->configuration_version() : 0;
+  if (version == built_for_version_) {
+    return;
+  }
+  pipeline_.clear();
+  if (lb_) {
+    lb::LBFluid* fluid = lb_.get();
+    const int period = fluid->steps_per_lb_step();
+    pipeline_.push_back({"lb_collide_stream", [fluid](std::int64_t) { fluid->collide_and_stream(); },
+                         period});
+    if (fluid->has_periodic_halo()) {
+      pipeline_.push_back(
+          {"lb_periodic_halo", [fluid](std::int64_t) { fluid->close_periodic_halo(); }, period});
+    }
+    if (fluid->has_bounce_back()) {
+      pipeline_.push_back(
+          {"lb_bounce_back", [fluid](std::int64_t) { fluid->apply_bounce_back(); }, period});
+    }
+  }
+  for (const auto& effect : pipeline_) {
+    timers_.try_emplace(effect.name);
+  }
+  built_for_version_ = version;
+}
+
+void System::integrate(std::int64_t steps) {
+  if (steps < 0) {
+    throw_parameter_error("integrator.run", "steps", steps, "an integer >= 0");
+  }
+  rebuild_pipeline_if_needed();
+  for (std::int64_t n = 0; n < steps; ++n) {
+    for (const auto& effect : pipeline_) {
+      if (step_ % effect.period != 0) {
+        continue;
+      }
+      const auto start = AccumulatingTimer::Clock::now();
+      effect.apply(step_);
+      timers_[effect.name].add(AccumulatingTimer::Clock::now() - start);
+    }
+    ++step_;
+    ++steps_since_reset_;
+  }
+  if (lb_ && steps > 0) {
+    lb_->check_finite(step_);
+  }
+}
+
+std::vector<std::string> System::effect_names() {
+  rebuild_pipeline_if_needed();
+  std::vector<std::string> names;
+  names.reserve(pipeline_.size());
+  for (const auto& effect : pipeline_) {
+    names.push_back(effect.name);
+  }
+  return names;
+}
+
+std::map<std::string, double> System::timings() const {
+  std::map<std::string, double> result;
+  const double steps = steps_since_reset_ > 0 ? static_cast<double>(steps_since_reset_) : 1.0;
+  for (const auto& effect : pipeline_) {
+    const auto it = timers_.find(effect.name);
+    result[effect.name] = it == timers_.end() ? 0.0 : it->second.seconds() / steps;
+  }
+  return result;
+}
+
+std::map<std::string, std::int64_t> System::call_counts() const {
+  std::map<std::string, std::int64_t> result;
+  for (const auto& [name, timer] : timers_) {
+    result[name] = timer.calls();
+  }
+  return result;
+}
+
+void System::reset_timings() {
+  for (auto& [name, timer] : timers_) {
+    timer.reset();
+  }
+  steps_since_reset_ = 0;
+}
+
+} // namespace cortexflow::system

@@ -1,0 +1,66 @@
+#pragma once
+// The System: box, time step, seed and the parts a script attached (for now the LB fluid).
+// It owns the effect pipeline, rebuilt whenever the attached parts change, and the per-effect
+// timers behind timings().
+
+#include "geometry/box.hpp"
+#include "lb/lb_fluid.hpp"
+#include "system/effect.hpp"
+#include "utils/timer.hpp"
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cortexflow::system {
+
+struct SystemParameters {
+  std::array<double, 3> box_l = {10.0, 10.0, 10.0};
+  double time_step = 1.0;
+  std::array<bool, 3> periodic = {true, true, true};
+  std::uint64_t seed = 0;
+};
+
+class System {
+public:
+  explicit System(const SystemParameters& parameters);
+
+  [[nodiscard]] const geometry::Box& box() const { return box_; }
+  [[nodiscard]] double time_step() const { return time_step_; }
+  [[nodiscard]] std::uint64_t seed() const { return seed_; }
+  [[nodiscard]] std::int64_t step() const { return step_; }
+  [[nodiscard]] double time() const { return static_cast<double>(step_) * time_step_; }
+
+  /// Attaches an LB fluid (builds its lattice for this box) or detaches it (nullptr).
+  void set_lb(std::shared_ptr<lb::LBFluid> fluid);
+  [[nodiscard]] const std::shared_ptr<lb::LBFluid>& lb() const { return lb_; }
+
+  /// Advances `steps` integrator steps through the pipeline. Checks the state for finiteness
+  /// at the end and throws SimulationError (with the step) if the run became unstable.
+  void integrate(std::int64_t steps);
+
+  /// Names of the effects in the pipeline, in execution order.
+  [[nodiscard]] std::vector<std::string> effect_names();
+  /// Seconds per integrator step of every effect since the last reset.
+  [[nodiscard]] std::map<std::string, double> timings() const;
+  /// How often each effect ran since the last reset.
+  [[nodiscard]] std::map<std::string, std::int64_t> call_counts() const;
+  void reset_timings();
+
+private:
+  void rebuild_pipeline_if_needed();
+
+  geometry::Box box_;
+  double time_step_;
+  std::uint64_t seed_;
+  std::int64_t step_ = 0;
+  std::int64_t steps_since_reset_ = 0;
+  std::shared_ptr<lb::LBFluid> lb_;
+  std::vector<Effect> pipeline_;
+  std::map<std::string, AccumulatingTimer> timers_;
+  std::int64_t built_for_version_ = -1;
+};
+
+} // namespace cortexflow::system

@@ -1,0 +1,25 @@
+#pragma once
+// Registration functions, one per core module.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <array>
+#include <vector>
+
+namespace cortexflow::bindings {
+
+void bind_geometry(pybind11::module_& module);
+void bind_lb(pybind11::module_& module);
+void bind_system(pybind11::module_& module);
+
+/// A NumPy array of `shape` holding a copy of `values` (C order).
+template <std::size_t rank>
+pybind11::array_t<double> to_numpy(const std::vector<double>& values,
+                                   const std::array<pybind11::ssize_t, rank>& shape) {
+  pybind11::array_t<double> out(std::vector<pybind11::ssize_t>(shape.begin(), shape.end()));
+  std::copy(values.begin(), values.end(), out.mutable_data());
+  return out;
+}
+
+} // namespace cortexflow::bindings

@@ -1,0 +1,43 @@
+"""cortexflow: lattice-Boltzmann and membrane mechanics for active cells in flowing blood.
+
+Scripts use it as ``import cortexflow as cf``::
+
+    system = cf.System(box_l=[8, 34, 8], time_step=1.0)
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6, ext_force_density=(1e-6, 0, 0))
+    system.lb.add_boundary(cf.shapes.Wall(normal=(0, 1, 0), dist=1.0))
+    system.integrator.run(1000)
+"""
+
+import os as _os
+
+# Debian's h5py loads its MPI build (the HDF5 flavour the engine links) only when asked; set
+# this before anyone imports h5py so that the two HDF5 libraries never clash in one process.
+_os.environ.setdefault("H5PY_ALWAYS_USE_MPI", "1")
+
+from . import _core  # noqa: E402
+from . import shapes  # noqa: E402
+from .lb import LBFluid  # noqa: E402
+from .system import Integrator, System  # noqa: E402
+
+__version__ = _core.build_info()["version"]
+
+
+def build_info():
+    """Versions of cortexflow and of the libraries this build links (dict of strings)."""
+    return dict(_core.build_info())
+
+
+def set_num_threads(threads):
+    """Sets the number of OpenMP threads used by the lattice and per-cell loops."""
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise ValueError(f"set_num_threads: threads = {threads!r} is not allowed; allowed: an integer >= 1")
+    _core.set_num_threads(threads)
+
+
+def get_num_threads():
+    """The number of OpenMP threads the engine uses."""
+    return _core.get_num_threads()
+
+
+__all__ = ["System", "Integrator", "LBFluid", "shapes", "build_info", "set_num_threads",
+           "get_num_threads", "__version__"]

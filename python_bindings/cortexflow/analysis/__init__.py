@@ -1,0 +1,5 @@
+"""Analysis helpers: analytic reference solutions and observables."""
+
+from . import poiseuille
+
+__all__ = ["poiseuille"]

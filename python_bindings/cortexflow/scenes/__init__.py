@@ -1,0 +1,1 @@
+"""Built-in scenes. ``channel`` is the default scene of ``cortexflow run``."""

@@ -1,0 +1,160 @@
+"""The System and its integrator.
+
+``cf.System(box_l=[x, y, z], time_step=dt, periodic=(True,) * 3, seed=0)`` holds the box and
+the parts a script attaches (``system.lb = cf.LBFluid(...)``). ``system.integrator.run(steps)``
+advances the effect pipeline; ``system.timings()`` reports seconds per step for every enabled
+effect since ``system.reset_timings()``.
+"""
+
+import math
+import numbers
+import sys
+
+import numpy as np
+
+from . import _core
+
+__all__ = ["System", "Integrator"]
+
+
+def _three_floats(value, name):
+    try:
+        values = [float(v) for v in value]
+    except TypeError:
+        raise ValueError(f"System: {name} = {value!r} is not allowed; allowed: three numbers") from None
+    if len(values) != 3:
+        raise ValueError(f"System: {name} = {value!r} is not allowed; allowed: three numbers")
+    return values
+
+
+class Integrator:
+    """Advances a System through its effect pipeline."""
+
+    def __init__(self, system):
+        self._system = system
+
+    def run(self, steps, progress=None):
+        """Runs ``steps`` time steps.
+
+        ``progress``: None shows a tqdm bar when stderr is a terminal, True always, False never.
+        Raises ValueError for a bad ``steps`` and RuntimeError when the simulation becomes
+        unstable (the state up to the last good chunk is kept).
+        """
+        if isinstance(steps, bool) or not isinstance(steps, numbers.Integral) or steps < 0:
+            raise ValueError(f"integrator.run: steps = {steps!r} is not allowed; allowed: an integer >= 0")
+        steps = int(steps)
+        if progress is None:
+            progress = sys.stderr.isatty()
+        core = self._system._core
+        if not progress:
+            core.integrate(steps)
+            return
+        from tqdm import tqdm
+
+        chunk = max(1, steps // 100)
+        with tqdm(total=steps, unit="step", desc="cortexflow", dynamic_ncols=True) as bar:
+            done = 0
+            while done < steps:
+                n = min(chunk, steps - done)
+                core.integrate(n)
+                done += n
+                bar.update(n)
+
+    def run_until_steady(self, tolerance=1e-10, check_every=100, max_steps=1_000_000, progress=None):
+        """Runs until the LB velocity changes by less than ``tolerance`` (relative to its
+        largest magnitude) over ``check_every`` steps; returns the steps taken.
+
+        Raises RuntimeError if ``max_steps`` pass without reaching the tolerance.
+        """
+        lb = self._system.lb
+        if lb is None:
+            raise ValueError("integrator.run_until_steady: needs an LB fluid (system.lb = ...)")
+        for name, value, low in (("check_every", check_every, 1), ("max_steps", max_steps, 1)):
+            if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+                raise ValueError(f"integrator.run_until_steady: {name} = {value!r} is not allowed; "
+                                 f"allowed: an integer >= {low}")
+        if not (isinstance(tolerance, numbers.Real) and math.isfinite(tolerance) and tolerance > 0):
+            raise ValueError(f"integrator.run_until_steady: tolerance = {tolerance!r} is not allowed; "
+                             "allowed: a finite number > 0")
+        previous = lb.velocity
+        taken = 0
+        while taken < max_steps:
+            self.run(check_every, progress=False)
+            taken += check_every
+            current = lb.velocity
+            scale = float(np.max(np.abs(current)))
+            change = float(np.max(np.abs(current - previous)))
+            if scale == 0.0 or change <= tolerance * scale:
+                return taken
+            previous = current
+        raise RuntimeError(f"integrator.run_until_steady: no steady state within max_steps = {max_steps} "
+                           f"(last relative change {change / scale:.3g} > tolerance {tolerance:g}); "
+                           "raise max_steps or the tolerance")
+
+
+class System:
+    """A simulation box with a time step and the parts attached to it."""
+
+    def __init__(self, box_l, time_step, periodic=(True, True, True), seed=0):
+        box_l = _three_floats(box_l, "box_l")
+        try:
+            periodic = tuple(bool(p) for p in periodic)
+        except TypeError:
+            raise ValueError(f"System: periodic = {periodic!r} is not allowed; allowed: three booleans") from None
+        if len(periodic) != 3:
+            raise ValueError(f"System: periodic = {periodic!r} is not allowed; allowed: three booleans")
+        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed < 2**64:
+            raise ValueError(f"System: seed = {seed!r} is not allowed; allowed: an integer 0 <= seed < 2**64")
+        if not isinstance(time_step, numbers.Real):
+            raise ValueError(f"System: time_step = {time_step!r} is not allowed; allowed: a finite number > 0")
+        self._core = _core.System(box_l=box_l, time_step=float(time_step), periodic=periodic, seed=int(seed))
+        self.integrator = Integrator(self)
+
+    @property
+    def lb(self):
+        """The attached lattice-Boltzmann fluid, or None."""
+        return self._core.lb
+
+    @lb.setter
+    def lb(self, fluid):
+        self._core.set_lb(fluid)
+
+    @property
+    def box_l(self):
+        return np.array(self._core.box_l)
+
+    @property
+    def periodic(self):
+        return tuple(self._core.periodic)
+
+    @property
+    def time_step(self):
+        return self._core.time_step
+
+    @property
+    def seed(self):
+        return self._core.seed
+
+    @property
+    def step(self):
+        """Integrator steps done so far."""
+        return self._core.step
+
+    @property
+    def time(self):
+        return self._core.time
+
+    def effects(self):
+        """Names of the effects in the time-step pipeline, in the order they run."""
+        return list(self._core.effect_names())
+
+    def timings(self):
+        """Seconds per step of every enabled effect since the last reset (dict)."""
+        return dict(self._core.timings())
+
+    def call_counts(self):
+        """How often each effect ran since the last reset (dict)."""
+        return dict(self._core.call_counts())
+
+    def reset_timings(self):
+        self._core.reset_timings()

@@ -1,0 +1,145 @@
+// Bindings of core/lb: the lattice-Boltzmann fluid (cortexflow.LBFluid). Fields cross the
+// boundary as whole NumPy arrays; no per-node call from Python.
+
+#include "bindings.hpp"
+
+#include "lb/lb_fluid.hpp"
+#include "utils/errors.hpp"
+
+#include <pybind11/stl.h>
+
+#include <sstream>
+
+namespace py = pybind11;
+
+namespace cortexflow::bindings {
+
+namespace {
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+std::vector<double> checked_field(const DoubleArray& array, const std::array<int, 3>& n,
+                                  const char* name) {
+  const bool ok = array.ndim() == 4 && array.shape(0) == n[0] && array.shape(1) == n[1] &&
+                  array.shape(2) == n[2] && array.shape(3) == 3;
+  if (!ok) {
+    std::ostringstream shape;
+    shape << "(";
+    for (py::ssize_t d = 0; d < array.ndim(); ++d) {
+      shape << (d > 0 ? ", " : "") << array.shape(d);
+    }
+    shape << ")";
+    std::ostringstream allowed;
+    allowed << "an array of shape (" << n[0] << ", " << n[1] << ", " << n[2] << ", 3)";
+    throw_parameter_error("LBFluid", std::string(name) + " shape", shape.str(), allowed.str());
+  }
+  return {array.data(), array.data() + array.size()};
+}
+
+std::array<py::ssize_t, 4> vector_shape(const lb::LBFluid& fluid) {
+  const auto n = fluid.shape();
+  return {n[0], n[1], n[2], 3};
+}
+
+std::array<py::ssize_t, 3> scalar_shape(const lb::LBFluid& fluid) {
+  const auto n = fluid.shape();
+  return {n[0], n[1], n[2]};
+}
+
+} // namespace
+
+void bind_lb(py::module_& module) {
+  py::class_<lb::LBFluid, std::shared_ptr<lb::LBFluid>>(
+      module, "LBFluid",
+      "D3Q19 lattice-Boltzmann fluid (BGK or TRT collision, Guo forcing, halfway bounce-back).")
+      .def(py::init([](double agrid, double tau, double density, double kinematic_viscosity,
+                       std::string collision, double magic_parameter,
+                       std::array<double, 3> ext_force_density) {
+             lb::LBParameters parameters;
+             parameters.agrid = agrid;
+             parameters.tau = tau;
+             parameters.density = density;
+             parameters.kinematic_viscosity = kinematic_viscosity;
+             parameters.collision = std::move(collision);
+             parameters.magic_parameter = magic_parameter;
+             parameters.ext_force_density = ext_force_density;
+             return std::make_shared<lb::LBFluid>(parameters);
+           }),
+           py::kw_only(), py::arg("agrid") = 1.0, py::arg("tau") = 1.0, py::arg("density") = 1.0,
+           py::arg("kinematic_viscosity") = 1.0 / 6.0, py::arg("collision") = "trt",
+           py::arg("magic_parameter") = 3.0 / 16.0,
+           py::arg("ext_force_density") = std::array<double, 3>{0.0, 0.0, 0.0})
+      .def("get_params",
+           [](const lb::LBFluid& fluid) {
+             const auto& p = fluid.units().parameters();
+             py::dict d;
+             d["agrid"] = p.agrid;
+             d["tau"] = p.tau;
+             d["density"] = p.density;
+             d["kinematic_viscosity"] = p.kinematic_viscosity;
+             d["collision"] = p.collision;
+             d["magic_parameter"] = p.magic_parameter;
+             d["ext_force_density"] = p.ext_force_density;
+             return d;
+           },
+           "The construction parameters as a dict.")
+      .def_property_readonly("agrid", [](const lb::LBFluid& f) { return f.units().parameters().agrid; })
+      .def_property_readonly("tau", [](const lb::LBFluid& f) { return f.units().parameters().tau; })
+      .def_property_readonly("kinematic_viscosity",
+                             [](const lb::LBFluid& f) { return f.units().parameters().kinematic_viscosity; })
+      .def_property_readonly("collision", [](const lb::LBFluid& f) { return f.units().parameters().collision; })
+      .def_property_readonly("magic_parameter",
+                             [](const lb::LBFluid& f) { return f.units().parameters().magic_parameter; })
+      .def_property_readonly("relaxation_time",
+                             [](const lb::LBFluid& f) { return f.units().relaxation_time(); },
+                             "Lattice relaxation time tau_lb = 3 nu tau / agrid^2 + 1/2.")
+      .def_property("ext_force_density", &lb::LBFluid::ext_force_density,
+                    &lb::LBFluid::set_ext_force_density)
+      .def_property_readonly("attached", &lb::LBFluid::attached)
+      .def_property_readonly("shape", &lb::LBFluid::shape, "Lattice nodes per axis (nx, ny, nz).")
+      .def_property_readonly("fluid_node_count", &lb::LBFluid::fluid_node_count)
+      .def("add_boundary", &lb::LBFluid::add_boundary, py::arg("shape"),
+           "Marks the nodes inside `shape` solid (halfway bounce-back).")
+      .def_property_readonly("boundaries", &lb::LBFluid::boundaries)
+      .def_property_readonly(
+          "boundary_mask",
+          [](const lb::LBFluid& fluid) {
+            const auto& mask = fluid.boundary_mask();
+            const auto shape = scalar_shape(fluid);
+            py::array_t<bool> out(std::vector<py::ssize_t>(shape.begin(), shape.end()));
+            std::transform(mask.begin(), mask.end(), out.mutable_data(),
+                           [](std::uint8_t v) { return v != 0; });
+            return out;
+          },
+          "Boolean array (nx, ny, nz), True at solid nodes.")
+      .def_property_readonly(
+          "density",
+          [](const lb::LBFluid& fluid) { return to_numpy(fluid.density(), scalar_shape(fluid)); },
+          "Density per node, shape (nx, ny, nz).")
+      .def_property(
+          "velocity",
+          [](const lb::LBFluid& fluid) { return to_numpy(fluid.velocity(), vector_shape(fluid)); },
+          [](lb::LBFluid& fluid, const DoubleArray& array) {
+            fluid.set_velocity(checked_field(array, fluid.shape(), "velocity"));
+          },
+          "Velocity per node (nx, ny, nz, 3), half-force corrected; assigning sets equilibrium.")
+      .def_property(
+          "force_density",
+          [](const lb::LBFluid& fluid) {
+            return to_numpy(fluid.force_density_field(), vector_shape(fluid));
+          },
+          [](lb::LBFluid& fluid, const std::optional<DoubleArray>& array) {
+            if (!array) {
+              fluid.clear_force_density_field();
+              return;
+            }
+            fluid.set_force_density_field(checked_field(*array, fluid.shape(), "force_density"));
+          },
+          "Per-node force density field (nx, ny, nz, 3), added to ext_force_density; None "
+          "switches it off.")
+      .def_property_readonly("has_force_density_field", &lb::LBFluid::has_force_density_field)
+      .def("total_mass", &lb::LBFluid::total_mass)
+      .def("total_momentum", &lb::LBFluid::total_momentum);
+}
+
+} // namespace cortexflow::bindings

@@ -1,0 +1,35 @@
+// The pybind11 module cortexflow._core. Error mapping (DESIGN.md section 9): ParameterError ->
+// ValueError, SimulationError -> RuntimeError; any other C++ exception -> RuntimeError, so a
+// script never sees a crash or an abort.
+
+#include "bindings.hpp"
+
+#include "system/build_info.hpp"
+#include "utils/errors.hpp"
+
+#include <omp.h>
+#include <pybind11/stl.h>
+
+namespace py = pybind11;
+
+PYBIND11_MODULE(_core, module) {
+  module.doc() = "cortexflow engine core (C++)";
+  py::register_exception_translator([](std::exception_ptr pointer) {
+    try {
+      if (pointer) {
+        std::rethrow_exception(pointer);
+      }
+    } catch (const cortexflow::ParameterError& error) {
+      PyErr_SetString(PyExc_ValueError, error.what());
+    } catch (const cortexflow::SimulationError& error) {
+      PyErr_SetString(PyExc_RuntimeError, error.what());
+    }
+  });
+  module.def("build_info", &cortexflow::system::build_info,
+             "Versions of cortexflow and of the libraries it was built with.");
+  module.def("set_num_threads", [](int threads) { omp_set_num_threads(threads); });
+  module.def("get_num_threads", []() { return omp_get_max_threads(); });
+  cortexflow::bindings::bind_geometry(module);
+  cortexflow::bindings::bind_lb(module);
+  cortexflow::bindings::bind_system(module);
+}

@@ -1,0 +1,29 @@
+# All tests run from one ctest call; labels: unit (GoogleTest), python (pytest API tests),
+# validation (physics against analytic solutions, reduced size unless CORTEXFLOW_FULL_VALIDATION=1),
+# style (clang-format), docs (Sphinx, warnings as errors).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(cortexflow_unit_tests
+  unit/test_d3q19.cpp
+  unit/test_collision.cpp
+  unit/test_streaming.cpp
+  unit/test_shapes.cpp
+  unit/test_random.cpp
+)
+target_link_libraries(cortexflow_unit_tests PRIVATE cortexflow_core cortexflow_options GTest::gtest_main)
+gtest_discover_tests(cortexflow_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+set(CORTEXFLOW_PYTEST ${PROJECT_BINARY_DIR}/pycortexflow -m pytest -q -p no:cacheprovider)
+add_test(NAME python_api COMMAND ${CORTEXFLOW_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set_tests_properties(python_api PROPERTIES LABELS python)
+add_test(NAME validation_lb COMMAND ${CORTEXFLOW_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/validation)
+set_tests_properties(validation_lb PROPERTIES LABELS validation TIMEOUT 1500)
+
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  add_test(NAME clang_format
+    COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
+  set_tests_properties(clang_format PROPERTIES LABELS style)
+endif()

@@ -1,0 +1,116 @@
+// Push streaming with periodic halo closure and halfway bounce-back, run through the real
+// kernel with zero relaxation rates (then the collision is the identity and only streaming
+// remains).
+
+#include "lb/d3q19.hpp"
+#include "lb/stream_collide.hpp"
+#include "lb/streaming_plan.hpp"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace {
+
+using namespace cortexflow::lb;
+
+struct Streamer {
+  LatticeBlock block;
+  StreamingPlan plan;
+  std::vector<double> a, b;
+
+  Streamer(std::array<int, 3> n, const std::vector<std::uint8_t>& solid, std::array<bool, 3> periodic)
+      : block(n), plan(block, solid, periodic),
+        a(static_cast<std::size_t>(block.padded_count()) * d3q19::q, background),
+        b(a.size(), background) {}
+
+  // A uniform background keeps every density positive, so the (zero-rate) collision stays
+  // finite; markers are added on top of it.
+  static constexpr double background = 1.0;
+
+  void step() {
+    stream_collide<double, ForcingMode::none>(block, plan.fluid_runs(), a.data(), b.data(),
+                                              RelaxationRates{0.0, 0.0}, ForceInput<double>{});
+    a.swap(b);
+    plan.halo_copies().apply(a.data());
+    plan.bounce_back().apply(a.data());
+  }
+  double& at(int i, int x, int y, int z) {
+    return a[static_cast<std::size_t>(i * block.padded_count() + block.index(x, y, z))];
+  }
+};
+
+int wrap(int v, int n) { return ((v % n) + n) % n; }
+
+TEST(Streaming, EveryPopulationMovesOneLinkPerStep) {
+  const std::array<int, 3> n = {5, 4, 3};
+  Streamer s(n, std::vector<std::uint8_t>(60, 0), {true, true, true});
+  for (int i = 0; i < d3q19::q; ++i) {
+    s.at(i, 0, 0, 0) += 1.0 + i;
+  }
+  s.step();
+  for (int i = 0; i < d3q19::q; ++i) {
+    const auto& c = d3q19::c[static_cast<std::size_t>(i)];
+    EXPECT_DOUBLE_EQ(s.at(i, wrap(c[0], n[0]), wrap(c[1], n[1]), wrap(c[2], n[2])),
+                     Streamer::background + 1.0 + i)
+        << i;
+  }
+}
+
+TEST(Streaming, PopulationsReturnAroundThePeriodicBox) {
+  const int length = 6;
+  Streamer s({length, length, length}, std::vector<std::uint8_t>(216, 0), {true, true, true});
+  for (int i = 0; i < d3q19::q; ++i) {
+    s.at(i, 2, 3, 1) += 1.0 + i;
+  }
+  for (int n = 0; n < length; ++n) {
+    s.step();
+  }
+  double total = Streamer::background * d3q19::q * length * length * length;
+  for (int i = 0; i < d3q19::q; ++i) {
+    EXPECT_DOUBLE_EQ(s.at(i, 2, 3, 1), Streamer::background + 1.0 + i) << i;
+    total += 1.0 + i;
+  }
+  // Nothing was duplicated on the way: the interior holds exactly the start values.
+  double interior = 0.0;
+  for (int i = 0; i < d3q19::q; ++i) {
+    for (int x = 0; x < length; ++x) {
+      for (int y = 0; y < length; ++y) {
+        for (int z = 0; z < length; ++z) {
+          interior += s.at(i, x, y, z);
+        }
+      }
+    }
+  }
+  EXPECT_DOUBLE_EQ(interior, total);
+}
+
+TEST(Streaming, HalfwayBounceBackReflectsAtSolidNodes) {
+  // Solid layer at y = 0; a population heading into it comes back reversed one step later.
+  const std::array<int, 3> n = {3, 4, 3};
+  std::vector<std::uint8_t> solid(36, 0);
+  for (int x = 0; x < 3; ++x) {
+    for (int z = 0; z < 3; ++z) {
+      solid[static_cast<std::size_t>((x * 4 + 0) * 3 + z)] = 1;
+    }
+  }
+  Streamer s(n, solid, {true, true, true});
+  const int down = 4;      // c = (0, -1, 0)
+  const int down_east = 8; // c = (-1, -1, 0)
+  s.at(down, 1, 1, 1) += 2.0;
+  s.at(down_east, 1, 1, 1) += 3.0;
+  s.step();
+  EXPECT_DOUBLE_EQ(s.at(d3q19::opposite(down), 1, 1, 1), Streamer::background + 2.0);
+  EXPECT_DOUBLE_EQ(s.at(d3q19::opposite(down_east), 1, 1, 1), Streamer::background + 3.0);
+}
+
+TEST(Streaming, NonPeriodicAxisActsAsHalfwayWall) {
+  const std::array<int, 3> n = {2, 3, 2};
+  Streamer s(n, std::vector<std::uint8_t>(12, 0), {true, false, true});
+  const int up = 3; // c = (0, 1, 0)
+  s.at(up, 0, 2, 0) += 5.0;
+  s.step();
+  EXPECT_DOUBLE_EQ(s.at(d3q19::opposite(up), 0, 2, 0), Streamer::background + 5.0);
+}
+
+} // namespace
