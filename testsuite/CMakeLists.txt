@@ -16,7 +16,8 @@ gtest_discover_tests(cortexflow_unit_tests PROPERTIES LABELS unit DISCOVERY_TIME
 
 set(CORTEXFLOW_PYTEST ${PROJECT_BINARY_DIR}/pycortexflow -m pytest -q -p no:cacheprovider)
 add_test(NAME python_api COMMAND ${CORTEXFLOW_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/python)
-set_tests_properties(python_api PROPERTIES LABELS python)
+set_tests_properties(python_api PROPERTIES LABELS python
+  ENVIRONMENT "CORTEXFLOW_BUILD_DIR=${PROJECT_BINARY_DIR};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 add_test(NAME validation_lb COMMAND ${CORTEXFLOW_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/validation)
 set_tests_properties(validation_lb PROPERTIES LABELS validation TIMEOUT 1500)
 

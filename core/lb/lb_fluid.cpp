@@ -387,31 +387,45 @@ std::array<double, 3> LBFluid::total_momentum() const {
   return {sum[0] * to_physical, sum[1] * to_physical, sum[2] * to_physical};
 }
 
-void LBFluid::check_finite(std::int64_t step) const {
+void LBFluid::check_state(std::int64_t step) const {
   const auto& runs = plan_->fluid_runs();
   const auto& n = block_->interior();
   const Index count = block_->padded_count();
+  // Largest squared lattice speed |j / rho|^2; NaN propagates through the max as "not < 1".
+  double max_speed_sq = 0.0;
   bool finite = true;
-#pragma omp parallel for schedule(static) reduction(&& : finite)
+#pragma omp parallel for schedule(static) reduction(max : max_speed_sq) reduction(&& : finite)
   for (Index row = 0; row < Index{n[0]} * n[1]; ++row) {
     const Index base = block_->index(static_cast<int>(row / n[1]), static_cast<int>(row % n[1]), 0);
     for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
          r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
-      double sum = 0.0;
-      for (int i = 0; i < d3q19::q; ++i) {
-        for (int z = runs.z_begin[static_cast<std::size_t>(r)];
-             z < runs.z_end[static_cast<std::size_t>(r)]; ++z) {
-          sum += populations_[static_cast<std::size_t>(i * count + base + z)];
+      for (int z = runs.z_begin[static_cast<std::size_t>(r)];
+           z < runs.z_end[static_cast<std::size_t>(r)]; ++z) {
+        double rho = 0.0;
+        std::array<double, 3> j{};
+        for (int i = 0; i < d3q19::q; ++i) {
+          const double f = populations_[static_cast<std::size_t>(i * count + base + z)];
+          const auto& c = d3q19::c[static_cast<std::size_t>(i)];
+          rho += f;
+          j[0] += c[0] * f;
+          j[1] += c[1] * f;
+          j[2] += c[2] * f;
         }
+        const double speed_sq = (j[0] * j[0] + j[1] * j[1] + j[2] * j[2]) / (rho * rho);
+        finite = finite && std::isfinite(speed_sq) && rho > 0.0;
+        max_speed_sq = std::max(max_speed_sq, std::isfinite(speed_sq) ? speed_sq : 0.0);
       }
-      finite = finite && std::isfinite(sum);
     }
   }
-  if (!finite) {
+  // A lattice speed of 1 is a Mach number of sqrt(3): no LB state there means anything.
+  if (!finite || max_speed_sq >= 1.0) {
     std::ostringstream message;
-    message << "LBFluid: the fluid became unstable (non-finite populations) by step " << step
-            << "; lower the driving force or the velocity (Mach number u/c_s well below 0.1), or "
-               "raise the relaxation time (kinematic_viscosity * tau / agrid^2 = "
+    message.precision(3);
+    message << "LBFluid: the fluid became unstable by step " << step << " ("
+            << (finite ? "lattice speed " + format_value(std::sqrt(max_speed_sq)) + " >= 1"
+                       : std::string("non-finite or non-positive density"))
+            << "); lower the driving force or the velocity (Mach number u/c_s well below 0.1), "
+               "or raise the lattice viscosity (kinematic_viscosity * tau / agrid^2 = "
             << units_.lattice_viscosity() << ")";
     throw SimulationError(message.str());
   }

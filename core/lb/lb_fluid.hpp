@@ -78,8 +78,9 @@ public:
   /// half-force term, so with a body force F it grows by exactly F V t).
   [[nodiscard]] double total_mass() const;
   [[nodiscard]] std::array<double, 3> total_momentum() const;
-  /// Throws SimulationError when any population is not finite (an unstable run).
-  void check_finite(std::int64_t step) const;
+  /// Throws SimulationError when the state is unstable: a non-finite or non-positive density
+  /// or a lattice speed |u| >= 1 (Mach sqrt(3)) at any fluid node.
+  void check_state(std::int64_t step) const;
 
   [[nodiscard]] std::int64_t fluid_node_count() const { return plan().fluid_count(); }
   /// Incremented whenever the set of effects this fluid needs may have changed.

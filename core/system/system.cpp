@@ -70,7 +70,7 @@ void System::integrate(std::int64_t steps) {
     ++steps_since_reset_;
   }
   if (lb_ && steps > 0) {
-    lb_->check_finite(step_);
+    lb_->check_state(step_);
   }
 }
 

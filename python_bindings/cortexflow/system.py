@@ -38,7 +38,7 @@ class Integrator:
 
         ``progress``: None shows a tqdm bar when stderr is a terminal, True always, False never.
         Raises ValueError for a bad ``steps`` and RuntimeError when the simulation becomes
-        unstable (the state up to the last good chunk is kept).
+        unstable (the fluid state is left as it was at the failing check).
         """
         if isinstance(steps, bool) or not isinstance(steps, numbers.Integral) or steps < 0:
             raise ValueError(f"integrator.run: steps = {steps!r} is not allowed; allowed: an integer >= 0")
@@ -109,15 +109,21 @@ class System:
             raise ValueError(f"System: time_step = {time_step!r} is not allowed; allowed: a finite number > 0")
         self._core = _core.System(box_l=box_l, time_step=float(time_step), periodic=periodic, seed=int(seed))
         self.integrator = Integrator(self)
+        # The Python object of the attached fluid is kept so that system.lb returns it (with its
+        # Python-level conveniences), not a bare wrapper of the C++ object.
+        self._lb = None
 
     @property
     def lb(self):
         """The attached lattice-Boltzmann fluid, or None."""
-        return self._core.lb
+        return self._lb
 
     @lb.setter
     def lb(self, fluid):
+        if fluid is not None and not isinstance(fluid, _core.LBFluid):
+            raise ValueError(f"System: lb = {fluid!r} is not allowed; allowed: a cortexflow.LBFluid or None")
         self._core.set_lb(fluid)
+        self._lb = fluid
 
     @property
     def box_l(self):

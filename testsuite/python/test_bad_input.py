@@ -1,0 +1,143 @@
+"""Bad input: each case raises ValueError with a message that names the parameter and says
+what is allowed (never a crash or a silent NaN)."""
+
+import math
+
+import pytest
+
+import cortexflow as cf
+
+
+def test_relaxation_time_at_one_half_zero_viscosity():
+    with pytest.raises(ValueError, match=r"kinematic_viscosity = 0 .*relaxation time.*1/2"):
+        cf.LBFluid(kinematic_viscosity=0.0)
+
+
+def test_relaxation_time_below_one_half_negative_viscosity():
+    with pytest.raises(ValueError, match=r"kinematic_viscosity = -0.1 .*allowed: a finite number > 0"):
+        cf.LBFluid(kinematic_viscosity=-0.1)
+
+
+def test_negative_density():
+    with pytest.raises(ValueError, match=r"density = -1 .*> 0"):
+        cf.LBFluid(density=-1.0)
+
+
+def test_zero_agrid_and_tau():
+    with pytest.raises(ValueError, match=r"agrid = 0 "):
+        cf.LBFluid(agrid=0.0)
+    with pytest.raises(ValueError, match=r"tau = -1 "):
+        cf.LBFluid(tau=-1.0)
+
+
+def test_box_not_a_multiple_of_agrid():
+    system = cf.System(box_l=[10.0, 10.5, 10.0], time_step=1.0)
+    with pytest.raises(ValueError, match=r"box_l\[1\] = 10.5 .*multiple of agrid = 1"):
+        system.lb = cf.LBFluid(agrid=1.0)
+    assert system.lb is None
+
+
+def test_tau_not_a_multiple_of_time_step():
+    system = cf.System(box_l=[4, 4, 4], time_step=0.3)
+    with pytest.raises(ValueError, match=r"tau = 1 .*multiple of the system time_step"):
+        system.lb = cf.LBFluid(tau=1.0)
+
+
+@pytest.mark.parametrize("name", ["agrid", "tau", "density", "kinematic_viscosity", "magic_parameter"])
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
+def test_non_finite_lb_parameters(name, value):
+    with pytest.raises(ValueError, match=name):
+        cf.LBFluid(**{name: value})
+
+
+@pytest.mark.parametrize("value", [math.nan, math.inf])
+def test_non_finite_force(value):
+    with pytest.raises(ValueError, match=r"ext_force_density\[1\]"):
+        cf.LBFluid(ext_force_density=(0.0, value, 0.0))
+
+
+@pytest.mark.parametrize("box_l", [[math.nan, 1, 1], [1, math.inf, 1], [1, 1, -2], [1, 1, 0]])
+def test_bad_box(box_l):
+    with pytest.raises(ValueError, match=r"box_l\[\d\]"):
+        cf.System(box_l=box_l, time_step=1.0)
+
+
+@pytest.mark.parametrize("time_step", [0.0, -1.0, math.nan, math.inf])
+def test_bad_time_step(time_step):
+    with pytest.raises(ValueError, match="time_step"):
+        cf.System(box_l=[4, 4, 4], time_step=time_step)
+
+
+def test_wall_outside_the_box():
+    system = cf.System(box_l=[4, 8, 4], time_step=1.0)
+    system.lb = cf.LBFluid()
+    with pytest.raises(ValueError, match=r"Wall: dist = 9 .*cuts the box: 0 <= dist < 8"):
+        system.lb.add_boundary(cf.shapes.Wall(normal=(0, 1, 0), dist=9.0))
+    # A refused shape is not kept.
+    assert len(system.lb.boundaries) == 0
+
+
+def test_wall_outside_the_box_given_before_attaching():
+    lb = cf.LBFluid()
+    lb.add_boundary(cf.shapes.Wall(normal=(1, 0, 0), dist=-3.0))
+    system = cf.System(box_l=[4, 4, 4], time_step=1.0)
+    with pytest.raises(ValueError, match=r"Wall: dist = -3"):
+        system.lb = lb
+
+
+def test_boundaries_that_leave_no_fluid():
+    system = cf.System(box_l=[4, 8, 4], time_step=1.0)
+    system.lb = cf.LBFluid()
+    system.lb.add_boundary(cf.shapes.Wall(normal=(0, 1, 0), dist=4.0))
+    with pytest.raises(ValueError, match="no fluid node"):
+        system.lb.add_boundary(cf.shapes.Wall(normal=(0, -1, 0), dist=-4.0))
+    assert len(system.lb.boundaries) == 1
+
+
+def test_zero_wall_normal_and_pipe_radius():
+    with pytest.raises(ValueError, match=r"normal = .*non-zero vector"):
+        cf.shapes.Wall(normal=(0, 0, 0), dist=1.0)
+    with pytest.raises(ValueError, match=r"radius = -2 "):
+        cf.shapes.Pipe(center=(1, 1, 1), axis=(0, 0, 1), radius=-2.0)
+    with pytest.raises(ValueError, match=r"axis"):
+        cf.shapes.Pipe(center=(1, 1, 1), axis=(0, 0, 0), radius=2.0)
+
+
+def test_unknown_collision_name():
+    with pytest.raises(ValueError, match=r"collision = 'mrt2' .*one of 'bgk', 'trt'"):
+        cf.LBFluid(collision="mrt2")
+
+
+def test_bad_steps():
+    system = cf.System(box_l=[4, 4, 4], time_step=1.0)
+    for steps in (-1, 1.5, "10", True):
+        with pytest.raises(ValueError, match="steps"):
+            system.integrator.run(steps)
+
+
+def test_bad_field_shapes():
+    system = cf.System(box_l=[4, 4, 4], time_step=1.0)
+    system.lb = cf.LBFluid()
+    with pytest.raises(ValueError, match=r"velocity shape .*broadcasts to \(4, 4, 4, 3\)"):
+        system.lb.velocity = [[1.0, 2.0]]
+    with pytest.raises(ValueError, match=r"velocity entry = nan"):  # checked in C++
+        system.lb.velocity = (math.nan, 0, 0)
+    with pytest.raises(ValueError, match=r"force_density"):
+        system.lb.force_density = (0, math.inf, 0)
+
+
+def test_fields_need_an_attached_fluid():
+    lb = cf.LBFluid()
+    with pytest.raises(ValueError, match="attach"):
+        lb.velocity  # noqa: B018
+    with pytest.raises(ValueError, match="attach"):
+        lb.velocity = (0, 0, 0)
+
+
+def test_bad_system_arguments():
+    with pytest.raises(ValueError, match="periodic"):
+        cf.System(box_l=[4, 4, 4], time_step=1.0, periodic=(True, True))
+    with pytest.raises(ValueError, match="seed"):
+        cf.System(box_l=[4, 4, 4], time_step=1.0, seed=-1)
+    with pytest.raises(ValueError, match="box_l"):
+        cf.System(box_l=[4, 4], time_step=1.0)

@@ -1,0 +1,63 @@
+"""The launchers: build/cortexflow (--version, run) and build/pycortexflow (also under mpiexec)."""
+
+import json
+import os
+import pathlib
+import subprocess
+
+BUILD = pathlib.Path(__file__).resolve().parents[2] / "build"
+if os.environ.get("CORTEXFLOW_BUILD_DIR"):
+    BUILD = pathlib.Path(os.environ["CORTEXFLOW_BUILD_DIR"])
+
+
+def run(args, **kwargs):
+    return subprocess.run(args, capture_output=True, text=True, timeout=300, **kwargs)
+
+
+def test_version_lists_the_libraries():
+    result = run([str(BUILD / "cortexflow"), "--version"])
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith("cortexflow 0.")
+    assert "hdf5:" in result.stdout and "fftw:" in result.stdout
+
+
+def test_default_run_writes_profile_plot_and_summary(tmp_path):
+    out = tmp_path / "out"
+    result = run([str(BUILD / "cortexflow"), "run", "--out", str(out), "--width", "8", "--no-progress"])
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["steps"] > 0 and summary["mlups"] > 0 and summary["wall_time_s"] > 0
+    assert summary["l2_relative_error"] < 1e-8  # TRT, Lambda = 3/16: exact (see validation)
+    assert (out / "profile.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rows = (out / "profile.csv").read_text().splitlines()
+    assert rows[0] == "y,u_simulated,u_analytic" and len(rows) == 1 + 10
+
+
+def test_run_rejects_a_bad_width(tmp_path):
+    result = run([str(BUILD / "cortexflow"), "run", "--out", str(tmp_path), "--width", "1"])
+    assert result.returncode != 0
+    assert "--width 1 is not allowed" in result.stderr
+
+
+def test_pycortexflow_runs_a_script(tmp_path):
+    script = tmp_path / "script.py"
+    script.write_text("import cortexflow as cf\nprint('ok', cf.__version__)\n")
+    result = run([str(BUILD / "pycortexflow"), str(script)], env={k: v for k, v in os.environ.items()
+                                                                   if k != "PYTHONPATH"})
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith("ok 0.")
+
+
+def test_pycortexflow_under_mpiexec(tmp_path):
+    script = tmp_path / "mpi_script.py"
+    script.write_text(
+        "import cortexflow as cf\n"
+        "s = cf.System(box_l=[4, 4, 4], time_step=1.0)\n"
+        "s.lb = cf.LBFluid()\n"
+        "s.integrator.run(5)\n"
+        "print('rank done', s.step)\n")
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+               OMPI_MCA_rmaps_base_oversubscribe="1")
+    result = run(["mpiexec", "-n", "2", str(BUILD / "pycortexflow"), str(script)], env=env)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert result.stdout.count("rank done 5") == 2

@@ -1,0 +1,134 @@
+"""The LBFluid Python API: fields as NumPy arrays, setting velocity, force fields, masks."""
+
+import numpy as np
+import pytest
+
+import cortexflow as cf
+
+
+@pytest.fixture
+def periodic_fluid():
+    system = cf.System(box_l=[6, 5, 4], time_step=1.0)
+    lb = cf.LBFluid(density=1.2, kinematic_viscosity=0.1)
+    system.lb = lb
+    return system, lb
+
+
+def test_fields_have_the_documented_shapes(periodic_fluid):
+    _, lb = periodic_fluid
+    assert tuple(lb.shape) == (6, 5, 4)
+    assert lb.velocity.shape == (6, 5, 4, 3)
+    assert lb.density.shape == (6, 5, 4)
+    assert lb.boundary_mask.shape == (6, 5, 4) and lb.boundary_mask.dtype == bool
+    assert np.allclose(lb.density, 1.2)
+    assert np.allclose(lb.velocity, 0.0)
+
+
+def test_get_params_returns_the_construction_parameters():
+    lb = cf.LBFluid(agrid=0.5, tau=0.1, density=2.0, kinematic_viscosity=0.3, collision="bgk",
+                    ext_force_density=(1, 2, 3))
+    params = lb.get_params()
+    assert params["agrid"] == 0.5 and params["tau"] == 0.1 and params["collision"] == "bgk"
+    assert params["ext_force_density"] == [1, 2, 3] or tuple(params["ext_force_density"]) == (1, 2, 3)
+    # tau_lb = 3 nu tau / agrid^2 + 1/2
+    assert lb.relaxation_time == pytest.approx(3 * 0.3 * 0.1 / 0.25 + 0.5)
+
+
+def test_assigned_velocity_is_read_back(periodic_fluid):
+    _, lb = periodic_fluid
+    rng = np.random.default_rng(1)
+    u = rng.uniform(-0.02, 0.02, size=(6, 5, 4, 3))
+    lb.velocity = u
+    assert np.allclose(lb.velocity, u, atol=1e-15)
+    assert np.allclose(lb.density, 1.2, atol=1e-15)
+
+
+def test_assigned_velocity_accounts_for_the_half_force(periodic_fluid):
+    _, lb = periodic_fluid
+    lb.ext_force_density = (1e-3, 0, 0)
+    lb.velocity = (0.01, 0.0, 0.0)  # broadcast to every node
+    assert np.allclose(lb.velocity[..., 0], 0.01, atol=1e-15)
+
+
+def test_uniform_velocity_is_advected_unchanged_in_a_periodic_box(periodic_fluid):
+    system, lb = periodic_fluid
+    lb.velocity = (0.01, -0.02, 0.005)
+    system.integrator.run(20)
+    assert np.allclose(lb.velocity, (0.01, -0.02, 0.005), atol=1e-14)
+
+
+def test_velocity_and_force_units_follow_agrid_and_tau():
+    # u_lattice = u tau / agrid; f_lattice = f tau^2 / agrid. A uniform force in a periodic box
+    # accelerates every node by f / rho per unit time, whatever the units.
+    system = cf.System(box_l=[2.0, 2.0, 2.0], time_step=0.05)
+    lb = cf.LBFluid(agrid=0.5, tau=0.05, density=2.0, kinematic_viscosity=0.5,
+                    ext_force_density=(0.4, 0, 0))
+    system.lb = lb
+    system.integrator.run(10)
+    # After t = 0.5 (plus the half step of the half-force correction): u = f/rho (t + tau/2).
+    expected = 0.4 / 2.0 * (0.5 + 0.025)
+    assert np.allclose(lb.velocity[..., 0], expected, rtol=1e-12)
+    mass = lb.total_mass()
+    assert mass == pytest.approx(2.0 * 8.0, rel=1e-14)  # rho * box volume
+
+
+def test_force_density_field_acts_and_switches_off():
+    system = cf.System(box_l=[4, 4, 4], time_step=1.0)
+    lb = cf.LBFluid()
+    system.lb = lb
+    field = np.zeros((4, 4, 4, 3))
+    field[..., 1] = 1e-4
+    lb.force_density = field
+    assert lb.has_force_density_field
+    assert np.allclose(lb.force_density, field)
+    p0 = np.array(lb.total_momentum())
+    system.integrator.run(10)
+    gained = np.array(lb.total_momentum()) - p0
+    # Exact up to round-off of the 64-node sums (relative 1e-12).
+    assert gained == pytest.approx([0.0, 1e-4 * 64 * 10, 0.0], rel=1e-12, abs=1e-15)
+    lb.force_density = None
+    assert not lb.has_force_density_field
+    assert np.allclose(lb.force_density, 0.0)
+
+
+def test_boundary_mask_marks_the_wall_layers():
+    system = cf.System(box_l=[3, 10, 3], time_step=1.0)
+    lb = cf.LBFluid()
+    system.lb = lb
+    lb.add_boundary(cf.shapes.Wall(normal=(0, 1, 0), dist=2.0))
+    lb.add_boundary(cf.shapes.Wall(normal=(0, -1, 0), dist=-9.0))
+    mask = lb.boundary_mask[0, :, 0]
+    assert mask.tolist() == [True, True] + [False] * 7 + [True]
+    assert lb.fluid_node_count == 3 * 7 * 3
+    assert np.all(lb.velocity[lb.boundary_mask] == 0.0)
+
+
+def test_pipe_boundary_is_a_disc():
+    system = cf.System(box_l=[12, 12, 2], time_step=1.0)
+    lb = cf.LBFluid()
+    system.lb = lb
+    lb.add_boundary(cf.shapes.Pipe(center=(6, 6, 0), axis=(0, 0, 1), radius=4.0))
+    x = np.arange(12) + 0.5
+    r = np.hypot(x[:, None] - 6, x[None, :] - 6)
+    assert np.array_equal(lb.boundary_mask[:, :, 0], r > 4.0)
+
+
+def test_boundaries_given_before_attaching_are_applied():
+    lb = cf.LBFluid()
+    lb.add_boundary(cf.shapes.Wall(normal=(0, 1, 0), dist=1.0))
+    system = cf.System(box_l=[3, 6, 3], time_step=1.0)
+    system.lb = lb
+    assert lb.boundary_mask[0, :, 0].tolist() == [True] + [False] * 5
+    assert len(lb.boundaries) == 1
+
+
+def test_non_periodic_axis_is_a_wall_at_the_box_face():
+    # Non-periodic y: the box faces y = 0 and y = L are halfway walls; Poiseuille follows.
+    system = cf.System(box_l=[1, 12, 1], time_step=1.0, periodic=(True, False, True))
+    lb = cf.LBFluid(ext_force_density=(1e-6, 0, 0))
+    system.lb = lb
+    system.integrator.run_until_steady(tolerance=1e-11, check_every=200)
+    y = np.arange(12) + 0.5
+    analytic = 1e-6 / (2 / 6) * y * (12 - y)
+    # TRT with Lambda = 3/16 is exact for this flow (see the validation suite): round-off only.
+    assert np.allclose(lb.velocity[0, :, 0, 0], analytic, rtol=1e-8)
