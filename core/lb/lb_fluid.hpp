@@ -10,6 +10,7 @@
 #include "lb/lattice_block.hpp"
 #include "lb/lb_parameters.hpp"
 #include "lb/streaming_plan.hpp"
+#include "utils/aligned_allocator.hpp"
 
 #include <array>
 #include <cstdint>
@@ -87,8 +88,8 @@ public:
   [[nodiscard]] std::int64_t configuration_version() const { return configuration_version_; }
 
   /// Direct access for tests and couplings: populations, slot = i * padded_count + node.
-  [[nodiscard]] const std::vector<double>& populations() const { return populations_; }
-  std::vector<double>& populations() { return populations_; }
+  [[nodiscard]] const AlignedVector<double>& populations() const { return populations_; }
+  AlignedVector<double>& populations() { return populations_; }
 
 private:
   void require_attached(const char* what) const;
@@ -102,9 +103,9 @@ private:
   int steps_per_lb_step_ = 1;
   std::vector<std::shared_ptr<const geometry::Shape>> shapes_;
   std::vector<std::uint8_t> solid_;
-  std::vector<double> populations_;
-  std::vector<double> next_populations_;
-  std::array<std::vector<double>, 3> force_field_; ///< lattice units, per padded node
+  AlignedVector<double> populations_;
+  AlignedVector<double> next_populations_;
+  std::array<AlignedVector<double>, 3> force_field_; ///< lattice units, per padded node
   std::int64_t configuration_version_ = 0;
 };
 

@@ -14,8 +14,10 @@ struct Effect {
   std::string name;
   /// Runs the effect; the argument is the integrator step about to be completed.
   std::function<void(std::int64_t)> apply;
-  /// The effect runs on steps that are multiples of `period` (e.g. LB with tau = k time_step).
+  /// The effect runs on steps with step % period == phase (e.g. LB with tau = k time_step
+  /// runs every k-th step; a check every 100 steps runs at the end of each 100).
   int period = 1;
+  int phase = 0;
 };
 
 } // namespace cortexflow::system

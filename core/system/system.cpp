@@ -45,6 +45,11 @@ void System::rebuild_pipeline_if_needed() {
       pipeline_.push_back(
           {"lb_bounce_back", [fluid](std::int64_t) { fluid->apply_bounce_back(); }, period});
     }
+    // The stability check reads the whole lattice once, so it runs every
+    // stability_check_interval steps (1 % of a step's cost), at the end of the interval.
+    pipeline_.push_back({"lb_stability_check",
+                         [fluid](std::int64_t step) { fluid->check_state(step + 1); },
+                         stability_check_interval, stability_check_interval - 1});
   }
   for (const auto& effect : pipeline_) {
     timers_.try_emplace(effect.name);
@@ -59,7 +64,7 @@ void System::integrate(std::int64_t steps) {
   rebuild_pipeline_if_needed();
   for (std::int64_t n = 0; n < steps; ++n) {
     for (const auto& effect : pipeline_) {
-      if (step_ % effect.period != 0) {
+      if (step_ % effect.period != effect.phase) {
         continue;
       }
       const auto start = AccumulatingTimer::Clock::now();
@@ -68,9 +73,6 @@ void System::integrate(std::int64_t steps) {
     }
     ++step_;
     ++steps_since_reset_;
-  }
-  if (lb_ && steps > 0) {
-    lb_->check_state(step_);
   }
 }
 

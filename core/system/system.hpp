@@ -25,6 +25,9 @@ struct SystemParameters {
 
 class System {
 public:
+  /// Steps between two checks of the LB state for instability.
+  static constexpr int stability_check_interval = 100;
+
   explicit System(const SystemParameters& parameters);
 
   [[nodiscard]] const geometry::Box& box() const { return box_; }
@@ -37,8 +40,8 @@ public:
   void set_lb(std::shared_ptr<lb::LBFluid> fluid);
   [[nodiscard]] const std::shared_ptr<lb::LBFluid>& lb() const { return lb_; }
 
-  /// Advances `steps` integrator steps through the pipeline. Checks the state for finiteness
-  /// at the end and throws SimulationError (with the step) if the run became unstable.
+  /// Advances `steps` integrator steps through the pipeline. The stability check effect
+  /// throws SimulationError (with the step) if the run became unstable.
   void integrate(std::int64_t steps);
 
   /// Names of the effects in the pipeline, in execution order.

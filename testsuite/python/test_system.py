@@ -28,21 +28,23 @@ def test_pipeline_holds_only_enabled_effects():
     system = cf.System(box_l=[4, 6, 4], time_step=1.0)
     system.lb = cf.LBFluid()
     # Periodic box without boundaries: no bounce-back effect at all.
-    assert system.effects() == ["lb_collide_stream", "lb_periodic_halo"]
+    assert system.effects() == ["lb_collide_stream", "lb_periodic_halo", "lb_stability_check"]
     system.lb.add_boundary(cf.shapes.Wall(normal=(0, 1, 0), dist=1.0))
-    assert system.effects() == ["lb_collide_stream", "lb_periodic_halo", "lb_bounce_back"]
+    assert system.effects() == ["lb_collide_stream", "lb_periodic_halo", "lb_bounce_back",
+                                "lb_stability_check"]
 
 
 def test_timings_are_seconds_per_step_of_each_effect():
     system = cf.System(box_l=[8, 8, 8], time_step=1.0)
     system.lb = cf.LBFluid()
-    system.integrator.run(20)
+    system.integrator.run(200)
     timings = system.timings()
-    assert set(timings) == {"lb_collide_stream", "lb_periodic_halo"}
+    assert set(timings) == {"lb_collide_stream", "lb_periodic_halo", "lb_stability_check"}
     assert all(t > 0.0 for t in timings.values())
-    assert system.call_counts() == {"lb_collide_stream": 20, "lb_periodic_halo": 20}
+    assert system.call_counts() == {"lb_collide_stream": 200, "lb_periodic_halo": 200,
+                                    "lb_stability_check": 2}
     system.reset_timings()
-    assert system.call_counts() == {"lb_collide_stream": 0, "lb_periodic_halo": 0}
+    assert set(system.call_counts().values()) == {0}
     assert all(t == 0.0 for t in system.timings().values())
 
 
@@ -66,9 +68,9 @@ def test_unstable_run_raises_runtime_error():
     # A lattice force of 0.5 per step drives the velocity far beyond the speed of sound.
     system.lb = cf.LBFluid(kinematic_viscosity=0.01, ext_force_density=(0.5, 0, 0))
     system.lb.add_boundary(cf.shapes.Wall(normal=(0, 1, 0), dist=1.0))
-    with pytest.raises(RuntimeError, match="unstable.*step 10 "):
-        system.integrator.run(10)
-    assert system.step == 10
+    # The state is checked every 100 steps, at the end of each interval.
+    with pytest.raises(RuntimeError, match="unstable by step 100 "):
+        system.integrator.run(150)
 
 
 def test_random_high_velocity_blows_up_with_a_clear_error():

@@ -17,7 +17,7 @@ using namespace cortexflow::lb;
 struct Streamer {
   LatticeBlock block;
   StreamingPlan plan;
-  std::vector<double> a, b;
+  cortexflow::AlignedVector<double> a, b;
 
   Streamer(std::array<int, 3> n, const std::vector<std::uint8_t>& solid, std::array<bool, 3> periodic)
       : block(n), plan(block, solid, periodic),
@@ -29,7 +29,7 @@ struct Streamer {
   static constexpr double background = 1.0;
 
   void step() {
-    stream_collide<double, ForcingMode::none>(block, plan.fluid_runs(), a.data(), b.data(),
+    stream_collide<double, ForcingMode::none, false>(block, plan.fluid_runs(), a.data(), b.data(),
                                               RelaxationRates{0.0, 0.0}, ForceInput<double>{});
     a.swap(b);
     plan.halo_copies().apply(a.data());
