@@ -69,30 +69,35 @@ void bind_lb(py::module_& module) {
            py::arg("kinematic_viscosity") = 1.0 / 6.0, py::arg("collision") = "trt",
            py::arg("magic_parameter") = 3.0 / 16.0,
            py::arg("ext_force_density") = std::array<double, 3>{0.0, 0.0, 0.0})
-      .def("get_params",
-           [](const lb::LBFluid& fluid) {
-             const auto& p = fluid.units().parameters();
-             py::dict d;
-             d["agrid"] = p.agrid;
-             d["tau"] = p.tau;
-             d["density"] = p.density;
-             d["kinematic_viscosity"] = p.kinematic_viscosity;
-             d["collision"] = p.collision;
-             d["magic_parameter"] = p.magic_parameter;
-             d["ext_force_density"] = p.ext_force_density;
-             return d;
-           },
-           "The construction parameters as a dict.")
-      .def_property_readonly("agrid", [](const lb::LBFluid& f) { return f.units().parameters().agrid; })
+      .def(
+          "get_params",
+          [](const lb::LBFluid& fluid) {
+            const auto& p = fluid.units().parameters();
+            py::dict d;
+            d["agrid"] = p.agrid;
+            d["tau"] = p.tau;
+            d["density"] = p.density;
+            d["kinematic_viscosity"] = p.kinematic_viscosity;
+            d["collision"] = p.collision;
+            d["magic_parameter"] = p.magic_parameter;
+            d["ext_force_density"] = p.ext_force_density;
+            return d;
+          },
+          "The construction parameters as a dict.")
+      .def_property_readonly("agrid",
+                             [](const lb::LBFluid& f) { return f.units().parameters().agrid; })
       .def_property_readonly("tau", [](const lb::LBFluid& f) { return f.units().parameters().tau; })
-      .def_property_readonly("kinematic_viscosity",
-                             [](const lb::LBFluid& f) { return f.units().parameters().kinematic_viscosity; })
-      .def_property_readonly("collision", [](const lb::LBFluid& f) { return f.units().parameters().collision; })
-      .def_property_readonly("magic_parameter",
-                             [](const lb::LBFluid& f) { return f.units().parameters().magic_parameter; })
-      .def_property_readonly("relaxation_time",
-                             [](const lb::LBFluid& f) { return f.units().relaxation_time(); },
-                             "Lattice relaxation time tau_lb = 3 nu tau / agrid^2 + 1/2.")
+      .def_property_readonly(
+          "kinematic_viscosity",
+          [](const lb::LBFluid& f) { return f.units().parameters().kinematic_viscosity; })
+      .def_property_readonly("collision",
+                             [](const lb::LBFluid& f) { return f.units().parameters().collision; })
+      .def_property_readonly(
+          "magic_parameter",
+          [](const lb::LBFluid& f) { return f.units().parameters().magic_parameter; })
+      .def_property_readonly(
+          "relaxation_time", [](const lb::LBFluid& f) { return f.units().relaxation_time(); },
+          "Lattice relaxation time tau_lb = 3 nu tau / agrid^2 + 1/2.")
       .def_property("ext_force_density", &lb::LBFluid::ext_force_density,
                     &lb::LBFluid::set_ext_force_density)
       .def_property_readonly("attached", &lb::LBFluid::attached)

@@ -17,7 +17,9 @@ public:
 
   [[nodiscard]] const Vector3& lengths() const { return lengths_; }
   [[nodiscard]] const std::array<bool, 3>& periodic() const { return periodic_; }
-  [[nodiscard]] bool is_periodic(int axis) const { return periodic_[static_cast<std::size_t>(axis)]; }
+  [[nodiscard]] bool is_periodic(int axis) const {
+    return periodic_[static_cast<std::size_t>(axis)];
+  }
 
 private:
   Vector3 lengths_;

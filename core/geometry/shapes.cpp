@@ -37,7 +37,9 @@ Wall::Wall(const Vector3& normal, double dist)
   require_finite("Wall", "dist", dist_);
 }
 
-double Wall::signed_distance(const Vector3& point) const { return normal_.dot(point) - dist_; }
+double Wall::signed_distance(const Vector3& point) const {
+  return normal_.dot(point) - dist_;
+}
 
 void Wall::check_fits(const Box& box) const {
   // The plane must cut the box, else the wall is either all solid or absent.
@@ -54,8 +56,8 @@ void Wall::check_fits(const Box& box) const {
   if (!(dist_ >= lowest && dist_ < highest)) {
     std::ostringstream allowed;
     allowed.precision(12);
-    allowed << "a plane that cuts the box: " << lowest << " <= dist < " << highest
-            << " for normal " << format_vector(normal_);
+    allowed << "a plane that cuts the box: " << lowest << " <= dist < " << highest << " for normal "
+            << format_vector(normal_);
     throw_parameter_error("Wall", "dist", dist_, allowed.str());
   }
 }

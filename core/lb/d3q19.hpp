@@ -42,6 +42,8 @@ inline constexpr std::array<double, q> w = {
     w_diagonal, w_diagonal, w_diagonal, w_diagonal, w_diagonal};
 
 /// Index of the direction opposite to i.
-constexpr int opposite(int i) { return i == 0 ? 0 : ((i % 2) == 1 ? i + 1 : i - 1); }
+constexpr int opposite(int i) {
+  return i == 0 ? 0 : ((i % 2) == 1 ? i + 1 : i - 1);
+}
 
 } // namespace cortexflow::lb::d3q19

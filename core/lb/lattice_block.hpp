@@ -45,8 +45,7 @@ public:
   [[nodiscard]] Index stride_x() const { return stride_x_; }
   [[nodiscard]] Index stride_y() const { return stride_y_; }
   [[nodiscard]] bool is_interior(int x, int y, int z) const {
-    return x >= 0 && x < interior_[0] && y >= 0 && y < interior_[1] && z >= 0 &&
-           z < interior_[2];
+    return x >= 0 && x < interior_[0] && y >= 0 && y < interior_[1] && z >= 0 && z < interior_[2];
   }
 
 private:

@@ -47,7 +47,9 @@ const StreamingPlan& LBFluid::plan() const {
   return *plan_;
 }
 
-std::array<int, 3> LBFluid::shape() const { return block().interior(); }
+std::array<int, 3> LBFluid::shape() const {
+  return block().interior();
+}
 
 const std::vector<std::uint8_t>& LBFluid::boundary_mask() const {
   require_attached("boundary_mask");
@@ -133,7 +135,8 @@ void LBFluid::rebuild_boundaries() {
   if (plan.fluid_count() == 0) {
     throw ParameterError("LBFluid: the boundaries leave no fluid node in the box; check the "
                          "shapes' positions and sizes (last added: " +
-                         (shapes_.empty() ? std::string("none") : shapes_.back()->describe()) + ")");
+                         (shapes_.empty() ? std::string("none") : shapes_.back()->describe()) +
+                         ")");
   }
   // The state is the set of populations at fluid nodes; halo and solid slots only buffer
   // populations during a step, so a new plan needs no change of the state.
@@ -179,9 +182,13 @@ void LBFluid::collide_and_stream() {
   populations_.swap(next_populations_);
 }
 
-void LBFluid::close_periodic_halo() { plan_->halo_copies().apply(populations_.data()); }
+void LBFluid::close_periodic_halo() {
+  plan_->halo_copies().apply(populations_.data());
+}
 
-void LBFluid::apply_bounce_back() { plan_->bounce_back().apply(populations_.data()); }
+void LBFluid::apply_bounce_back() {
+  plan_->bounce_back().apply(populations_.data());
+}
 
 void LBFluid::set_ext_force_density(const std::array<double, 3>& force_density) {
   LBParameters parameters = units_.parameters();

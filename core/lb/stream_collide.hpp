@@ -48,8 +48,7 @@ namespace detail {
 template <class T> struct RowScratch {
   AlignedVector<T> rest_term, ux, uy, uz, jx, jy, jz, fx, fy, fz, uf, out_a, out_b;
   void resize(std::size_t n) {
-    for (auto* v : {&rest_term, &ux, &uy, &uz, &jx, &jy, &jz, &fx, &fy, &fz, &uf, &out_a,
-                    &out_b}) {
+    for (auto* v : {&rest_term, &ux, &uy, &uz, &jx, &jy, &jz, &fx, &fy, &fz, &uf, &out_a, &out_b}) {
       v->resize(n);
     }
   }
@@ -76,8 +75,8 @@ template <int cx, int cy, int cz, class T> inline T lattice_dot(T vx, T vy, T vz
 
 template <class T, ForcingMode mode, bool nontemporal, int pair>
 inline void collide_pair(const T* __restrict src, T* __restrict dst, Index count,
-                         const LatticeBlock& block, Index base, int z0, int z1,
-                         RowScratch<T>& s, T omega_even, T omega_odd) {
+                         const LatticeBlock& block, Index base, int z0, int z1, RowScratch<T>& s,
+                         T omega_even, T omega_odd) {
   constexpr int i = 2 * pair + 1;
   constexpr int o = i + 1;
   constexpr int cx = d3q19::c[i][0];
@@ -218,7 +217,8 @@ inline void stream_collide_run(const T* __restrict src, T* __restrict dst,
     (collide_pair<T, mode, nontemporal, pair>(src, dst, count, block, base, z0, z1, s, omega_even,
                                               omega_odd),
      ...);
-  }(std::make_integer_sequence<int, 9>{});
+  }
+  (std::make_integer_sequence<int, 9>{});
 }
 
 } // namespace detail

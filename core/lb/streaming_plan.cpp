@@ -30,8 +30,7 @@ StreamingPlan::StreamingPlan(const LatticeBlock& block, const std::vector<std::u
   // Solid status of any padded node: that of its periodic image, or solid outside a
   // non-periodic axis.
   auto padded_solid = [&](int x, int y, int z) {
-    if (!wrap(x, n[0], periodic[0]) || !wrap(y, n[1], periodic[1]) ||
-        !wrap(z, n[2], periodic[2])) {
+    if (!wrap(x, n[0], periodic[0]) || !wrap(y, n[1], periodic[1]) || !wrap(z, n[2], periodic[2])) {
       return true;
     }
     return interior_solid(x, y, z);

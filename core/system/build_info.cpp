@@ -21,7 +21,8 @@ std::map<std::string, std::string> build_info() {
   eigen << EIGEN_WORLD_VERSION << "." << EIGEN_MAJOR_VERSION << "." << EIGEN_MINOR_VERSION;
   info["eigen"] = eigen.str();
   std::ostringstream boost;
-  boost << BOOST_VERSION / 100000 << "." << BOOST_VERSION / 100 % 1000 << "." << BOOST_VERSION % 100;
+  boost << BOOST_VERSION / 100000 << "." << BOOST_VERSION / 100 % 1000 << "."
+        << BOOST_VERSION % 100;
   info["boost"] = boost.str();
   info["fftw"] = fftw_version;
   unsigned major = 0;

@@ -7,7 +7,9 @@ namespace cortexflow::system {
 
 namespace {
 
-geometry::Vector3 to_vector(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+geometry::Vector3 to_vector(const std::array<double, 3>& a) {
+  return {a[0], a[1], a[2]};
+}
 
 } // namespace
 
@@ -35,8 +37,8 @@ void System::rebuild_pipeline_if_needed() {
   if (lb_) {
     lb::LBFluid* fluid = lb_.get();
     const int period = fluid->steps_per_lb_step();
-    pipeline_.push_back({"lb_collide_stream", [fluid](std::int64_t) { fluid->collide_and_stream(); },
-                         period});
+    pipeline_.push_back(
+        {"lb_collide_stream", [fluid](std::int64_t) { fluid->collide_and_stream(); }, period});
     if (fluid->has_periodic_halo()) {
       pipeline_.push_back(
           {"lb_periodic_halo", [fluid](std::int64_t) { fluid->close_periodic_halo(); }, period});

@@ -12,14 +12,12 @@ template <class T, std::size_t alignment = 64> struct AlignedAllocator {
   using value_type = T;
   AlignedAllocator() noexcept = default;
   template <class U> AlignedAllocator(const AlignedAllocator<U, alignment>& /*other*/) noexcept {}
-  template <class U> struct rebind {
-    using other = AlignedAllocator<U, alignment>;
-  };
+  template <class U> struct rebind { using other = AlignedAllocator<U, alignment>; };
   T* allocate(std::size_t n) {
-    return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{alignment}));
+    return static_cast<T*>(::operator new (n * sizeof(T), std::align_val_t{alignment}));
   }
   void deallocate(T* p, std::size_t /*n*/) noexcept {
-    ::operator delete(p, std::align_val_t{alignment});
+    ::operator delete (p, std::align_val_t{alignment});
   }
   friend bool operator==(const AlignedAllocator&, const AlignedAllocator&) { return true; }
 };

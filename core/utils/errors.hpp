@@ -36,8 +36,8 @@ template <class T>
 [[noreturn]] void throw_parameter_error(std::string_view owner, std::string_view name,
                                         const T& value, std::string_view allowed) {
   std::ostringstream out;
-  out << owner << ": " << name << " = " << format_value(value) << " is not allowed; allowed: "
-      << allowed;
+  out << owner << ": " << name << " = " << format_value(value)
+      << " is not allowed; allowed: " << allowed;
   throw ParameterError(out.str());
 }
 

@@ -97,11 +97,10 @@ int main(int argc, char** argv) {
   for (const char* collision : {"trt", "bgk"}) {
     for (int size : sizes) {
       for (int threads : {1, 2}) {
-        benchmark::RegisterBenchmark(
-            ("lb/" + std::string(collision) + "/" + std::to_string(size) + "/" +
-             std::to_string(threads))
-                .c_str(),
-            [collision](benchmark::State& s) { lb_step(s, collision); })
+        benchmark::RegisterBenchmark(("lb/" + std::string(collision) + "/" + std::to_string(size) +
+                                      "/" + std::to_string(threads))
+                                         .c_str(),
+                                     [collision](benchmark::State& s) { lb_step(s, collision); })
             ->Args({size, threads})
             ->UseRealTime()
             ->Unit(benchmark::kMillisecond)
@@ -132,8 +131,8 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|\n");
   std::ofstream json(json_path);
   json << "{\n  \"bytes_per_update\": " << bytes_per_update
-       << ",\n  \"copy_bandwidth_bytes_per_s\": {\"1\": " << bandwidth[1] << ", \"2\": "
-       << bandwidth[2] << "},\n  \"results\": [\n";
+       << ",\n  \"copy_bandwidth_bytes_per_s\": {\"1\": " << bandwidth[1]
+       << ", \"2\": " << bandwidth[2] << "},\n  \"results\": [\n";
   for (std::size_t k = 0; k < results().size(); ++k) {
     const auto& r = results()[k];
     const double fraction = r.mlups * 1e6 * bytes_per_update / bandwidth[r.threads];

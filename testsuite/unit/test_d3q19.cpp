@@ -14,7 +14,9 @@ using namespace cortexflow::lb;
 
 constexpr double tolerance = 1e-15; // exact rational sums in double: round-off only
 
-double delta(int a, int b) { return a == b ? 1.0 : 0.0; }
+double delta(int a, int b) {
+  return a == b ? 1.0 : 0.0;
+}
 
 TEST(D3Q19, WeightsSumToOne) {
   double sum = 0.0;
@@ -41,14 +43,16 @@ TEST(D3Q19, OddMomentsVanishAndEvenMomentsAreIsotropic) {
   for (int a = 0; a < 3; ++a) {
     double first = 0.0;
     for (int i = 0; i < d3q19::q; ++i) {
-      first += d3q19::w[static_cast<std::size_t>(i)] * d3q19::c[static_cast<std::size_t>(i)][static_cast<std::size_t>(a)];
+      first += d3q19::w[static_cast<std::size_t>(i)] *
+               d3q19::c[static_cast<std::size_t>(i)][static_cast<std::size_t>(a)];
     }
     EXPECT_NEAR(first, 0.0, tolerance);
     for (int b = 0; b < 3; ++b) {
       double second = 0.0;
       for (int i = 0; i < d3q19::q; ++i) {
         const auto& c = d3q19::c[static_cast<std::size_t>(i)];
-        second += d3q19::w[static_cast<std::size_t>(i)] * c[static_cast<std::size_t>(a)] * c[static_cast<std::size_t>(b)];
+        second += d3q19::w[static_cast<std::size_t>(i)] * c[static_cast<std::size_t>(a)] *
+                  c[static_cast<std::size_t>(b)];
       }
       EXPECT_NEAR(second, cs2 * delta(a, b), tolerance) << a << b;
       for (int g = 0; g < 3; ++g) {
@@ -62,7 +66,8 @@ TEST(D3Q19, OddMomentsVanishAndEvenMomentsAreIsotropic) {
                       c[static_cast<std::size_t>(g)] * c[static_cast<std::size_t>(d)];
           }
           const double expected =
-              cs2 * cs2 * (delta(a, b) * delta(g, d) + delta(a, g) * delta(b, d) + delta(a, d) * delta(b, g));
+              cs2 * cs2 *
+              (delta(a, b) * delta(g, d) + delta(a, g) * delta(b, d) + delta(a, d) * delta(b, g));
           EXPECT_NEAR(fourth, expected, tolerance) << a << b << g << d;
         }
         for (int i = 0; i < d3q19::q; ++i) {
@@ -97,7 +102,8 @@ TEST(D3Q19, EquilibriumMoments) {
   for (std::size_t a = 0; a < 3; ++a) {
     EXPECT_NEAR(momentum[a], rho * u[a], 1e-16);
     for (std::size_t b = 0; b < 3; ++b) {
-      const double expected = rho * d3q19::cs2 * delta(static_cast<int>(a), static_cast<int>(b)) + rho * u[a] * u[b];
+      const double expected =
+          rho * d3q19::cs2 * delta(static_cast<int>(a), static_cast<int>(b)) + rho * u[a] * u[b];
       EXPECT_NEAR(flux[a][b], expected, 1e-15) << a << b;
     }
   }

@@ -19,7 +19,8 @@ struct Streamer {
   StreamingPlan plan;
   cortexflow::AlignedVector<double> a, b;
 
-  Streamer(std::array<int, 3> n, const std::vector<std::uint8_t>& solid, std::array<bool, 3> periodic)
+  Streamer(std::array<int, 3> n, const std::vector<std::uint8_t>& solid,
+           std::array<bool, 3> periodic)
       : block(n), plan(block, solid, periodic),
         a(static_cast<std::size_t>(block.padded_count()) * d3q19::q, background),
         b(a.size(), background) {}
@@ -30,7 +31,8 @@ struct Streamer {
 
   void step() {
     stream_collide<double, ForcingMode::none, false>(block, plan.fluid_runs(), a.data(), b.data(),
-                                              RelaxationRates{0.0, 0.0}, ForceInput<double>{});
+                                                     RelaxationRates{0.0, 0.0},
+                                                     ForceInput<double>{});
     a.swap(b);
     plan.halo_copies().apply(a.data());
     plan.bounce_back().apply(a.data());
@@ -40,7 +42,9 @@ struct Streamer {
   }
 };
 
-int wrap(int v, int n) { return ((v % n) + n) % n; }
+int wrap(int v, int n) {
+  return ((v % n) + n) % n;
+}
 
 TEST(Streaming, EveryPopulationMovesOneLinkPerStep) {
   const std::array<int, 3> n = {5, 4, 3};

@@ -1,0 +1,29 @@
+"""Every sample in samples/ runs (with small sizes) and prints its result."""
+
+import os
+import pathlib
+import re
+import subprocess
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+BUILD = pathlib.Path(os.environ.get("CORTEXFLOW_BUILD_DIR", ROOT / "build"))
+
+
+def run_sample(name, *args, cwd):
+    result = subprocess.run([str(BUILD / "pycortexflow"), str(ROOT / "samples" / name), *args],
+                            capture_output=True, text=True, timeout=600, cwd=cwd)
+    assert result.returncode == 0, result.stderr
+    return result.stdout
+
+
+def test_poiseuille_channel_sample(tmp_path):
+    out = run_sample("poiseuille_channel.py", "--width", "8", "--plot", "profile.png", cwd=tmp_path)
+    error = float(re.search(r"relative L2 error ([0-9.e+-]+)", out).group(1))
+    assert error < 1e-8
+    assert (tmp_path / "profile.png").exists()
+
+
+def test_pipe_flow_sample(tmp_path):
+    out = run_sample("pipe_flow.py", "--radius", "5", cwd=tmp_path)
+    error = float(re.search(r"relative error ([0-9.e+-]+)%", out).group(1))
+    assert abs(error) < 3.0  # percent; staircase pipe at R = 5 (see the validation suite)
