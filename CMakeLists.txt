@@ -47,6 +47,19 @@ add_library(cortexflow_options INTERFACE)
 target_compile_options(cortexflow_options INTERFACE ${CORTEXFLOW_WARNING_FLAGS})
 if(CORTEXFLOW_NATIVE)
   target_compile_options(cortexflow_options INTERFACE -march=native)
+  # GCC 12 tunes newer AVX-512 CPUs (AMD Zen 4) as older ones and then prefers 256-bit vectors;
+  # the LB kernel runs about 1.5x faster per core with 512-bit vectors there.
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_FLAGS "-march=native -mprefer-vector-width=512")
+  check_cxx_source_compiles("
+    #ifndef __AVX512F__
+    #error no AVX-512
+    #endif
+    int main() { return 0; }" CORTEXFLOW_HAVE_AVX512)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(CORTEXFLOW_HAVE_AVX512)
+    target_compile_options(cortexflow_options INTERFACE -mprefer-vector-width=512)
+  endif()
 endif()
 if(CORTEXFLOW_SANITIZE)
   target_compile_options(cortexflow_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)

@@ -154,36 +154,19 @@ void LBFluid::collide_and_stream() {
   }
   const double* src = populations_.data();
   double* dst = next_populations_.data();
-  const auto& runs = plan_->fluid_runs();
-  // Streaming stores only pay when the populations do not stay in the caches anyway.
-  constexpr std::size_t streaming_store_bytes = std::size_t{64} << 20;
-  const bool nontemporal = 2 * populations_.size() * sizeof(double) > streaming_store_bytes;
   const bool field = has_force_density_field();
   const bool uniform = ext[0] != 0.0 || ext[1] != 0.0 || ext[2] != 0.0;
   if (field) {
     force.field_x = force_field_[0].data();
     force.field_y = force_field_[1].data();
     force.field_z = force_field_[2].data();
-  }
-  auto run = [&]<ForcingMode mode>() {
-    if (nontemporal) {
-      stream_collide<double, mode, true>(*block_, runs, src, dst, rates, force);
-    } else {
-      stream_collide<double, mode, false>(*block_, runs, src, dst, rates, force);
-    }
-  };
-  if (field) {
-    run.template operator()<ForcingMode::field>();
+    stream_collide<double, ForcingMode::field>(*block_, *plan_, src, dst, rates, force);
   } else if (uniform) {
-    run.template operator()<ForcingMode::uniform>();
+    stream_collide<double, ForcingMode::uniform>(*block_, *plan_, src, dst, rates, force);
   } else {
-    run.template operator()<ForcingMode::none>();
+    stream_collide<double, ForcingMode::none>(*block_, *plan_, src, dst, rates, force);
   }
   populations_.swap(next_populations_);
-}
-
-void LBFluid::close_periodic_halo() {
-  plan_->halo_copies().apply(populations_.data());
 }
 
 void LBFluid::apply_bounce_back() {

@@ -46,13 +46,11 @@ public:
   [[nodiscard]] const StreamingPlan& plan() const;
 
   // The parts of one LB step, each a separate pipeline effect (see system/effect.hpp).
-  /// Fused collide and push-stream into the second buffer, then swap the buffers.
+  /// Fused collide and push-stream into the second buffer (periodic axes closed inside the
+  /// kernel), then swap the buffers.
   void collide_and_stream();
-  /// Moves populations pushed into the halo to their periodic images.
-  void close_periodic_halo();
   /// Halfway bounce-back at solid nodes and non-periodic box faces.
   void apply_bounce_back();
-  [[nodiscard]] bool has_periodic_halo() const { return !plan().halo_copies().empty(); }
   [[nodiscard]] bool has_bounce_back() const { return !plan().bounce_back().empty(); }
 
   /// Uniform body force density (simulation units); may change between runs.

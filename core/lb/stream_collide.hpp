@@ -8,27 +8,21 @@
 //   f*_i = f_i - w+ (f+_i - e+_i) - w- (f-_i - e-_i) + (1 - w+/2) S+_i + (1 - w-/2) S-_i
 //   e+_i = w_i (rho (1 - 3/2 u^2) + 9/2 (c_i.j)(c_i.u)),   e-_i = 3 w_i c_i.j,   j = rho u,
 //   S+_i = w_i (9 (c_i.u)(c_i.F) - 3 u.F),                 S-_i = 3 w_i c_i.F,
-// then f*_i is written to the neighbour x + c_i (push). The work on a run of fluid nodes is
-// split into contiguous passes: moments first (one pass reading the 19 populations), then one
-// pass per opposite pair of directions, which re-reads its two populations from cache. Every
-// inner loop is a plain vectorizable loop over z, and every lattice direction is a
-// compile-time constant, so products with zero velocity components do not exist in the code.
+// then f*_i is written to the neighbour x + c_i (push). One loop over the nodes of a run does
+// all of it: the 19 populations stay in registers between the load and the store, every
+// lattice direction is a compile-time constant (products with zero velocity components do not
+// exist in the code), and the loop body vectorizes over consecutive nodes along z.
 //
 // The forcing mode is a template parameter: with no force the Guo terms are not compiled in; a
-// per-node force field adds three read streams only when it is switched on. With
-// `nontemporal`, results go to memory with streaming stores (for lattices far larger than the
-// caches; see utils/streaming_store.hpp).
+// per-node force field adds three read streams only when it is switched on.
 
 #include "lb/collision.hpp"
 #include "lb/d3q19.hpp"
 #include "lb/lattice_block.hpp"
 #include "lb/streaming_plan.hpp"
-#include "utils/aligned_allocator.hpp"
-#include "utils/streaming_store.hpp"
 
 #include <array>
 #include <utility>
-#include <vector>
 
 namespace cortexflow::lb {
 
@@ -43,16 +37,6 @@ template <class T> struct ForceInput {
 };
 
 namespace detail {
-
-/// Per-thread scratch for one row: moments from pass 1 and the two output rows of a pair.
-template <class T> struct RowScratch {
-  AlignedVector<T> rest_term, ux, uy, uz, jx, jy, jz, fx, fy, fz, uf, out_a, out_b;
-  void resize(std::size_t n) {
-    for (auto* v : {&rest_term, &ux, &uy, &uz, &jx, &jy, &jz, &fx, &fy, &fz, &uf, &out_a, &out_b}) {
-      v->resize(n);
-    }
-  }
-};
 
 /// c . v for a compile-time lattice direction (cx, cy, cz) in {-1, 0, 1}^3: only the nonzero
 /// terms are formed.
@@ -73,185 +57,160 @@ template <int cx, int cy, int cz, class T> inline T lattice_dot(T vx, T vy, T vz
   return sum;
 }
 
-template <class T, ForcingMode mode, bool nontemporal, int pair>
-inline void collide_pair(const T* __restrict src, T* __restrict dst, Index count,
-                         const LatticeBlock& block, Index base, int z0, int z1, RowScratch<T>& s,
-                         T omega_even, T omega_odd) {
+/// Moments and relaxation constants of one node, shared by the nine pair updates.
+template <class T> struct NodeState {
+  T ux, uy, uz;  ///< equilibrium velocity (j + F/2) / rho
+  T jx, jy, jz;  ///< rho u
+  T rest_term;   ///< rho (1 - 3/2 u^2)
+  T fx, fy, fz;  ///< force
+  T force_power; ///< 3 u.F
+};
+
+struct Rates {
+  double omega_even, omega_odd, source_even, source_odd; ///< w+, w-, 1 - w+/2, 1 - w-/2
+};
+
+template <class T, ForcingMode mode, int pair>
+inline void relax_pair(const T* const* __restrict in, T* const* __restrict out, int z,
+                       const NodeState<T>& s, const Rates& rates) {
   constexpr int i = 2 * pair + 1;
   constexpr int o = i + 1;
   constexpr int cx = d3q19::c[i][0];
   constexpr int cy = d3q19::c[i][1];
   constexpr int cz = d3q19::c[i][2];
   constexpr T wi = d3q19::w[i];
-  const T* __restrict fi_in = src + i * count + base;
-  const T* __restrict fo_in = src + o * count + base;
-  const T* __restrict rest_term = s.rest_term.data();
-  const T* __restrict ux = s.ux.data();
-  const T* __restrict uy = s.uy.data();
-  const T* __restrict uz = s.uz.data();
-  const T* __restrict jx = s.jx.data();
-  const T* __restrict jy = s.jy.data();
-  const T* __restrict jz = s.jz.data();
-  const T* __restrict fx = s.fx.data();
-  const T* __restrict fy = s.fy.data();
-  const T* __restrict fz = s.fz.data();
-  const T* __restrict uf = s.uf.data();
-  // Plain stores go straight to the neighbours; streaming stores go through a row buffer so
-  // that they can start at an aligned address.
-  T* __restrict out_i =
-      nontemporal ? s.out_a.data() : dst + i * count + base + block.neighbour_offset(i);
-  T* __restrict out_o =
-      nontemporal ? s.out_b.data() : dst + o * count + base + block.neighbour_offset(o);
-  const T source_even = (T(1) - T(0.5) * omega_even) * wi;
-  const T source_odd = (T(1) - T(0.5) * omega_odd) * T(3) * wi;
-#pragma omp simd
-  for (int z = z0; z < z1; ++z) {
-    const T fi = fi_in[z];
-    const T fo = fo_in[z];
-    const T cu = lattice_dot<cx, cy, cz>(ux[z], uy[z], uz[z]);
-    const T cj = lattice_dot<cx, cy, cz>(jx[z], jy[z], jz[z]);
-    const T eq_even = wi * (rest_term[z] + T(4.5) * cj * cu);
-    const T eq_odd = T(3) * wi * cj;
-    T delta_even = -omega_even * (T(0.5) * (fi + fo) - eq_even);
-    T delta_odd = -omega_odd * (T(0.5) * (fi - fo) - eq_odd);
-    if constexpr (mode != ForcingMode::none) {
-      const T cf = lattice_dot<cx, cy, cz>(fx[z], fy[z], fz[z]);
-      delta_even += source_even * (T(9) * cu * cf - uf[z]);
-      delta_odd += source_odd * cf;
-    }
-    out_i[z] = fi + delta_even + delta_odd;
-    out_o[z] = fo + delta_even - delta_odd;
+  const T fi = in[i][z];
+  const T fo = in[o][z];
+  const T cu = lattice_dot<cx, cy, cz>(s.ux, s.uy, s.uz);
+  const T cj = lattice_dot<cx, cy, cz>(s.jx, s.jy, s.jz);
+  const T eq_even = wi * (s.rest_term + T(4.5) * cj * cu);
+  const T eq_odd = T(3) * wi * cj;
+  T delta_even = -T(rates.omega_even) * (T(0.5) * (fi + fo) - eq_even);
+  T delta_odd = -T(rates.omega_odd) * (T(0.5) * (fi - fo) - eq_odd);
+  if constexpr (mode != ForcingMode::none) {
+    const T cf = lattice_dot<cx, cy, cz>(s.fx, s.fy, s.fz);
+    delta_even += T(rates.source_even) * wi * (T(9) * cu * cf - s.force_power);
+    delta_odd += T(rates.source_odd) * T(3) * wi * cf;
   }
-  if constexpr (nontemporal) {
-    store_row<true>(dst + i * count + base + block.neighbour_offset(i) + z0, out_i + z0, z1 - z0);
-    store_row<true>(dst + o * count + base + block.neighbour_offset(o) + z0, out_o + z0, z1 - z0);
-  }
+  out[i][z] = fi + delta_even + delta_odd;
+  out[o][z] = fo + delta_even - delta_odd;
 }
 
-template <class T, ForcingMode mode, bool nontemporal>
-inline void stream_collide_run(const T* __restrict src, T* __restrict dst,
-                               const LatticeBlock& block, Index base, int z0, int z1,
-                               RowScratch<T>& s, const ForceInput<T>& force, T omega_even,
-                               T omega_odd) {
-  const Index count = block.padded_count();
-  T* __restrict rest_term = s.rest_term.data();
-  T* __restrict ux = s.ux.data();
-  T* __restrict uy = s.uy.data();
-  T* __restrict uz = s.uz.data();
-  T* __restrict jx_out = s.jx.data();
-  T* __restrict jy_out = s.jy.data();
-  T* __restrict jz_out = s.jz.data();
-  T* __restrict fx = s.fx.data();
-  T* __restrict fy = s.fy.data();
-  T* __restrict fz = s.fz.data();
-  T* __restrict uf = s.uf.data();
-  const T* __restrict f[d3q19::q];
+template <class T, ForcingMode mode>
+inline void stream_collide_run(const T* const* row_in, T* const* row_out, Index base, int z0,
+                               int z1, const ForceInput<T>& force, const Rates& rates) {
+  // Local copies of the row pointers: the compiler then knows they do not change inside the
+  // loop (the caller's arrays could alias the stores) and emits plain vector loads, not gathers.
+  const T* in[d3q19::q];
+  T* out[d3q19::q];
   for (int i = 0; i < d3q19::q; ++i) {
-    f[i] = src + i * count + base;
+    in[i] = row_in[i];
+    out[i] = row_out[i];
   }
-  // Pass 1: moments. Momentum components written out per direction sign (D3Q19 table).
+  const T uniform_x = force.uniform[0];
+  const T uniform_y = force.uniform[1];
+  const T uniform_z = force.uniform[2];
+  constexpr bool has_field = mode == ForcingMode::field;
+  const T* field_x = has_field ? force.field_x + base : nullptr;
+  const T* field_y = has_field ? force.field_y + base : nullptr;
+  const T* field_z = has_field ? force.field_z + base : nullptr;
 #pragma omp simd
   for (int z = z0; z < z1; ++z) {
-    const T f0 = f[0][z], f1 = f[1][z], f2 = f[2][z], f3 = f[3][z], f4 = f[4][z];
-    const T f5 = f[5][z], f6 = f[6][z], f7 = f[7][z], f8 = f[8][z], f9 = f[9][z];
-    const T f10 = f[10][z], f11 = f[11][z], f12 = f[12][z], f13 = f[13][z], f14 = f[14][z];
-    const T f15 = f[15][z], f16 = f[16][z], f17 = f[17][z], f18 = f[18][z];
+    const T f0 = in[0][z], f1 = in[1][z], f2 = in[2][z], f3 = in[3][z], f4 = in[4][z];
+    const T f5 = in[5][z], f6 = in[6][z], f7 = in[7][z], f8 = in[8][z], f9 = in[9][z];
+    const T f10 = in[10][z], f11 = in[11][z], f12 = in[12][z], f13 = in[13][z];
+    const T f14 = in[14][z], f15 = in[15][z], f16 = in[16][z], f17 = in[17][z];
+    const T f18 = in[18][z];
     const T density = f0 + f1 + f2 + f3 + f4 + f5 + f6 + f7 + f8 + f9 + f10 + f11 + f12 + f13 +
                       f14 + f15 + f16 + f17 + f18;
+    // Momentum components, written out per direction sign (D3Q19 table in d3q19.hpp).
     T jx = (f1 - f2) + (f7 - f8) + (f9 - f10) + (f11 - f12) + (f13 - f14);
     T jy = (f3 - f4) + (f7 - f8) - (f9 - f10) + (f15 - f16) + (f17 - f18);
     T jz = (f5 - f6) + (f11 - f12) - (f13 - f14) + (f15 - f16) - (f17 - f18);
-    T force_x = T(0), force_y = T(0), force_z = T(0);
+    NodeState<T> s{};
     if constexpr (mode == ForcingMode::uniform) {
-      force_x = force.uniform[0];
-      force_y = force.uniform[1];
-      force_z = force.uniform[2];
+      s.fx = uniform_x;
+      s.fy = uniform_y;
+      s.fz = uniform_z;
     } else if constexpr (mode == ForcingMode::field) {
-      force_x = force.uniform[0] + force.field_x[base + z];
-      force_y = force.uniform[1] + force.field_y[base + z];
-      force_z = force.uniform[2] + force.field_z[base + z];
+      s.fx = uniform_x + field_x[z];
+      s.fy = uniform_y + field_y[z];
+      s.fz = uniform_z + field_z[z];
     }
     if constexpr (mode != ForcingMode::none) {
-      jx += T(0.5) * force_x;
-      jy += T(0.5) * force_y;
-      jz += T(0.5) * force_z;
+      jx += T(0.5) * s.fx;
+      jy += T(0.5) * s.fy;
+      jz += T(0.5) * s.fz;
     }
     const T inverse_density = T(1) / density;
-    const T vx = jx * inverse_density;
-    const T vy = jy * inverse_density;
-    const T vz = jz * inverse_density;
-    ux[z] = vx;
-    uy[z] = vy;
-    uz[z] = vz;
-    jx_out[z] = jx;
-    jy_out[z] = jy;
-    jz_out[z] = jz;
-    rest_term[z] = density - T(1.5) * (jx * vx + jy * vy + jz * vz);
+    s.ux = jx * inverse_density;
+    s.uy = jy * inverse_density;
+    s.uz = jz * inverse_density;
+    s.jx = jx;
+    s.jy = jy;
+    s.jz = jz;
+    s.rest_term = density - T(1.5) * (jx * s.ux + jy * s.uy + jz * s.uz);
+    // Rest population: even only; its Guo source is -3 w_0 u.F times (1 - w+/2).
+    T rest = f0 - T(rates.omega_even) * (f0 - T(d3q19::w_rest) * s.rest_term);
     if constexpr (mode != ForcingMode::none) {
-      fx[z] = force_x;
-      fy[z] = force_y;
-      fz[z] = force_z;
-      uf[z] = T(3) * (vx * force_x + vy * force_y + vz * force_z);
+      s.force_power = T(3) * (s.ux * s.fx + s.uy * s.fy + s.uz * s.fz);
+      rest -= T(rates.source_even) * T(d3q19::w_rest) * s.force_power;
     }
-  }
-  // Pass 2a: rest population (even only; its Guo source is -3 w_0 u.F times (1 - w+/2)).
-  {
-    const T* __restrict f0_in = f[0];
-    T* __restrict out = nontemporal ? s.out_a.data() : dst + base;
-    const T source_even = (T(1) - T(0.5) * omega_even) * T(d3q19::w_rest);
-#pragma omp simd
-    for (int z = z0; z < z1; ++z) {
-      const T eq = T(d3q19::w_rest) * rest_term[z];
-      T value = f0_in[z] - omega_even * (f0_in[z] - eq);
-      if constexpr (mode != ForcingMode::none) {
-        value -= source_even * uf[z];
-      }
-      out[z] = value;
+    out[0][z] = rest;
+    [&]<int... pair>(std::integer_sequence<int, pair...>) {
+      (relax_pair<T, mode, pair>(in, out, z, s, rates), ...);
     }
-    if constexpr (nontemporal) {
-      store_row<true>(dst + base + z0, out + z0, z1 - z0);
-    }
+    (std::make_integer_sequence<int, 9>{});
   }
-  // Pass 2b: the nine opposite pairs, each direction known at compile time.
-  [&]<int... pair>(std::integer_sequence<int, pair...>) {
-    (collide_pair<T, mode, nontemporal, pair>(src, dst, count, block, base, z0, z1, s, omega_even,
-                                              omega_odd),
-     ...);
-  }
-  (std::make_integer_sequence<int, 9>{});
 }
 
 } // namespace detail
 
 /// One fused collide-and-stream step from `src` into `dst` over all fluid runs.
-template <class T, ForcingMode mode, bool nontemporal>
-void stream_collide(const LatticeBlock& block, const FluidRuns& runs, const T* src, T* dst,
-                    const RelaxationRates& rates, const ForceInput<T>& force) {
+template <class T, ForcingMode mode>
+void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const T* src, T* dst,
+                    const RelaxationRates& relaxation, const ForceInput<T>& force) {
+  const FluidRuns& runs = plan.fluid_runs();
+  const bool wrap_z = plan.wraps_z();
+  const int nz = block.interior()[2];
   const int ny = block.interior()[1];
   const Index rows = static_cast<Index>(block.interior()[0]) * ny;
-  const auto omega_even = static_cast<T>(rates.omega_even);
-  const auto omega_odd = static_cast<T>(rates.omega_odd);
-#pragma omp parallel
-  {
-    detail::RowScratch<T> scratch;
-    scratch.resize(static_cast<std::size_t>(block.interior()[2]));
-#pragma omp for schedule(static)
-    for (Index row = 0; row < rows; ++row) {
-      const int x = static_cast<int>(row / ny);
-      const int y = static_cast<int>(row % ny);
-      // base is the index of (x, y, 0): base + z addresses the row, the scratch arrays are
-      // indexed by z.
-      const Index base = block.index(x, y, 0);
-      for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
-           r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
-        const int z0 = runs.z_begin[static_cast<std::size_t>(r)];
-        const int z1 = runs.z_end[static_cast<std::size_t>(r)];
-        detail::stream_collide_run<T, mode, nontemporal>(src, dst, block, base, z0, z1, scratch,
-                                                         force, omega_even, omega_odd);
-      }
+  const Index count = block.padded_count();
+  const detail::Rates rates{relaxation.omega_even, relaxation.omega_odd,
+                            1.0 - 0.5 * relaxation.omega_even, 1.0 - 0.5 * relaxation.omega_odd};
+#pragma omp parallel for schedule(static)
+  for (Index row = 0; row < rows; ++row) {
+    const int x = static_cast<int>(row / ny);
+    const int y = static_cast<int>(row % ny);
+    // base is the index of (x, y, 0); base + z addresses the row. The target rows of the push
+    // already wrap around periodic x and y.
+    const Index base = block.index(x, y, 0);
+    std::array<const T*, d3q19::q> in{};
+    std::array<T*, d3q19::q> out{};
+    for (int i = 0; i < d3q19::q; ++i) {
+      in[static_cast<std::size_t>(i)] = src + i * count + base;
+      out[static_cast<std::size_t>(i)] = dst + i * count + plan.row_push_target(block, x, y, i);
     }
-    if constexpr (nontemporal) {
-      streaming_store_fence();
+    for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
+         r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
+      detail::stream_collide_run<T, mode>(in.data(), out.data(), base,
+                                          runs.z_begin[static_cast<std::size_t>(r)],
+                                          runs.z_end[static_cast<std::size_t>(r)], force, rates);
+    }
+    if (wrap_z) {
+      // Periodic z: what left the row through its ends sits in the halo slots just written
+      // (in cache) and moves to the other end of the same target row. Each such slot has this
+      // one writer. Where the pushing end node is solid the copied value is stale, and the
+      // target, if fluid, gets its value from bounce-back afterwards.
+      for (int i = 1; i < d3q19::q; ++i) {
+        const int cz = d3q19::c[static_cast<std::size_t>(i)][2];
+        T* target = out[static_cast<std::size_t>(i)];
+        if (cz > 0) {
+          target[-1] = target[nz - 1];
+        } else if (cz < 0) {
+          target[nz] = target[0];
+        }
+      }
     }
   }
 }

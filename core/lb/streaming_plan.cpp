@@ -22,7 +22,6 @@ bool wrap(int& coordinate, int n, bool periodic) {
 StreamingPlan::StreamingPlan(const LatticeBlock& block, const std::vector<std::uint8_t>& solid,
                              const std::array<bool, 3>& periodic) {
   const auto& n = block.interior();
-  const int h = block.halo();
   const Index count = block.padded_count();
   auto interior_solid = [&](int x, int y, int z) {
     return solid[static_cast<std::size_t>((Index{x} * n[1] + y) * n[2] + z)] != 0;
@@ -59,41 +58,15 @@ StreamingPlan::StreamingPlan(const LatticeBlock& block, const std::vector<std::u
     }
   }
 
-  // Halo copies: halo node g whose periodic image m is fluid receives pushes from interior fluid
-  // nodes g - c_i; those populations belong to m.
-  for (int x = -h; x < n[0] + h; ++x) {
-    for (int y = -h; y < n[1] + h; ++y) {
-      for (int z = -h; z < n[2] + h; ++z) {
-        if (block.is_interior(x, y, z)) {
-          continue;
-        }
-        int mx = x;
-        int my = y;
-        int mz = z;
-        if (!wrap(mx, n[0], periodic[0]) || !wrap(my, n[1], periodic[1]) ||
-            !wrap(mz, n[2], periodic[2]) || interior_solid(mx, my, mz)) {
-          continue;
-        }
-        for (int i = 1; i < d3q19::q; ++i) {
-          const auto& c = d3q19::c[static_cast<std::size_t>(i)];
-          const int sx = x - c[0];
-          const int sy = y - c[1];
-          const int sz = z - c[2];
-          if (!block.is_interior(sx, sy, sz) || interior_solid(sx, sy, sz)) {
-            continue;
-          }
-          halo_copies_.from.push_back(i * count + block.index(x, y, z));
-          halo_copies_.to.push_back(i * count + block.index(mx, my, mz));
-        }
-      }
-    }
-  }
+  wrap_ = {periodic[0], periodic[1]};
+  wrap_z_ = periodic[2];
+  const int nz = n[2];
 
-  // Halfway bounce-back: for fluid x with solid x + c_i, f_{-i}(x) <- f_i(x + c_i), the
-  // population that x pushed into the solid node in the same step.
+  // Halfway bounce-back: for fluid x with solid x + c_i, f_{-i}(x) <- the population x pushed
+  // towards the solid node in the same step, read where the kernel put it.
   for (int x = 0; x < n[0]; ++x) {
     for (int y = 0; y < n[1]; ++y) {
-      for (int z = 0; z < n[2]; ++z) {
+      for (int z = 0; z < nz; ++z) {
         if (interior_solid(x, y, z)) {
           continue;
         }
@@ -102,7 +75,7 @@ StreamingPlan::StreamingPlan(const LatticeBlock& block, const std::vector<std::u
           if (!padded_solid(x + c[0], y + c[1], z + c[2])) {
             continue;
           }
-          bounce_back_.from.push_back(i * count + block.index(x + c[0], y + c[1], z + c[2]));
+          bounce_back_.from.push_back(i * count + row_push_target(block, x, y, i) + z);
           bounce_back_.to.push_back(d3q19::opposite(i) * count + block.index(x, y, z));
         }
       }

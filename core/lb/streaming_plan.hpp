@@ -3,8 +3,11 @@
 // mask (DESIGN.md section 2, step 4):
 //  - the runs of consecutive fluid nodes along z that the fused stream-collide kernel visits,
 //    so that the kernel has no branch per node and never touches solid nodes;
-//  - the halo copies that close periodic axes: a population pushed out of the block into the
-//    halo is moved to the periodic image inside the block;
+//  - periodic closure inside the kernel: along periodic x and y the kernel pushes straight
+//    into the periodic image (its row pointers wrap, at no cost per node); along periodic z
+//    what leaves a row through an end lands in the row's halo slot and the kernel moves it to
+//    the other end of the row right away (in cache). A single block therefore needs no halo
+//    pass; the MPI decomposition adds the exchange of the halo between blocks;
 //  - the halfway bounce-back links: a population pushed from fluid node x into a solid node
 //    y = x + c_i comes back to x as direction -c_i in the same step (Ladd 1994; Krueger et al.
 //    2017, section 5.2.3), which puts the no-slip wall halfway between x and y.
@@ -51,13 +54,31 @@ public:
                 const std::array<bool, 3>& periodic);
 
   [[nodiscard]] const FluidRuns& fluid_runs() const { return runs_; }
-  [[nodiscard]] const SlotCopyList& halo_copies() const { return halo_copies_; }
+  /// Whether the kernel closes periodic z within each row.
+  [[nodiscard]] bool wraps_z() const { return wrap_z_; }
+  /// Index of the node where a push from (x, y, z = 0) along direction i lands; the row
+  /// continues contiguously along z from there.
+  [[nodiscard]] Index row_push_target(const LatticeBlock& block, int x, int y, int i) const {
+    const auto& c = d3q19::c[static_cast<std::size_t>(i)];
+    int tx = x + c[0];
+    int ty = y + c[1];
+    if (wrap_[0]) {
+      tx = tx < 0 ? tx + block.interior()[0]
+                  : (tx >= block.interior()[0] ? tx - block.interior()[0] : tx);
+    }
+    if (wrap_[1]) {
+      ty = ty < 0 ? ty + block.interior()[1]
+                  : (ty >= block.interior()[1] ? ty - block.interior()[1] : ty);
+    }
+    return block.index(tx, ty, c[2]);
+  }
   [[nodiscard]] const SlotCopyList& bounce_back() const { return bounce_back_; }
   [[nodiscard]] Index fluid_count() const { return fluid_count_; }
 
 private:
   FluidRuns runs_;
-  SlotCopyList halo_copies_;
+  std::array<bool, 2> wrap_{}; ///< x and y wrap inside the kernel (periodic axes)
+  bool wrap_z_ = false;
   SlotCopyList bounce_back_;
   Index fluid_count_ = 0;
 };

@@ -39,10 +39,6 @@ void System::rebuild_pipeline_if_needed() {
     const int period = fluid->steps_per_lb_step();
     pipeline_.push_back(
         {"lb_collide_stream", [fluid](std::int64_t) { fluid->collide_and_stream(); }, period});
-    if (fluid->has_periodic_halo()) {
-      pipeline_.push_back(
-          {"lb_periodic_halo", [fluid](std::int64_t) { fluid->close_periodic_halo(); }, period});
-    }
     if (fluid->has_bounce_back()) {
       pipeline_.push_back(
           {"lb_bounce_back", [fluid](std::int64_t) { fluid->apply_bounce_back(); }, period});

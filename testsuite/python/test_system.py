@@ -27,11 +27,11 @@ def test_empty_system_runs_and_counts_steps():
 def test_pipeline_holds_only_enabled_effects():
     system = cf.System(box_l=[4, 6, 4], time_step=1.0)
     system.lb = cf.LBFluid()
-    # Periodic box without boundaries: no bounce-back effect at all.
-    assert system.effects() == ["lb_collide_stream", "lb_periodic_halo", "lb_stability_check"]
+    # Periodic box without boundaries: no bounce-back effect at all (periodicity is closed
+    # inside the kernel).
+    assert system.effects() == ["lb_collide_stream", "lb_stability_check"]
     system.lb.add_boundary(cf.shapes.Wall(normal=(0, 1, 0), dist=1.0))
-    assert system.effects() == ["lb_collide_stream", "lb_periodic_halo", "lb_bounce_back",
-                                "lb_stability_check"]
+    assert system.effects() == ["lb_collide_stream", "lb_bounce_back", "lb_stability_check"]
 
 
 def test_timings_are_seconds_per_step_of_each_effect():
@@ -39,10 +39,9 @@ def test_timings_are_seconds_per_step_of_each_effect():
     system.lb = cf.LBFluid()
     system.integrator.run(200)
     timings = system.timings()
-    assert set(timings) == {"lb_collide_stream", "lb_periodic_halo", "lb_stability_check"}
+    assert set(timings) == {"lb_collide_stream", "lb_stability_check"}
     assert all(t > 0.0 for t in timings.values())
-    assert system.call_counts() == {"lb_collide_stream": 200, "lb_periodic_halo": 200,
-                                    "lb_stability_check": 2}
+    assert system.call_counts() == {"lb_collide_stream": 200, "lb_stability_check": 2}
     system.reset_timings()
     assert set(system.call_counts().values()) == {0}
     assert all(t == 0.0 for t in system.timings().values())

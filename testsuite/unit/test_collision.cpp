@@ -42,7 +42,6 @@ Scene make_scene(const std::string& collision, std::array<double, 3> force, unsi
 
 void step(lb::LBFluid& fluid) {
   fluid.collide_and_stream();
-  fluid.close_periodic_halo();
   fluid.apply_bounce_back();
 }
 

@@ -5,6 +5,7 @@
 #include "lb/d3q19.hpp"
 #include "lb/stream_collide.hpp"
 #include "lb/streaming_plan.hpp"
+#include "utils/aligned_allocator.hpp"
 
 #include <gtest/gtest.h>
 
@@ -30,11 +31,9 @@ struct Streamer {
   static constexpr double background = 1.0;
 
   void step() {
-    stream_collide<double, ForcingMode::none, false>(block, plan.fluid_runs(), a.data(), b.data(),
-                                                     RelaxationRates{0.0, 0.0},
-                                                     ForceInput<double>{});
+    stream_collide<double, ForcingMode::none>(block, plan, a.data(), b.data(),
+                                              RelaxationRates{0.0, 0.0}, ForceInput<double>{});
     a.swap(b);
-    plan.halo_copies().apply(a.data());
     plan.bounce_back().apply(a.data());
   }
   double& at(int i, int x, int y, int z) {

@@ -80,3 +80,63 @@ def test_pipe_poiseuille_flow_rate(full_validation):
     for radius, error in errors.items():
         assert abs(error) <= 0.4 / radius, (radius, error)
     assert abs(errors[20]) < abs(errors[5])
+
+
+@pytest.mark.parametrize("wall_axis,flow_axis", [(0, 1), (1, 2), (2, 0), (2, 1)])
+@pytest.mark.parametrize("periodic_walls", [True, False])
+def test_plane_poiseuille_for_every_orientation(wall_axis, flow_axis, periodic_walls):
+    """Walls normal to x, y or z (solid layers inside a periodic box, or the faces of a
+    non-periodic axis): the same exact TRT profile. This exercises every path of the periodic
+    closure and of bounce-back in the kernel (row ends along z, wrapped rows along x and y)."""
+    width = 10
+    n = width + (2 if periodic_walls else 0)
+    box = [3, 3, 3]
+    box[wall_axis] = n
+    periodic = [True, True, True]
+    periodic[wall_axis] = periodic_walls
+    force = [0.0, 0.0, 0.0]
+    force[flow_axis] = 1e-6
+    system = cf.System(box_l=box, time_step=1.0, periodic=periodic)
+    lb = cf.LBFluid(kinematic_viscosity=1.0 / 6.0, ext_force_density=force)
+    system.lb = lb
+    normal = [0, 0, 0]
+    normal[wall_axis] = 1
+    if periodic_walls:
+        lb.add_boundary(cf.shapes.Wall(normal=normal, dist=1.0))
+        lb.add_boundary(cf.shapes.Wall(normal=[-v for v in normal], dist=-(n - 1.0)))
+        y0, y1 = 1.0, n - 1.0
+    else:
+        y0, y1 = 0.0, float(n)
+    system.integrator.run_until_steady(tolerance=1e-11, check_every=200)
+    coordinate = np.arange(n) + 0.5
+    profile = np.moveaxis(lb.velocity[..., flow_axis], wall_axis, 0)[:, 1, 1]
+    fluid = np.moveaxis(~lb.boundary_mask, wall_axis, 0)[:, 1, 1]
+    exact = poiseuille.plane_profile(coordinate, y0, y1, 1e-6, 1.0, 1.0 / 6.0)
+    assert poiseuille.relative_l2_error(profile[fluid], exact[fluid]) < 1e-8
+    # Uniform along the other two axes, and no flow across the walls.
+    assert np.allclose(lb.velocity[..., flow_axis][~lb.boundary_mask].std(), exact[fluid].std(), rtol=1e-6)
+    assert np.max(np.abs(lb.velocity[..., wall_axis])) < 1e-14
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_pipe_along_every_axis_gives_the_same_flow_rate(axis):
+    """A pipe along x, y or z: the mask is the same up to a rotation, so the flow rate must agree
+    to round-off; along x and y every row has runs that end inside the box."""
+    radius, length = 5.0, 2
+    side = 12
+    box = [side, side, side]
+    box[axis] = length
+    center = [side / 2] * 3
+    center[axis] = 0.0
+    direction = [0, 0, 0]
+    direction[axis] = 1
+    force = [0.0, 0.0, 0.0]
+    force[axis] = 1e-6
+    system = cf.System(box_l=box, time_step=1.0)
+    lb = cf.LBFluid(kinematic_viscosity=1.0 / 6.0, ext_force_density=force)
+    system.lb = lb
+    lb.add_boundary(cf.shapes.Pipe(center=center, axis=direction, radius=radius))
+    system.integrator.run_until_steady(tolerance=1e-10, check_every=500)
+    flow_rate = lb.velocity[..., axis].sum() / length
+    expected = poiseuille.pipe_flow_rate(radius, 1e-6, 1.0, 1.0 / 6.0)
+    assert flow_rate / expected - 1 == pytest.approx(pipe_flow_rate_error(radius), abs=1e-7)

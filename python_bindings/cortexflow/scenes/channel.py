@@ -22,7 +22,7 @@ def run(out_dir, width=32, collision="trt", force_density=1e-6, kinematic_viscos
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     ny = width + 2
-    system = cf.System(box_l=[4, ny, 4], time_step=1.0, periodic=(True, True, True))
+    system = cf.System(box_l=[16, ny, 16], time_step=1.0, periodic=(True, True, True))
     lb = cf.LBFluid(agrid=1.0, tau=1.0, density=1.0, kinematic_viscosity=kinematic_viscosity,
                     collision=collision, ext_force_density=(force_density, 0.0, 0.0))
     system.lb = lb
