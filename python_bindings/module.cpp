@@ -14,6 +14,8 @@ namespace py = pybind11;
 
 PYBIND11_MODULE(_core, module) {
   module.doc() = "cortexflow engine core (C++)";
+  // pybind11 takes a plain function pointer with a by-value exception_ptr.
+  // NOLINTNEXTLINE(performance-unnecessary-value-param)
   py::register_exception_translator([](std::exception_ptr pointer) {
     try {
       if (pointer) {

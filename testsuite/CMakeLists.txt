@@ -28,3 +28,11 @@ if(CLANG_FORMAT)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
   set_tests_properties(clang_format PROPERTIES LABELS style)
 endif()
+
+find_program(CLANG_TIDY clang-tidy)
+if(CLANG_TIDY)
+  add_test(NAME clang_tidy
+    COMMAND ${CMAKE_COMMAND} -DCLANG_TIDY=${CLANG_TIDY} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DBUILD_DIR=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_tidy.cmake)
+  set_tests_properties(clang_tidy PROPERTIES LABELS style TIMEOUT 900)
+endif()

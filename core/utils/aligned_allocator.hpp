@@ -12,6 +12,8 @@ template <class T, std::size_t alignment = 64> struct AlignedAllocator {
   using value_type = T;
   AlignedAllocator() noexcept = default;
   template <class U> AlignedAllocator(const AlignedAllocator<U, alignment>& /*other*/) noexcept {}
+  // The name is fixed by the standard allocator interface.
+  // NOLINTNEXTLINE(readability-identifier-naming)
   template <class U> struct rebind { using other = AlignedAllocator<U, alignment>; };
   T* allocate(std::size_t n) {
     return static_cast<T*>(::operator new (n * sizeof(T), std::align_val_t{alignment}));
