@@ -4,6 +4,7 @@
 
 #include "bindings.hpp"
 
+#include "parallel/communicator.hpp"
 #include "system/build_info.hpp"
 #include "utils/errors.hpp"
 
@@ -29,6 +30,14 @@ PYBIND11_MODULE(_core, module) {
   });
   module.def("build_info", &cortexflow::system::build_info,
              "Versions of cortexflow and of the libraries it was built with.");
+  module.def("mpi_rank", []() {
+    cortexflow::parallel::ensure_initialized();
+    return cortexflow::parallel::world_rank();
+  });
+  module.def("mpi_size", []() {
+    cortexflow::parallel::ensure_initialized();
+    return cortexflow::parallel::world_size();
+  });
   module.def("set_num_threads", [](int threads) { omp_set_num_threads(threads); });
   module.def("get_num_threads", []() { return omp_get_max_threads(); });
   cortexflow::bindings::bind_geometry(module);

@@ -180,35 +180,58 @@ void LBFluid::set_ext_force_density(const std::array<double, 3>& force_density) 
   ++configuration_version_;
 }
 
-void LBFluid::set_force_density_field(const std::vector<double>& values) {
-  require_attached("force_density");
+void LBFluid::require_field_size(const std::vector<double>& values, const char* name) const {
   const auto& n = block_->interior();
-  const auto expected = static_cast<std::size_t>(block_->interior_count()) * 3;
-  if (values.size() != expected) {
+  if (values.size() != static_cast<std::size_t>(block_->interior_count()) * 3) {
     std::ostringstream allowed;
     allowed << "an array of shape (" << n[0] << ", " << n[1] << ", " << n[2] << ", 3)";
-    throw_parameter_error("LBFluid", "force_density size", values.size(), allowed.str());
+    throw_parameter_error("LBFluid", std::string(name) + " size", values.size(), allowed.str());
   }
   for (double v : values) {
     if (!std::isfinite(v)) {
-      throw_parameter_error("LBFluid", "force_density entry", v, "finite numbers only");
+      throw_parameter_error("LBFluid", std::string(name) + " entry", v, "finite numbers only");
     }
   }
-  const double to_lattice = units_.force_density_to_lattice();
-  for (auto& component : force_field_) {
-    component.assign(static_cast<std::size_t>(block_->padded_count()), 0.0);
-  }
+}
+
+template <class Function> void LBFluid::for_each_interior_node(Function&& function) const {
+  const auto& n = block_->interior();
   std::size_t k = 0;
   for (int x = 0; x < n[0]; ++x) {
     for (int y = 0; y < n[1]; ++y) {
       for (int z = 0; z < n[2]; ++z, ++k) {
-        const auto node = static_cast<std::size_t>(block_->index(x, y, z));
-        for (std::size_t axis = 0; axis < 3; ++axis) {
-          force_field_[axis][node] = values[3 * k + axis] * to_lattice;
-        }
+        function(k, block_->index(x, y, z));
       }
     }
   }
+}
+
+LBFluid::NodeMoments LBFluid::moments(Index node) const {
+  const Index count = block_->padded_count();
+  NodeMoments m;
+  for (int i = 0; i < d3q19::q; ++i) {
+    const double f = populations_[static_cast<std::size_t>(i * count + node)];
+    const auto& c = d3q19::c[static_cast<std::size_t>(i)];
+    m.density += f;
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      m.momentum[axis] += c[axis] * f;
+    }
+  }
+  return m;
+}
+
+void LBFluid::set_force_density_field(const std::vector<double>& values) {
+  require_attached("force_density");
+  require_field_size(values, "force_density");
+  const double to_lattice = units_.force_density_to_lattice();
+  for (auto& component : force_field_) {
+    component.assign(static_cast<std::size_t>(block_->padded_count()), 0.0);
+  }
+  for_each_interior_node([&](std::size_t k, Index node) {
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      force_field_[axis][static_cast<std::size_t>(node)] = values[3 * k + axis] * to_lattice;
+    }
+  });
   ++configuration_version_;
 }
 
@@ -222,23 +245,16 @@ void LBFluid::clear_force_density_field() {
 
 std::vector<double> LBFluid::force_density_field() const {
   require_attached("force_density");
-  const auto& n = block_->interior();
   std::vector<double> out(static_cast<std::size_t>(block_->interior_count()) * 3, 0.0);
   if (!has_force_density_field()) {
     return out;
   }
   const double to_physical = 1.0 / units_.force_density_to_lattice();
-  std::size_t k = 0;
-  for (int x = 0; x < n[0]; ++x) {
-    for (int y = 0; y < n[1]; ++y) {
-      for (int z = 0; z < n[2]; ++z, ++k) {
-        const auto node = static_cast<std::size_t>(block_->index(x, y, z));
-        for (std::size_t axis = 0; axis < 3; ++axis) {
-          out[3 * k + axis] = force_field_[axis][node] * to_physical;
-        }
-      }
+  for_each_interior_node([&](std::size_t k, Index node) {
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      out[3 * k + axis] = force_field_[axis][static_cast<std::size_t>(node)] * to_physical;
     }
-  }
+  });
   return out;
 }
 
@@ -256,137 +272,78 @@ std::array<double, 3> LBFluid::node_force_lattice(Index node) const {
 
 std::vector<double> LBFluid::density() const {
   require_attached("density");
-  const auto& n = block_->interior();
-  const Index count = block_->padded_count();
   std::vector<double> out(static_cast<std::size_t>(block_->interior_count()),
                           units_.parameters().density);
-  std::size_t k = 0;
-  for (int x = 0; x < n[0]; ++x) {
-    for (int y = 0; y < n[1]; ++y) {
-      for (int z = 0; z < n[2]; ++z, ++k) {
-        if (solid_[k] != 0) {
-          continue;
-        }
-        const Index node = block_->index(x, y, z);
-        double rho = 0.0;
-        for (int i = 0; i < d3q19::q; ++i) {
-          rho += populations_[static_cast<std::size_t>(i * count + node)];
-        }
-        out[k] = rho;
-      }
+  for_each_interior_node([&](std::size_t k, Index node) {
+    if (solid_[k] == 0) {
+      out[k] = moments(node).density;
     }
-  }
+  });
   return out;
 }
 
 std::vector<double> LBFluid::velocity() const {
   require_attached("velocity");
-  const auto& n = block_->interior();
-  const Index count = block_->padded_count();
   const double to_physical = 1.0 / units_.velocity_to_lattice();
   std::vector<double> out(static_cast<std::size_t>(block_->interior_count()) * 3, 0.0);
-  std::size_t k = 0;
-  for (int x = 0; x < n[0]; ++x) {
-    for (int y = 0; y < n[1]; ++y) {
-      for (int z = 0; z < n[2]; ++z, ++k) {
-        if (solid_[k] != 0) {
-          continue;
-        }
-        const Index node = block_->index(x, y, z);
-        double rho = 0.0;
-        std::array<double, 3> j{};
-        for (int i = 0; i < d3q19::q; ++i) {
-          const double f = populations_[static_cast<std::size_t>(i * count + node)];
-          const auto& c = d3q19::c[static_cast<std::size_t>(i)];
-          rho += f;
-          j[0] += c[0] * f;
-          j[1] += c[1] * f;
-          j[2] += c[2] * f;
-        }
-        const auto force = node_force_lattice(node);
-        for (std::size_t axis = 0; axis < 3; ++axis) {
-          out[3 * k + axis] = (j[axis] + 0.5 * force[axis]) / rho * to_physical;
-        }
-      }
+  for_each_interior_node([&](std::size_t k, Index node) {
+    if (solid_[k] != 0) {
+      return;
     }
-  }
+    const auto m = moments(node);
+    const auto force = node_force_lattice(node);
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      out[3 * k + axis] = (m.momentum[axis] + 0.5 * force[axis]) / m.density * to_physical;
+    }
+  });
   return out;
 }
 
 void LBFluid::set_velocity(const std::vector<double>& values) {
   require_attached("velocity");
-  const auto& n = block_->interior();
-  if (values.size() != static_cast<std::size_t>(block_->interior_count()) * 3) {
-    std::ostringstream allowed;
-    allowed << "an array of shape (" << n[0] << ", " << n[1] << ", " << n[2] << ", 3)";
-    throw_parameter_error("LBFluid", "velocity size", values.size(), allowed.str());
-  }
-  for (double v : values) {
-    if (!std::isfinite(v)) {
-      throw_parameter_error("LBFluid", "velocity entry", v, "finite numbers only");
-    }
-  }
-  const auto rho_field = density();
+  require_field_size(values, "velocity");
   const Index count = block_->padded_count();
   const double to_lattice = units_.velocity_to_lattice();
-  std::size_t k = 0;
-  for (int x = 0; x < n[0]; ++x) {
-    for (int y = 0; y < n[1]; ++y) {
-      for (int z = 0; z < n[2]; ++z, ++k) {
-        if (solid_[k] != 0) {
-          continue;
-        }
-        const Index node = block_->index(x, y, z);
-        const double rho = rho_field[k];
-        const auto force = node_force_lattice(node);
-        // Populations carry j = rho u - F/2, so that the half-force corrected velocity is u.
-        std::array<double, 3> u{};
-        for (std::size_t axis = 0; axis < 3; ++axis) {
-          u[axis] = values[3 * k + axis] * to_lattice - 0.5 * force[axis] / rho;
-        }
-        const auto f = equilibrium(rho, u);
-        for (int i = 0; i < d3q19::q; ++i) {
-          populations_[static_cast<std::size_t>(i * count + node)] = f[static_cast<std::size_t>(i)];
-        }
-      }
+  for_each_interior_node([&](std::size_t k, Index node) {
+    if (solid_[k] != 0) {
+      return;
     }
-  }
+    const double rho = moments(node).density;
+    const auto force = node_force_lattice(node);
+    // Populations carry j = rho u - F/2, so that the half-force corrected velocity is u.
+    std::array<double, 3> u{};
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      u[axis] = values[3 * k + axis] * to_lattice - 0.5 * force[axis] / rho;
+    }
+    const auto f = equilibrium(rho, u);
+    for (int i = 0; i < d3q19::q; ++i) {
+      populations_[static_cast<std::size_t>(i * count + node)] = f[static_cast<std::size_t>(i)];
+    }
+  });
 }
 
 double LBFluid::total_mass() const {
   require_attached("total_mass");
   double sum = 0.0;
-  for (double rho : density()) {
-    sum += rho;
-  }
-  // Solid nodes report the set density; only fluid mass counts.
-  const auto solid_count = static_cast<double>(block_->interior_count() - fluid_node_count());
-  return (sum - solid_count * units_.parameters().density) * units_.node_volume();
+  for_each_interior_node([&](std::size_t k, Index node) {
+    if (solid_[k] == 0) {
+      sum += moments(node).density;
+    }
+  });
+  return sum * units_.node_volume();
 }
 
 std::array<double, 3> LBFluid::total_momentum() const {
   require_attached("total_momentum");
-  const auto& n = block_->interior();
-  const Index count = block_->padded_count();
   std::array<double, 3> sum{};
-  std::size_t k = 0;
-  for (int x = 0; x < n[0]; ++x) {
-    for (int y = 0; y < n[1]; ++y) {
-      for (int z = 0; z < n[2]; ++z, ++k) {
-        if (solid_[k] != 0) {
-          continue;
-        }
-        const Index node = block_->index(x, y, z);
-        for (int i = 0; i < d3q19::q; ++i) {
-          const double f = populations_[static_cast<std::size_t>(i * count + node)];
-          const auto& c = d3q19::c[static_cast<std::size_t>(i)];
-          for (std::size_t axis = 0; axis < 3; ++axis) {
-            sum[axis] += c[axis] * f;
-          }
-        }
+  for_each_interior_node([&](std::size_t k, Index node) {
+    if (solid_[k] == 0) {
+      const auto m = moments(node);
+      for (std::size_t axis = 0; axis < 3; ++axis) {
+        sum[axis] += m.momentum[axis];
       }
     }
-  }
+  });
   const double to_physical = units_.node_volume() / units_.velocity_to_lattice();
   return {sum[0] * to_physical, sum[1] * to_physical, sum[2] * to_physical};
 }
@@ -394,8 +351,8 @@ std::array<double, 3> LBFluid::total_momentum() const {
 void LBFluid::check_state(std::int64_t step) const {
   const auto& runs = plan_->fluid_runs();
   const auto& n = block_->interior();
-  const Index count = block_->padded_count();
-  // Largest squared lattice speed |j / rho|^2; NaN propagates through the max as "not < 1".
+  // Largest squared lattice speed |j / rho|^2 over the fluid nodes, and whether every density
+  // is finite and positive.
   double max_speed_sq = 0.0;
   bool finite = true;
 #pragma omp parallel for schedule(static) reduction(max : max_speed_sq) reduction(&& : finite)
@@ -405,18 +362,10 @@ void LBFluid::check_state(std::int64_t step) const {
          r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
       for (int z = runs.z_begin[static_cast<std::size_t>(r)];
            z < runs.z_end[static_cast<std::size_t>(r)]; ++z) {
-        double rho = 0.0;
-        std::array<double, 3> j{};
-        for (int i = 0; i < d3q19::q; ++i) {
-          const double f = populations_[static_cast<std::size_t>(i * count + base + z)];
-          const auto& c = d3q19::c[static_cast<std::size_t>(i)];
-          rho += f;
-          j[0] += c[0] * f;
-          j[1] += c[1] * f;
-          j[2] += c[2] * f;
-        }
-        const double speed_sq = (j[0] * j[0] + j[1] * j[1] + j[2] * j[2]) / (rho * rho);
-        finite = finite && std::isfinite(speed_sq) && rho > 0.0;
+        const auto m = moments(base + z);
+        const auto& j = m.momentum;
+        const double speed_sq = (j[0] * j[0] + j[1] * j[1] + j[2] * j[2]) / (m.density * m.density);
+        finite = finite && std::isfinite(speed_sq) && m.density > 0.0;
         max_speed_sq = std::max(max_speed_sq, std::isfinite(speed_sq) ? speed_sq : 0.0);
       }
     }

@@ -90,6 +90,16 @@ public:
   AlignedVector<double>& populations() { return populations_; }
 
 private:
+  struct NodeMoments {
+    double density = 0.0;
+    std::array<double, 3> momentum{}; ///< sum of c_i f_i (without the half force)
+  };
+  /// Density and momentum of the populations at one node (lattice units).
+  [[nodiscard]] NodeMoments moments(Index node) const;
+  /// Calls function(k, node) for every interior node: k its C-order index, node its index in
+  /// the padded block.
+  template <class Function> void for_each_interior_node(Function&& function) const;
+  void require_field_size(const std::vector<double>& values, const char* name) const;
   void require_attached(const char* what) const;
   void rebuild_boundaries();
   [[nodiscard]] std::array<double, 3> node_force_lattice(Index node) const;

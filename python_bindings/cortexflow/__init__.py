@@ -34,10 +34,20 @@ def set_num_threads(threads):
     _core.set_num_threads(threads)
 
 
+def mpi_rank():
+    """Rank of this process under mpiexec (0 when started without it)."""
+    return _core.mpi_rank()
+
+
+def mpi_size():
+    """Number of MPI ranks (1 when started without mpiexec)."""
+    return _core.mpi_size()
+
+
 def get_num_threads():
     """The number of OpenMP threads the engine uses."""
     return _core.get_num_threads()
 
 
 __all__ = ["System", "Integrator", "LBFluid", "shapes", "build_info", "set_num_threads",
-           "get_num_threads", "__version__"]
+           "get_num_threads", "mpi_rank", "mpi_size", "__version__"]

@@ -49,15 +49,28 @@ def test_pycortexflow_runs_a_script(tmp_path):
 
 
 def test_pycortexflow_under_mpiexec(tmp_path):
+    # Each rank writes its own file: the ranks' stdout streams interleave.
     script = tmp_path / "mpi_script.py"
     script.write_text(
+        "import pathlib, sys\n"
         "import cortexflow as cf\n"
         "s = cf.System(box_l=[4, 4, 4], time_step=1.0)\n"
         "s.lb = cf.LBFluid()\n"
         "s.integrator.run(5)\n"
-        "print('rank done', s.step)\n")
+        "out = pathlib.Path(sys.argv[1]) / f'rank{cf.mpi_rank()}.txt'\n"
+        "out.write_text(f'{cf.mpi_size()} {s.step}')\n")
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                OMPI_MCA_rmaps_base_oversubscribe="1")
-    result = run(["mpiexec", "-n", "2", str(BUILD / "pycortexflow"), str(script)], env=env)
+    result = run(["mpiexec", "-n", "2", str(BUILD / "pycortexflow"), str(script), str(tmp_path)],
+                 env=env)
     assert result.returncode == 0, result.stdout + result.stderr
-    assert result.stdout.count("rank done 5") == 2
+    for rank in (0, 1):
+        assert (tmp_path / f"rank{rank}.txt").read_text() == "2 5"
+
+
+def test_without_mpiexec_the_process_is_rank_zero_of_one(tmp_path):
+    script = tmp_path / "serial.py"
+    script.write_text("import cortexflow as cf\nprint(cf.mpi_rank(), cf.mpi_size())\n")
+    result = run([str(BUILD / "pycortexflow"), str(script)])
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["0", "1"]
