@@ -62,7 +62,8 @@ class Integrator:
 
     def run_until_steady(self, tolerance=1e-10, check_every=100, max_steps=1_000_000, progress=None):
         """Runs until the LB velocity changes by less than ``tolerance`` (relative to its
-        largest magnitude) over ``check_every`` steps; returns the steps taken.
+        largest magnitude) over ``check_every`` steps; returns the steps taken. ``progress``
+        as for run() (the bar shows the steps and the last relative change).
 
         Raises RuntimeError if ``max_steps`` pass without reaching the tolerance.
         """
@@ -76,17 +77,31 @@ class Integrator:
         if not (isinstance(tolerance, numbers.Real) and math.isfinite(tolerance) and tolerance > 0):
             raise ValueError(f"integrator.run_until_steady: tolerance = {tolerance!r} is not allowed; "
                              "allowed: a finite number > 0")
+        if progress is None:
+            progress = sys.stderr.isatty()
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(unit="step", desc="to steady state", dynamic_ncols=True)
         previous = lb.velocity
         taken = 0
-        while taken < max_steps:
-            self.run(check_every, progress=False)
-            taken += check_every
-            current = lb.velocity
-            scale = float(np.max(np.abs(current)))
-            change = float(np.max(np.abs(current - previous)))
-            if scale == 0.0 or change <= tolerance * scale:
-                return taken
-            previous = current
+        try:
+            while taken < max_steps:
+                self.run(check_every, progress=False)
+                taken += check_every
+                current = lb.velocity
+                scale = float(np.max(np.abs(current)))
+                change = float(np.max(np.abs(current - previous)))
+                if bar is not None:
+                    bar.update(check_every)
+                    bar.set_postfix(change=f"{change / scale if scale else 0.0:.1e}")
+                if scale == 0.0 or change <= tolerance * scale:
+                    return taken
+                previous = current
+        finally:
+            if bar is not None:
+                bar.close()
         raise RuntimeError(f"integrator.run_until_steady: no steady state within max_steps = {max_steps} "
                            f"(last relative change {change / scale:.3g} > tolerance {tolerance:g}); "
                            "raise max_steps or the tolerance")

@@ -132,3 +132,24 @@ def test_non_periodic_axis_is_a_wall_at_the_box_face():
     analytic = 1e-6 / (2 / 6) * y * (12 - y)
     # TRT with Lambda = 3/16 is exact for this flow (see the validation suite): round-off only.
     assert np.allclose(lb.velocity[0, :, 0, 0], analytic, rtol=1e-8)
+
+
+def test_results_do_not_depend_on_the_thread_count():
+    # Every node's update is the same arithmetic whatever thread does it: bit-identical.
+    def run(threads):
+        cf.set_num_threads(threads)
+        system = cf.System(box_l=[10, 12, 9], time_step=1.0)
+        lb = cf.LBFluid(kinematic_viscosity=0.05, ext_force_density=(1e-5, 2e-6, 0))
+        system.lb = lb
+        lb.add_boundary(cf.shapes.Pipe(center=(5, 6, 0), axis=(0, 0, 1), radius=4.5))
+        rng = np.random.default_rng(3)
+        lb.velocity = rng.uniform(-1e-3, 1e-3, size=(10, 12, 9, 3))
+        system.integrator.run(150)
+        return lb.velocity, lb.density
+
+    before = cf.get_num_threads()
+    try:
+        one, two = run(1), run(2)
+    finally:
+        cf.set_num_threads(before)
+    assert np.array_equal(one[0], two[0]) and np.array_equal(one[1], two[1])
