@@ -52,9 +52,11 @@ void bind_lb(py::module_& module) {
   py::class_<lb::LBFluid, std::shared_ptr<lb::LBFluid>>(
       module, "LBFluid",
       "D3Q19 lattice-Boltzmann fluid (BGK or TRT collision, Guo forcing, halfway bounce-back).")
-      .def(py::init([](double agrid, double tau, double density, double kinematic_viscosity,
-                       std::string collision, double magic_parameter,
-                       std::array<double, 3> ext_force_density) {
+      .def(py::init([](double agrid, double tau, double density,
+                       std::optional<double> kinematic_viscosity, std::string collision,
+                       double magic_parameter, std::array<double, 3> ext_force_density,
+                       std::optional<double> gamma_shear, std::optional<double> gamma_bulk,
+                       std::optional<double> gamma_odd, std::optional<double> gamma_even) {
              lb::LBParameters parameters;
              parameters.agrid = agrid;
              parameters.tau = tau;
@@ -63,12 +65,18 @@ void bind_lb(py::module_& module) {
              parameters.collision = std::move(collision);
              parameters.magic_parameter = magic_parameter;
              parameters.ext_force_density = ext_force_density;
+             parameters.gamma_shear = gamma_shear;
+             parameters.gamma_bulk = gamma_bulk;
+             parameters.gamma_odd = gamma_odd;
+             parameters.gamma_even = gamma_even;
              return std::make_shared<lb::LBFluid>(parameters);
            }),
            py::kw_only(), py::arg("agrid") = 1.0, py::arg("tau") = 1.0, py::arg("density") = 1.0,
-           py::arg("kinematic_viscosity") = 1.0 / 6.0, py::arg("collision") = "trt",
+           py::arg("kinematic_viscosity") = py::none(), py::arg("collision") = "trt",
            py::arg("magic_parameter") = 3.0 / 16.0,
-           py::arg("ext_force_density") = std::array<double, 3>{0.0, 0.0, 0.0})
+           py::arg("ext_force_density") = std::array<double, 3>{0.0, 0.0, 0.0},
+           py::arg("gamma_shear") = py::none(), py::arg("gamma_bulk") = py::none(),
+           py::arg("gamma_odd") = py::none(), py::arg("gamma_even") = py::none())
       .def(
           "get_params",
           [](const lb::LBFluid& fluid) {
@@ -77,19 +85,28 @@ void bind_lb(py::module_& module) {
             d["agrid"] = p.agrid;
             d["tau"] = p.tau;
             d["density"] = p.density;
-            d["kinematic_viscosity"] = p.kinematic_viscosity;
+            d["kinematic_viscosity"] = fluid.units().kinematic_viscosity();
             d["collision"] = p.collision;
             d["magic_parameter"] = p.magic_parameter;
             d["ext_force_density"] = p.ext_force_density;
+            if (fluid.units().collision_model() == lb::CollisionModel::mrt) {
+              const auto& r = fluid.units().rates();
+              d["gamma_shear"] = r.gamma_shear;
+              d["gamma_bulk"] = r.gamma_bulk;
+              d["gamma_odd"] = r.gamma_odd;
+              d["gamma_even"] = r.gamma_even;
+            }
             return d;
           },
-          "The construction parameters as a dict.")
+          "The parameters as a dict (with the relaxation parameters in effect).")
+      .def_property_readonly(
+          "bulk_viscosity", [](const lb::LBFluid& f) { return f.units().bulk_viscosity(); },
+          "Bulk viscosity (2/9)(1/omega_bulk - 1/2) agrid^2/tau.")
       .def_property_readonly("agrid",
                              [](const lb::LBFluid& f) { return f.units().parameters().agrid; })
       .def_property_readonly("tau", [](const lb::LBFluid& f) { return f.units().parameters().tau; })
-      .def_property_readonly(
-          "kinematic_viscosity",
-          [](const lb::LBFluid& f) { return f.units().parameters().kinematic_viscosity; })
+      .def_property_readonly("kinematic_viscosity",
+                             [](const lb::LBFluid& f) { return f.units().kinematic_viscosity(); })
       .def_property_readonly("collision",
                              [](const lb::LBFluid& f) { return f.units().parameters().collision; })
       .def_property_readonly(

@@ -9,22 +9,30 @@
 
 namespace cortexflow::lb {
 
-enum class CollisionModel { bgk, trt };
+enum class CollisionModel { bgk, trt, mrt };
 
 struct RelaxationRates {
-  double omega_even; ///< relaxation rate of the even (symmetric) non-equilibrium part
-  double omega_odd;  ///< relaxation rate of the odd (antisymmetric) non-equilibrium part
+  double omega_even = 1.0; ///< TRT: rate of the even (symmetric) non-equilibrium part
+  double omega_odd = 1.0;  ///< TRT: rate of the odd (antisymmetric) non-equilibrium part
+  // MRT (mrt_collision.hpp): gamma = 1 - omega of each group of modes.
+  double gamma_bulk = 0.0;
+  double gamma_shear = 0.0;
+  double gamma_odd = 0.0;
+  double gamma_even = 0.0;
 };
 
 /// Rates for `model` from the lattice relaxation time tau_lb = 1/omega_even and Lambda.
 inline RelaxationRates relaxation_rates(CollisionModel model, double relaxation_time,
                                         double magic_parameter) {
   const double omega_even = 1.0 / relaxation_time;
-  if (model == CollisionModel::bgk) {
-    return {omega_even, omega_even};
+  RelaxationRates rates;
+  rates.omega_even = omega_even;
+  rates.omega_odd = omega_even;
+  if (model != CollisionModel::bgk) {
+    const double odd_time = magic_parameter / (relaxation_time - 0.5) + 0.5;
+    rates.omega_odd = 1.0 / odd_time;
   }
-  const double odd_time = magic_parameter / (relaxation_time - 0.5) + 0.5;
-  return {omega_even, 1.0 / odd_time};
+  return rates;
 }
 
 } // namespace cortexflow::lb

@@ -145,7 +145,7 @@ void LBFluid::rebuild_boundaries() {
 }
 
 void LBFluid::collide_and_stream() {
-  const auto rates = units_.rates();
+  const auto& rates = units_.rates();
   ForceInput<double> force;
   const double to_lattice = units_.force_density_to_lattice();
   const auto& ext = units_.parameters().ext_force_density;
@@ -160,11 +160,21 @@ void LBFluid::collide_and_stream() {
     force.field_x = force_field_[0].data();
     force.field_y = force_field_[1].data();
     force.field_z = force_field_[2].data();
-    stream_collide<double, ForcingMode::field>(*block_, *plan_, src, dst, rates, force);
+  }
+  // One branch per step picks the kernel instance; nothing is decided per node.
+  auto run = [&]<ForcingMode mode>() {
+    if (units_.collision_model() == CollisionModel::mrt) {
+      stream_collide<double, mode, CollisionModel::mrt>(*block_, *plan_, src, dst, rates, force);
+    } else {
+      stream_collide<double, mode, CollisionModel::trt>(*block_, *plan_, src, dst, rates, force);
+    }
+  };
+  if (field) {
+    run.template operator()<ForcingMode::field>();
   } else if (uniform) {
-    stream_collide<double, ForcingMode::uniform>(*block_, *plan_, src, dst, rates, force);
+    run.template operator()<ForcingMode::uniform>();
   } else {
-    stream_collide<double, ForcingMode::none>(*block_, *plan_, src, dst, rates, force);
+    run.template operator()<ForcingMode::none>();
   }
   populations_.swap(next_populations_);
 }

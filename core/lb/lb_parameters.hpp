@@ -7,6 +7,7 @@
 #include "lb/collision.hpp"
 
 #include <array>
+#include <optional>
 #include <string>
 
 namespace cortexflow::lb {
@@ -15,10 +16,17 @@ struct LBParameters {
   double agrid = 1.0;
   double tau = 1.0;
   double density = 1.0;
-  double kinematic_viscosity = 1.0 / 6.0;
+  /// Sets the shear relaxation; 1/6 agrid^2/tau when neither it nor gamma_shear is given.
+  std::optional<double> kinematic_viscosity;
   std::string collision = "trt";
   double magic_parameter = 3.0 / 16.0;
   std::array<double, 3> ext_force_density = {0.0, 0.0, 0.0};
+  // MRT only: gamma = 1 - omega per group of modes (ESPResSo's convention); unset means the
+  // documented default (see LBUnits).
+  std::optional<double> gamma_shear;
+  std::optional<double> gamma_bulk;
+  std::optional<double> gamma_odd;
+  std::optional<double> gamma_even;
 };
 
 /// Validated parameters with the derived lattice quantities.
@@ -33,9 +41,11 @@ public:
   [[nodiscard]] double lattice_viscosity() const { return lattice_viscosity_; }
   /// Lattice relaxation time tau_lb = nu_lb / c_s^2 + 1/2 (> 1/2 for nu > 0).
   [[nodiscard]] double relaxation_time() const { return relaxation_time_; }
-  [[nodiscard]] RelaxationRates rates() const {
-    return relaxation_rates(model_, relaxation_time_, parameters_.magic_parameter);
-  }
+  [[nodiscard]] const RelaxationRates& rates() const { return rates_; }
+  [[nodiscard]] double kinematic_viscosity() const { return kinematic_viscosity_; }
+  /// Bulk viscosity in simulation units: (2/9)(1/omega_bulk - 1/2) agrid^2/tau for MRT
+  /// (Duenweg, Schiller & Ladd 2007), and the same with omega_bulk = omega_shear for BGK/TRT.
+  [[nodiscard]] double bulk_viscosity() const;
   /// Conversion factors: lattice value = physical value * factor.
   [[nodiscard]] double velocity_to_lattice() const { return parameters_.tau / parameters_.agrid; }
   [[nodiscard]] double force_density_to_lattice() const {
@@ -48,8 +58,10 @@ public:
 private:
   LBParameters parameters_;
   CollisionModel model_ = CollisionModel::trt;
+  double kinematic_viscosity_ = 0.0;
   double lattice_viscosity_ = 0.0;
   double relaxation_time_ = 0.0;
+  RelaxationRates rates_;
 };
 
 } // namespace cortexflow::lb

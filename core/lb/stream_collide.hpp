@@ -18,23 +18,15 @@
 
 #include "lb/collision.hpp"
 #include "lb/d3q19.hpp"
+#include "lb/forcing.hpp"
 #include "lb/lattice_block.hpp"
+#include "lb/mrt_collision.hpp"
 #include "lb/streaming_plan.hpp"
 
 #include <array>
 #include <utility>
 
 namespace cortexflow::lb {
-
-enum class ForcingMode { none, uniform, field };
-
-/// Force acting on the fluid, in lattice units (momentum per node and step).
-template <class T> struct ForceInput {
-  std::array<T, 3> uniform{};
-  const T* field_x = nullptr; ///< per padded node, used in ForcingMode::field
-  const T* field_y = nullptr;
-  const T* field_z = nullptr;
-};
 
 namespace detail {
 
@@ -166,8 +158,9 @@ inline void stream_collide_run(const T* const* row_in, T* const* row_out, Index 
 
 } // namespace detail
 
-/// One fused collide-and-stream step from `src` into `dst` over all fluid runs.
-template <class T, ForcingMode mode>
+/// One fused collide-and-stream step from `src` into `dst` over all fluid runs. BGK and TRT
+/// use the pairwise update above (BGK is TRT with equal rates), MRT mrt_collision.hpp.
+template <class T, ForcingMode mode, CollisionModel model = CollisionModel::trt>
 void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const T* src, T* dst,
                     const RelaxationRates& relaxation, const ForceInput<T>& force) {
   const FluidRuns& runs = plan.fluid_runs();
@@ -193,9 +186,13 @@ void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const 
     }
     for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
          r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
-      detail::stream_collide_run<T, mode>(in.data(), out.data(), base,
-                                          runs.z_begin[static_cast<std::size_t>(r)],
-                                          runs.z_end[static_cast<std::size_t>(r)], force, rates);
+      const int z0 = runs.z_begin[static_cast<std::size_t>(r)];
+      const int z1 = runs.z_end[static_cast<std::size_t>(r)];
+      if constexpr (model == CollisionModel::mrt) {
+        detail::mrt_run<T, mode>(in.data(), out.data(), base, z0, z1, force, relaxation);
+      } else {
+        detail::stream_collide_run<T, mode>(in.data(), out.data(), base, z0, z1, force, rates);
+      }
     }
     if (wrap_z) {
       // Periodic z: what left the row through its ends sits in the halo slots just written

@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
     }
   }
   const std::vector<int> sizes = quick ? std::vector<int>{16} : std::vector<int>{32, 64, 128};
-  for (const char* collision : {"trt", "bgk"}) {
+  for (const char* collision : {"trt", "bgk", "mrt"}) {
     for (int size : sizes) {
       for (int threads : {1, 2}) {
         benchmark::RegisterBenchmark(("lb/" + std::string(collision) + "/" + std::to_string(size) +

@@ -36,14 +36,20 @@ def widths(full):
     return (8, 16, 32, 64) if full else (8, 16, 32)
 
 
-def test_trt_magic_3_16_is_exact_for_plane_poiseuille(full_validation):
+@pytest.mark.parametrize("collision", ["trt", "mrt"])
+def test_magic_3_16_is_exact_for_plane_poiseuille(collision, full_validation):
+    # MRT's default odd rate is TRT's (same Lambda), so it inherits the exactness.
     for width in widths(full_validation):
-        assert plane_error(width, "trt") < 1e-8, width
+        assert plane_error(width, collision) < 1e-8, width
 
 
+@pytest.mark.parametrize("collision", ["trt", "mrt"])
 @pytest.mark.parametrize("kinematic_viscosity", [0.02, 0.5])
-def test_trt_exactness_does_not_depend_on_viscosity(kinematic_viscosity):
-    assert plane_error(12, "trt", kinematic_viscosity=kinematic_viscosity, force_density=1e-7) < 1e-8
+def test_exactness_does_not_depend_on_viscosity(collision, kinematic_viscosity):
+    # Force scaled with the viscosity: the peak velocity f H^2 / (8 nu) = 3.6e-4 stays well
+    # above the round-off of the populations (~1e-16), so the steady state is resolved to 1e-11.
+    assert plane_error(12, collision, kinematic_viscosity=kinematic_viscosity,
+                       force_density=2e-5 * kinematic_viscosity) < 1e-8
 
 
 def test_plane_poiseuille_in_physical_units():

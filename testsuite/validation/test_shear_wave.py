@@ -35,7 +35,7 @@ def viscosity_error(wavelength, collision, kinematic_viscosity, agrid=1.0, tau=1
     return measured / kinematic_viscosity - 1.0
 
 
-@pytest.mark.parametrize("collision", ["bgk", "trt"])
+@pytest.mark.parametrize("collision", ["bgk", "trt", "mrt"])
 @pytest.mark.parametrize("kinematic_viscosity", [0.02, 1.0 / 6.0, 0.5])
 def test_shear_wave_decays_with_the_set_viscosity(collision, kinematic_viscosity):
     coarse = viscosity_error(32, collision, kinematic_viscosity)
@@ -45,6 +45,7 @@ def test_shear_wave_decays_with_the_set_viscosity(collision, kinematic_viscosity
         assert 3.5 < coarse / fine < 4.5
 
 
-def test_shear_wave_in_physical_units():
+@pytest.mark.parametrize("collision", ["trt", "mrt"])
+def test_shear_wave_in_physical_units(collision):
     # nu = 0.5 with agrid = 0.5 and tau = 0.05 is nu_lb = 0.1.
-    assert abs(viscosity_error(64, "trt", 0.5, agrid=0.5, tau=0.05)) < 0.01
+    assert abs(viscosity_error(64, collision, 0.5, agrid=0.5, tau=0.05)) < 0.01
