@@ -6,6 +6,8 @@
 
 #include <pybind11/stl.h>
 
+#include <limits>
+
 namespace py = pybind11;
 
 namespace cortexflow::bindings {
@@ -53,6 +55,56 @@ void bind_geometry(py::module_& module) {
                              [](const geometry::Pipe& p) { return to_triple(p.center()); })
       .def_property_readonly("axis", [](const geometry::Pipe& p) { return to_triple(p.axis()); })
       .def_property_readonly("radius", &geometry::Pipe::radius);
+  py::class_<geometry::Cuboid, geometry::Shape, std::shared_ptr<geometry::Cuboid>>(
+      shapes, "Box", "Solid axis-aligned box between the corners lower and upper.")
+      .def(py::init([](const Triple& lower, const Triple& upper) {
+             return std::make_shared<geometry::Cuboid>(to_vector(lower), to_vector(upper));
+           }),
+           py::kw_only(), py::arg("lower"), py::arg("upper"));
+  py::class_<geometry::Sphere, geometry::Shape, std::shared_ptr<geometry::Sphere>>(
+      shapes, "Sphere", "Solid sphere (an obstacle).")
+      .def(py::init([](const Triple& center, double radius) {
+             return std::make_shared<geometry::Sphere>(to_vector(center), radius);
+           }),
+           py::kw_only(), py::arg("center"), py::arg("radius"));
+  py::class_<geometry::Cylinder, geometry::Shape, std::shared_ptr<geometry::Cylinder>>(
+      shapes, "Cylinder",
+      "Solid cylinder (an obstacle) around center + s * axis, |s| <= length / 2.")
+      .def(py::init([](const Triple& center, const Triple& axis, double radius, double length) {
+             return std::make_shared<geometry::Cylinder>(to_vector(center), to_vector(axis), radius,
+                                                         length);
+           }),
+           py::kw_only(), py::arg("center"), py::arg("axis"), py::arg("radius"),
+           py::arg("length") = std::numeric_limits<double>::infinity());
+  py::class_<geometry::Union, geometry::Shape, std::shared_ptr<geometry::Union>>(
+      shapes, "Union", "Solid wherever any of the shapes is solid.")
+      .def(py::init<std::vector<std::shared_ptr<const geometry::Shape>>>(), py::arg("shapes"));
+  py::class_<geometry::Difference, geometry::Shape, std::shared_ptr<geometry::Difference>>(
+      shapes, "Difference", "Solid where a is solid and b is not.")
+      .def(py::init<std::shared_ptr<const geometry::Shape>,
+                    std::shared_ptr<const geometry::Shape>>(),
+           py::arg("a"), py::arg("b"));
+  py::class_<geometry::Inverse, geometry::Shape, std::shared_ptr<geometry::Inverse>>(
+      shapes, "Inverse", "Solid where the shape is fluid and the other way round.")
+      .def(py::init<std::shared_ptr<const geometry::Shape>>(), py::arg("shape"));
+  py::class_<geometry::Bifurcation, geometry::Shape, std::shared_ptr<geometry::Bifurcation>>(
+      shapes, "Bifurcation",
+      "Vessel bifurcation, fluid inside: parent pipe along axis up to center, two daughters at "
+      "+-angle/2 in the plane of axis and spread; reversed flow makes it a confluence.")
+      .def(py::init([](const Triple& center, const Triple& axis, const Triple& spread,
+                       double parent_radius, double daughter_radius, double angle,
+                       double parent_length, double daughter_length) {
+             return std::make_shared<geometry::Bifurcation>(geometry::Bifurcation::Parameters{
+                 to_vector(center), to_vector(axis), to_vector(spread), parent_radius,
+                 daughter_radius, angle, parent_length, daughter_length});
+           }),
+           py::kw_only(), py::arg("center"), py::arg("axis"), py::arg("spread"),
+           py::arg("parent_radius"), py::arg("daughter_radius"), py::arg("angle"),
+           py::arg("parent_length"), py::arg("daughter_length"))
+      .def_property_readonly("ends", [](const geometry::Bifurcation& b) {
+        const auto e = b.ends();
+        return std::array<Triple, 3>{to_triple(e[0]), to_triple(e[1]), to_triple(e[2])};
+      });
 }
 
 } // namespace cortexflow::bindings

@@ -123,6 +123,33 @@ void bind_lb(py::module_& module) {
       .def("add_boundary", &lb::LBFluid::add_boundary, py::arg("shape"),
            "Marks the nodes inside `shape` solid (halfway bounce-back).")
       .def_property_readonly("boundaries", &lb::LBFluid::boundaries)
+      .def(
+          "add_boundary_mask",
+          [](lb::LBFluid& fluid, const py::array& mask) {
+            const auto n = fluid.shape();
+            if (mask.dtype().kind() != 'b') {
+              throw_parameter_error("LBFluid", "mask dtype", std::string(py::str(mask.dtype())),
+                                    "bool (a NumPy boolean array, True where solid)");
+            }
+            const bool shape_ok = mask.ndim() == 3 && mask.shape(0) == n[0] &&
+                                  mask.shape(1) == n[1] && mask.shape(2) == n[2];
+            if (!shape_ok) {
+              std::ostringstream shape;
+              shape << "(";
+              for (py::ssize_t d = 0; d < mask.ndim(); ++d) {
+                shape << (d > 0 ? ", " : "") << mask.shape(d);
+              }
+              shape << ")";
+              std::ostringstream allowed;
+              allowed << "(" << n[0] << ", " << n[1] << ", " << n[2] << "), the lattice shape";
+              throw_parameter_error("LBFluid", "mask shape", shape.str(), allowed.str());
+            }
+            const auto values =
+                py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(mask);
+            std::vector<std::uint8_t> solid(values.data(), values.data() + values.size());
+            fluid.add_boundary_mask(solid);
+          },
+          py::arg("mask"), "Marks the nodes where the boolean (nx, ny, nz) mask is True solid.")
       .def_property_readonly(
           "boundary_mask",
           [](const lb::LBFluid& fluid) {

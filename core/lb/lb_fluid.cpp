@@ -89,6 +89,7 @@ void LBFluid::attach(const geometry::Box& box, double time_step) {
   for (auto& component : force_field_) {
     component.clear();
   }
+  masks_.clear();
   rebuild_boundaries();
 }
 
@@ -111,6 +112,24 @@ void LBFluid::add_boundary(std::shared_ptr<const geometry::Shape> shape) {
   }
 }
 
+void LBFluid::add_boundary_mask(const std::vector<std::uint8_t>& mask) {
+  require_attached("add_boundary_mask");
+  const auto& n = block_->interior();
+  if (mask.size() != static_cast<std::size_t>(block_->interior_count())) {
+    std::ostringstream allowed;
+    allowed << "a boolean array of shape (" << n[0] << ", " << n[1] << ", " << n[2] << ")";
+    throw_parameter_error("LBFluid", "mask size", mask.size(), allowed.str());
+  }
+  masks_.push_back(mask);
+  try {
+    rebuild_boundaries();
+  } catch (...) {
+    masks_.pop_back();
+    rebuild_boundaries();
+    throw;
+  }
+}
+
 void LBFluid::rebuild_boundaries() {
   const auto& n = block_->interior();
   const double a = units_.parameters().agrid;
@@ -129,6 +148,11 @@ void LBFluid::rebuild_boundaries() {
           }
         }
       }
+    }
+  }
+  for (const auto& mask : masks_) {
+    for (std::size_t node = 0; node < solid_.size(); ++node) {
+      solid_[node] = static_cast<std::uint8_t>(solid_[node] | (mask[node] != 0 ? 1 : 0));
     }
   }
   StreamingPlan plan(*block_, solid_, box_->periodic());

@@ -41,6 +41,9 @@ public:
   [[nodiscard]] const std::vector<std::shared_ptr<const geometry::Shape>>& boundaries() const {
     return shapes_;
   }
+  /// Adds solid nodes from a voxel mask: one entry per interior node (C order, (nx, ny, nz)),
+  /// nonzero where solid. Needs the lattice (attach first).
+  void add_boundary_mask(const std::vector<std::uint8_t>& mask);
   /// One entry per interior node (C order), 1 where solid.
   [[nodiscard]] const std::vector<std::uint8_t>& boundary_mask() const;
   [[nodiscard]] const StreamingPlan& plan() const;
@@ -110,6 +113,7 @@ private:
   std::optional<StreamingPlan> plan_;
   int steps_per_lb_step_ = 1;
   std::vector<std::shared_ptr<const geometry::Shape>> shapes_;
+  std::vector<std::vector<std::uint8_t>> masks_;
   std::vector<std::uint8_t> solid_;
   AlignedVector<double> populations_;
   AlignedVector<double> next_populations_;

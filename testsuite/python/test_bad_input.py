@@ -3,6 +3,8 @@ what is allowed (never a crash or a silent NaN)."""
 
 import math
 
+import numpy as np
+
 import pytest
 
 import cortexflow as cf
@@ -141,3 +143,56 @@ def test_bad_system_arguments():
         cf.System(box_l=[4, 4, 4], time_step=1.0, seed=-1)
     with pytest.raises(ValueError, match="box_l"):
         cf.System(box_l=[4, 4], time_step=1.0)
+
+
+@pytest.mark.parametrize("name", ["gamma_bulk", "gamma_odd", "gamma_even", "gamma_shear"])
+@pytest.mark.parametrize("value", [1.0, -1.0, 2.5, math.nan])
+def test_mrt_relaxation_rates_outside_0_2(name, value):
+    # gamma = 1 - omega: omega must lie in (0, 2).
+    with pytest.raises(ValueError, match=name):
+        cf.LBFluid(collision="mrt", **{name: value})
+
+
+def test_mrt_parameters_need_collision_mrt():
+    with pytest.raises(ValueError, match=r"gamma_even = 0.1 .*only with collision='mrt'"):
+        cf.LBFluid(collision="trt", gamma_even=0.1)
+
+
+def test_gamma_shear_inconsistent_with_viscosity():
+    with pytest.raises(ValueError, match=r"gamma_shear = 0.3 .*pass one of the two"):
+        cf.LBFluid(collision="mrt", kinematic_viscosity=0.1, gamma_shear=0.3)
+
+
+def test_mask_of_the_wrong_shape_or_dtype():
+    system = cf.System(box_l=[4, 5, 6], time_step=1.0)
+    system.lb = cf.LBFluid()
+    with pytest.raises(ValueError, match=r"mask shape = \(4, 5\) .*\(4, 5, 6\)"):
+        system.lb.add_boundary_mask(np.zeros((4, 5), dtype=bool))
+    with pytest.raises(ValueError, match=r"mask dtype = float64 .*bool"):
+        system.lb.add_boundary_mask(np.zeros((4, 5, 6)))
+    with pytest.raises(ValueError, match="no fluid node"):
+        system.lb.add_boundary_mask(np.ones((4, 5, 6), dtype=bool))
+    assert not system.lb.boundary_mask.any()
+
+
+def test_bifurcation_whose_branches_leave_the_box():
+    system = cf.System(box_l=[30, 40, 8], time_step=1.0)
+    system.lb = cf.LBFluid()
+    vessel = cf.shapes.Bifurcation(center=(16, 20, 4), axis=(1, 0, 0), spread=(0, 1, 0),
+                                   parent_radius=5.0, daughter_radius=4.0, angle=np.pi / 2,
+                                   parent_length=16.0, daughter_length=30.0)
+    with pytest.raises(ValueError, match=r"Bifurcation: first daughter end = .* inside the box"):
+        system.lb.add_boundary(vessel)
+
+
+def test_bad_obstacle_parameters():
+    with pytest.raises(ValueError, match=r"Sphere: radius = 0 "):
+        cf.shapes.Sphere(center=(1, 1, 1), radius=0.0)
+    with pytest.raises(ValueError, match=r"Box: upper\[1\] = 1 .*> lower\[1\] = 2"):
+        cf.shapes.Box(lower=(0, 2, 0), upper=(1, 1, 1))
+    with pytest.raises(ValueError, match=r"Bifurcation: angle = 3.5 .*0 < angle < pi"):
+        cf.shapes.Bifurcation(center=(0, 0, 0), axis=(1, 0, 0), spread=(0, 1, 0),
+                              parent_radius=1, daughter_radius=1, angle=3.5, parent_length=1,
+                              daughter_length=1)
+    with pytest.raises(ValueError, match="Union: shapes"):
+        cf.shapes.Union([])

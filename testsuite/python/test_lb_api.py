@@ -153,3 +153,66 @@ def test_results_do_not_depend_on_the_thread_count():
     finally:
         cf.set_num_threads(before)
     assert np.array_equal(one[0], two[0]) and np.array_equal(one[1], two[1])
+
+
+def test_mrt_defaults_and_parameters():
+    lb = cf.LBFluid(collision="mrt", kinematic_viscosity=0.1)
+    params = lb.get_params()
+    tau = 3 * 0.1 + 0.5
+    assert params["gamma_shear"] == pytest.approx(1 - 1 / tau)
+    # Odd kinetic modes: TRT's odd rate for Lambda = 3/16; bulk and even kinetic: gamma = 0.
+    assert params["gamma_odd"] == pytest.approx(1 - 1 / ((3 / 16) / (tau - 0.5) + 0.5))
+    assert params["gamma_bulk"] == 0.0 and params["gamma_even"] == 0.0
+    assert lb.bulk_viscosity == pytest.approx(2 / 9 * (1 / 1.0 - 0.5))
+    # gamma_shear alone sets the viscosity.
+    assert cf.LBFluid(collision="mrt", gamma_shear=0.2).kinematic_viscosity == pytest.approx(0.25)
+
+
+def test_boundary_mask_from_numpy():
+    system = cf.System(box_l=[6, 6, 6], time_step=1.0)
+    lb = cf.LBFluid()
+    system.lb = lb
+    mask = np.zeros((6, 6, 6), dtype=bool)
+    mask[2:4, 2:4, :] = True
+    lb.add_boundary_mask(mask)
+    assert np.array_equal(lb.boundary_mask, mask)
+    lb.add_boundary(cf.shapes.Wall(normal=(1, 0, 0), dist=1.0))
+    expected = mask.copy()
+    expected[0] = True
+    assert np.array_equal(lb.boundary_mask, expected)
+
+
+def test_obstacles_and_combinations_voxelize_as_their_distances_say():
+    system = cf.System(box_l=[12, 12, 12], time_step=1.0)
+    lb = cf.LBFluid()
+    system.lb = lb
+    sphere = cf.shapes.Sphere(center=(6, 6, 6), radius=3.0)
+    hole = cf.shapes.Cylinder(center=(6, 6, 6), axis=(0, 0, 1), radius=1.5)
+    box = cf.shapes.Box(lower=(0, 0, 0), upper=(2, 12, 12))
+    lb.add_boundary(cf.shapes.Union([cf.shapes.Difference(sphere, hole), box]))
+    x = np.arange(12) + 0.5
+    X, Y, Z = np.meshgrid(x, x, x, indexing="ij")
+    in_sphere = (X - 6) ** 2 + (Y - 6) ** 2 + (Z - 6) ** 2 < 9
+    in_hole = (X - 6) ** 2 + (Y - 6) ** 2 < 1.5**2
+    in_box = X < 2
+    assert np.array_equal(lb.boundary_mask, (in_sphere & ~in_hole) | in_box)
+    inverse = cf.shapes.Inverse(sphere)
+    assert inverse.signed_distance((6, 6, 6)) == pytest.approx(3.0)
+
+
+def test_bifurcation_mask_has_one_inlet_and_two_outlets():
+    system = cf.System(box_l=[40, 40, 8], time_step=1.0, periodic=(False, False, True))
+    lb = cf.LBFluid()
+    system.lb = lb
+    vessel = cf.shapes.Bifurcation(center=(16, 20, 4), axis=(1, 0, 0), spread=(0, 1, 0),
+                                   parent_radius=5.0, daughter_radius=4.0, angle=np.pi / 2,
+                                   parent_length=16.0, daughter_length=30.0 * 2**0.5 / 2)
+    lb.add_boundary(vessel)
+    fluid = ~lb.boundary_mask
+    # Inlet face x = 0: one disc of radius 5 around y = 20; outlet faces y = 0 and y = 40 hold
+    # the daughters (at 45 degrees they reach y = 20 +- 15 at x = 31).
+    assert fluid[0, 15:25, 4].all() and not fluid[0, :14, 4].any()
+    assert fluid[31, 4, 4] or fluid[31, 5, 4]
+    assert fluid[31, 35, 4] or fluid[31, 34, 4]
+    assert not fluid[39, 20, 4]  # between the daughters
+    assert len(vessel.ends) == 3
