@@ -121,7 +121,8 @@ void bind_lb(py::module_& module) {
       .def_property_readonly("shape", &lb::LBFluid::shape, "Lattice nodes per axis (nx, ny, nz).")
       .def_property_readonly("fluid_node_count", &lb::LBFluid::fluid_node_count)
       .def("add_boundary", &lb::LBFluid::add_boundary, py::arg("shape"),
-           "Marks the nodes inside `shape` solid (halfway bounce-back).")
+           py::arg("velocity") = std::array<double, 3>{0.0, 0.0, 0.0},
+           "Marks the nodes inside `shape` solid (halfway bounce-back), moving with `velocity`.")
       .def_property_readonly("boundaries", &lb::LBFluid::boundaries)
       .def(
           "add_boundary_mask",

@@ -93,19 +93,25 @@ void LBFluid::attach(const geometry::Box& box, double time_step) {
   rebuild_boundaries();
 }
 
-void LBFluid::add_boundary(std::shared_ptr<const geometry::Shape> shape) {
+void LBFluid::add_boundary(std::shared_ptr<const geometry::Shape> shape,
+                           const std::array<double, 3>& velocity) {
   if (!shape) {
     throw ParameterError("LBFluid: add_boundary needs a shape, got None");
+  }
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    require_finite("LBFluid", "boundary velocity[" + std::to_string(axis) + "]", velocity[axis]);
   }
   if (box_) {
     shape->check_fits(*box_);
   }
   shapes_.push_back(std::move(shape));
+  shape_velocities_.push_back(velocity);
   if (block_) {
     try {
       rebuild_boundaries();
     } catch (...) {
       shapes_.pop_back();
+      shape_velocities_.pop_back();
       rebuild_boundaries();
       throw;
     }
@@ -136,14 +142,26 @@ void LBFluid::rebuild_boundaries() {
   solid_.assign(static_cast<std::size_t>(block_->interior_count()), 0);
   // Nodes sit at cell centres, (i + 1/2) agrid, as in ESPResSo; a node is solid when it lies
   // inside any shape. The halfway wall then lies between the last fluid and first solid node.
+  // A solid node moves with the first shape that contains it.
+  bool moving = false;
+  for (const auto& v : shape_velocities_) {
+    moving = moving || v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0;
+  }
+  std::vector<std::array<double, 3>> wall_velocity(moving ? solid_.size() : 0);
+  const double to_lattice = units_.velocity_to_lattice();
   std::size_t k = 0;
   for (int x = 0; x < n[0]; ++x) {
     for (int y = 0; y < n[1]; ++y) {
       for (int z = 0; z < n[2]; ++z, ++k) {
         const geometry::Vector3 position((x + 0.5) * a, (y + 0.5) * a, (z + 0.5) * a);
-        for (const auto& shape : shapes_) {
-          if (shape->signed_distance(position) < 0.0) {
+        for (std::size_t s = 0; s < shapes_.size(); ++s) {
+          if (shapes_[s]->signed_distance(position) < 0.0) {
             solid_[k] = 1;
+            if (moving) {
+              for (std::size_t axis = 0; axis < 3; ++axis) {
+                wall_velocity[k][axis] = shape_velocities_[s][axis] * to_lattice;
+              }
+            }
             break;
           }
         }
@@ -155,7 +173,7 @@ void LBFluid::rebuild_boundaries() {
       solid_[node] = static_cast<std::uint8_t>(solid_[node] | (mask[node] != 0 ? 1 : 0));
     }
   }
-  StreamingPlan plan(*block_, solid_, box_->periodic());
+  StreamingPlan plan(*block_, solid_, box_->periodic(), wall_velocity);
   if (plan.fluid_count() == 0) {
     throw ParameterError("LBFluid: the boundaries leave no fluid node in the box; check the "
                          "shapes' positions and sizes (last added: " +
@@ -205,6 +223,10 @@ void LBFluid::collide_and_stream() {
 
 void LBFluid::apply_bounce_back() {
   plan_->bounce_back().apply(populations_.data());
+  // After the swap in collide_and_stream the second buffer holds the state at the start of
+  // the step, whose densities the moving-wall term uses.
+  plan_->moving_walls().apply(populations_.data(), next_populations_.data(),
+                              block_->padded_count());
 }
 
 void LBFluid::set_ext_force_density(const std::array<double, 3>& force_density) {

@@ -36,8 +36,10 @@ public:
   [[nodiscard]] const LatticeBlock& block() const;
   [[nodiscard]] std::array<int, 3> shape() const;
 
-  /// Adds a solid region. Checked against the box when attached (now or later).
-  void add_boundary(std::shared_ptr<const geometry::Shape> shape);
+  /// Adds a solid region, moving with `velocity` (simulation units; tangential motion gives
+  /// Couette and shear flow). Checked against the box when attached (now or later).
+  void add_boundary(std::shared_ptr<const geometry::Shape> shape,
+                    const std::array<double, 3>& velocity = {0.0, 0.0, 0.0});
   [[nodiscard]] const std::vector<std::shared_ptr<const geometry::Shape>>& boundaries() const {
     return shapes_;
   }
@@ -54,7 +56,9 @@ public:
   void collide_and_stream();
   /// Halfway bounce-back at solid nodes and non-periodic box faces.
   void apply_bounce_back();
-  [[nodiscard]] bool has_bounce_back() const { return !plan().bounce_back().empty(); }
+  [[nodiscard]] bool has_bounce_back() const {
+    return !plan().bounce_back().empty() || !plan().moving_walls().empty();
+  }
 
   /// Uniform body force density (simulation units); may change between runs.
   void set_ext_force_density(const std::array<double, 3>& force_density);
@@ -113,6 +117,7 @@ private:
   std::optional<StreamingPlan> plan_;
   int steps_per_lb_step_ = 1;
   std::vector<std::shared_ptr<const geometry::Shape>> shapes_;
+  std::vector<std::array<double, 3>> shape_velocities_; ///< simulation units, per shape
   std::vector<std::vector<std::uint8_t>> masks_;
   std::vector<std::uint8_t> solid_;
   AlignedVector<double> populations_;

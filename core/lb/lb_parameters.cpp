@@ -77,9 +77,12 @@ LBUnits::LBUnits(const LBParameters& parameters) : parameters_(parameters) {
   }
   rates_ = relaxation_rates(model_, relaxation_time_, parameters_.magic_parameter);
   // MRT defaults: shear from the viscosity; odd kinetic modes from the magic parameter, as
-  // TRT's odd rate (Lambda = 3/16 puts halfway bounce-back walls exactly halfway); bulk and
-  // even kinetic modes relaxed fully in one step (gamma = 0, omega = 1), the most strongly
-  // damped and so the most stable choice at small viscosity (as ESPResSo's gamma_even = 0).
+  // TRT's odd rate (Lambda = 3/16 puts halfway bounce-back walls exactly halfway); bulk as
+  // shear (bulk viscosity 2/3 of the kinematic one), which keeps Couette flow exact at moving
+  // walls (with omega_bulk = 1 the wall term leaves an O(u_w^2) density error: 2.5e-6 of the
+  // profile at u_w = 0.02, measured); even kinetic modes relaxed fully in one step (gamma = 0,
+  // omega = 1), the most strongly damped and so the most stable choice at small viscosity (as
+  // ESPResSo's gamma_even = 0).
   rates_.gamma_shear = 1.0 - rates_.omega_even;
   if (parameters_.gamma_shear) {
     const double given = checked_gamma("gamma_shear", *parameters_.gamma_shear);
@@ -93,8 +96,8 @@ LBUnits::LBUnits(const LBParameters& parameters) : parameters_(parameters) {
   }
   rates_.gamma_odd = parameters_.gamma_odd ? checked_gamma("gamma_odd", *parameters_.gamma_odd)
                                            : 1.0 - rates_.omega_odd;
-  rates_.gamma_bulk =
-      parameters_.gamma_bulk ? checked_gamma("gamma_bulk", *parameters_.gamma_bulk) : 0.0;
+  rates_.gamma_bulk = parameters_.gamma_bulk ? checked_gamma("gamma_bulk", *parameters_.gamma_bulk)
+                                             : rates_.gamma_shear;
   rates_.gamma_even =
       parameters_.gamma_even ? checked_gamma("gamma_even", *parameters_.gamma_even) : 0.0;
   parameters_.kinematic_viscosity = kinematic_viscosity_;

@@ -20,7 +20,8 @@ bool wrap(int& coordinate, int n, bool periodic) {
 } // namespace
 
 StreamingPlan::StreamingPlan(const LatticeBlock& block, const std::vector<std::uint8_t>& solid,
-                             const std::array<bool, 3>& periodic) {
+                             const std::array<bool, 3>& periodic,
+                             const std::vector<std::array<double, 3>>& wall_velocity) {
   const auto& n = block.interior();
   const Index count = block.padded_count();
   auto interior_solid = [&](int x, int y, int z) {
@@ -75,8 +76,28 @@ StreamingPlan::StreamingPlan(const LatticeBlock& block, const std::vector<std::u
           if (!padded_solid(x + c[0], y + c[1], z + c[2])) {
             continue;
           }
-          bounce_back_.from.push_back(i * count + row_push_target(block, x, y, i) + z);
-          bounce_back_.to.push_back(d3q19::opposite(i) * count + block.index(x, y, z));
+          const Index from = i * count + row_push_target(block, x, y, i) + z;
+          const Index to = d3q19::opposite(i) * count + block.index(x, y, z);
+          // The wall velocity of the solid node, if it lies in the box (the faces of
+          // non-periodic axes are at rest).
+          std::array<double, 3> u{};
+          int sx = x + c[0];
+          int sy = y + c[1];
+          int sz = z + c[2];
+          if (!wall_velocity.empty() && wrap(sx, n[0], periodic[0]) &&
+              wrap(sy, n[1], periodic[1]) && wrap(sz, n[2], periodic[2])) {
+            u = wall_velocity[static_cast<std::size_t>((Index{sx} * n[1] + sy) * n[2] + sz)];
+          }
+          const double cu = c[0] * u[0] + c[1] * u[1] + c[2] * u[2];
+          if (cu != 0.0) {
+            moving_walls_.from.push_back(from);
+            moving_walls_.to.push_back(to);
+            moving_walls_.fluid_node.push_back(block.index(x, y, z));
+            moving_walls_.correction.push_back(6.0 * d3q19::w[static_cast<std::size_t>(i)] * cu);
+          } else {
+            bounce_back_.from.push_back(from);
+            bounce_back_.to.push_back(to);
+          }
         }
       }
     }

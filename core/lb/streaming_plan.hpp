@@ -39,6 +39,31 @@ struct SlotCopyList {
   }
 };
 
+/// Bounce-back links at moving walls (Ladd, J. Fluid Mech. 271, 285 (1994); Krueger et al.
+/// 2017, eq. 5.26): f_-i(x) <- f_i(x) - 2 w_i rho_w (c_i . u_w) / c_s^2, with the wall density
+/// rho_w taken as the density of the fluid node x at the start of the step (the density
+/// correction that keeps the wall term proportional to the local mass).
+struct MovingWallLinks {
+  std::vector<Index> from;
+  std::vector<Index> to;
+  std::vector<Index> fluid_node;  ///< padded index of x
+  std::vector<double> correction; ///< 6 w_i (c_i . u_w), lattice units
+
+  [[nodiscard]] bool empty() const { return from.empty(); }
+  /// `previous` holds the populations at the start of the step (pre-collision).
+  template <class T> void apply(T* data, const T* previous, Index count) const {
+    const std::size_t n = from.size();
+#pragma omp parallel for schedule(static) if (n > 16384)
+    for (std::size_t k = 0; k < n; ++k) {
+      T rho = T(0);
+      for (int i = 0; i < d3q19::q; ++i) {
+        rho += previous[i * count + fluid_node[k]];
+      }
+      data[to[k]] = data[from[k]] - rho * T(correction[k]);
+    }
+  }
+};
+
 /// Runs [z_begin, z_end) of fluid nodes, grouped by row (x, y) in compressed-row form.
 struct FluidRuns {
   std::vector<Index> row_begin; // size rows + 1; runs of row r are row_begin[r] .. row_begin[r+1]
@@ -50,8 +75,11 @@ class StreamingPlan {
 public:
   /// `solid` has one entry per interior node (C order), nonzero where the node is solid.
   /// Along a non-periodic axis the halo is solid: the box face is then a halfway wall.
+  /// `wall_velocity`, if not empty, has the lattice velocity of every interior node (C order);
+  /// links to solid nodes with a nonzero velocity become moving-wall links.
   StreamingPlan(const LatticeBlock& block, const std::vector<std::uint8_t>& solid,
-                const std::array<bool, 3>& periodic);
+                const std::array<bool, 3>& periodic,
+                const std::vector<std::array<double, 3>>& wall_velocity = {});
 
   [[nodiscard]] const FluidRuns& fluid_runs() const { return runs_; }
   /// Whether the kernel closes periodic z within each row.
@@ -73,6 +101,7 @@ public:
     return block.index(tx, ty, c[2]);
   }
   [[nodiscard]] const SlotCopyList& bounce_back() const { return bounce_back_; }
+  [[nodiscard]] const MovingWallLinks& moving_walls() const { return moving_walls_; }
   [[nodiscard]] Index fluid_count() const { return fluid_count_; }
 
 private:
@@ -80,6 +109,7 @@ private:
   std::array<bool, 2> wrap_{}; ///< x and y wrap inside the kernel (periodic axes)
   bool wrap_z_ = false;
   SlotCopyList bounce_back_;
+  MovingWallLinks moving_walls_;
   Index fluid_count_ = 0;
 };
 

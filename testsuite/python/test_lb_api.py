@@ -160,10 +160,12 @@ def test_mrt_defaults_and_parameters():
     params = lb.get_params()
     tau = 3 * 0.1 + 0.5
     assert params["gamma_shear"] == pytest.approx(1 - 1 / tau)
-    # Odd kinetic modes: TRT's odd rate for Lambda = 3/16; bulk and even kinetic: gamma = 0.
+    # Odd kinetic modes: TRT's odd rate for Lambda = 3/16; bulk as shear; even kinetic: 0.
     assert params["gamma_odd"] == pytest.approx(1 - 1 / ((3 / 16) / (tau - 0.5) + 0.5))
-    assert params["gamma_bulk"] == 0.0 and params["gamma_even"] == 0.0
-    assert lb.bulk_viscosity == pytest.approx(2 / 9 * (1 / 1.0 - 0.5))
+    assert params["gamma_bulk"] == pytest.approx(params["gamma_shear"])
+    assert params["gamma_even"] == 0.0
+    assert lb.bulk_viscosity == pytest.approx(2 / 3 * 0.1)
+    assert cf.LBFluid(collision="mrt", gamma_bulk=0.0).bulk_viscosity == pytest.approx(1 / 9)
     # gamma_shear alone sets the viscosity.
     assert cf.LBFluid(collision="mrt", gamma_shear=0.2).kinematic_viscosity == pytest.approx(0.25)
 
