@@ -44,7 +44,9 @@ if(CORTEXFLOW_WERROR)
 endif()
 
 add_library(cortexflow_options INTERFACE)
-target_compile_options(cortexflow_options INTERFACE ${CORTEXFLOW_WARNING_FLAGS})
+# -fno-math-errno: sqrt and friends need not set errno (nothing reads it), so loops calling
+# them vectorize.
+target_compile_options(cortexflow_options INTERFACE ${CORTEXFLOW_WARNING_FLAGS} -fno-math-errno)
 if(CORTEXFLOW_NATIVE)
   target_compile_options(cortexflow_options INTERFACE -march=native)
   # GCC 12 tunes newer AVX-512 CPUs (AMD Zen 4) as older ones and then prefers 256-bit vectors;

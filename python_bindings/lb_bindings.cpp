@@ -56,7 +56,8 @@ void bind_lb(py::module_& module) {
                        std::optional<double> kinematic_viscosity, std::string collision,
                        double magic_parameter, std::array<double, 3> ext_force_density,
                        std::optional<double> gamma_shear, std::optional<double> gamma_bulk,
-                       std::optional<double> gamma_odd, std::optional<double> gamma_even) {
+                       std::optional<double> gamma_odd, std::optional<double> gamma_even, double kT,
+                       std::optional<std::uint64_t> seed) {
              lb::LBParameters parameters;
              parameters.agrid = agrid;
              parameters.tau = tau;
@@ -69,6 +70,8 @@ void bind_lb(py::module_& module) {
              parameters.gamma_bulk = gamma_bulk;
              parameters.gamma_odd = gamma_odd;
              parameters.gamma_even = gamma_even;
+             parameters.kT = kT;
+             parameters.seed = seed;
              return std::make_shared<lb::LBFluid>(parameters);
            }),
            py::kw_only(), py::arg("agrid") = 1.0, py::arg("tau") = 1.0, py::arg("density") = 1.0,
@@ -76,7 +79,8 @@ void bind_lb(py::module_& module) {
            py::arg("magic_parameter") = 3.0 / 16.0,
            py::arg("ext_force_density") = std::array<double, 3>{0.0, 0.0, 0.0},
            py::arg("gamma_shear") = py::none(), py::arg("gamma_bulk") = py::none(),
-           py::arg("gamma_odd") = py::none(), py::arg("gamma_even") = py::none())
+           py::arg("gamma_odd") = py::none(), py::arg("gamma_even") = py::none(),
+           py::arg("kT") = 0.0, py::arg("seed") = py::none())
       .def(
           "get_params",
           [](const lb::LBFluid& fluid) {
@@ -89,6 +93,10 @@ void bind_lb(py::module_& module) {
             d["collision"] = p.collision;
             d["magic_parameter"] = p.magic_parameter;
             d["ext_force_density"] = p.ext_force_density;
+            d["kT"] = p.kT;
+            if (fluid.attached()) {
+              d["seed"] = fluid.seed();
+            }
             if (fluid.units().collision_model() == lb::CollisionModel::mrt) {
               const auto& r = fluid.units().rates();
               d["gamma_shear"] = r.gamma_shear;
@@ -118,6 +126,10 @@ void bind_lb(py::module_& module) {
       .def_property("ext_force_density", &lb::LBFluid::ext_force_density,
                     &lb::LBFluid::set_ext_force_density)
       .def_property_readonly("attached", &lb::LBFluid::attached)
+      .def_property_readonly("kT", [](const lb::LBFluid& f) { return f.units().parameters().kT; })
+      .def_property_readonly("lb_steps", &lb::LBFluid::lb_steps)
+      .def_property_readonly("random_numbers_drawn", &lb::LBFluid::random_numbers_drawn,
+                             "Noise numbers drawn so far (none with kT = 0).")
       .def_property_readonly("shape", &lb::LBFluid::shape, "Lattice nodes per axis (nx, ny, nz).")
       .def_property_readonly("fluid_node_count", &lb::LBFluid::fluid_node_count)
       .def("add_boundary", &lb::LBFluid::add_boundary, py::arg("shape"),

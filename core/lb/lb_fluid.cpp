@@ -56,7 +56,8 @@ const std::vector<std::uint8_t>& LBFluid::boundary_mask() const {
   return solid_;
 }
 
-void LBFluid::attach(const geometry::Box& box, double time_step) {
+void LBFluid::attach(const geometry::Box& box, double time_step, std::uint64_t system_seed) {
+  seed_ = units_.parameters().seed.value_or(system_seed);
   require_positive("System", "time_step", time_step);
   const double tau = units_.parameters().tau;
   const double ratio = tau / time_step;
@@ -204,8 +205,18 @@ void LBFluid::collide_and_stream() {
     force.field_z = force_field_[2].data();
   }
   // One branch per step picks the kernel instance; nothing is decided per node.
+  ThermalInput thermal;
+  if (units_.thermal()) {
+    thermal.seed = seed_;
+    thermal.step = static_cast<std::uint64_t>(lb_steps_);
+    thermal.amplitude = units_.noise_amplitudes();
+    random_numbers_drawn_ += noise_per_node * fluid_node_count();
+  }
   auto run = [&]<ForcingMode mode>() {
-    if (units_.collision_model() == CollisionModel::mrt) {
+    if (units_.thermal()) {
+      stream_collide<double, mode, CollisionModel::mrt, true>(*block_, *plan_, src, dst, rates,
+                                                              force, thermal);
+    } else if (units_.collision_model() == CollisionModel::mrt) {
       stream_collide<double, mode, CollisionModel::mrt>(*block_, *plan_, src, dst, rates, force);
     } else {
       stream_collide<double, mode, CollisionModel::trt>(*block_, *plan_, src, dst, rates, force);
@@ -219,6 +230,7 @@ void LBFluid::collide_and_stream() {
     run.template operator()<ForcingMode::none>();
   }
   populations_.swap(next_populations_);
+  ++lb_steps_;
 }
 
 void LBFluid::apply_bounce_back() {

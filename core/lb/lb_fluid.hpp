@@ -29,7 +29,7 @@ public:
 
   /// Builds the lattice for `box`: every box length must be a multiple of agrid, tau a
   /// multiple of the system's `time_step`. Populations start at rest with the set density.
-  void attach(const geometry::Box& box, double time_step);
+  void attach(const geometry::Box& box, double time_step, std::uint64_t system_seed = 0);
   [[nodiscard]] bool attached() const { return block_.has_value(); }
   /// Integrator steps per LB step (tau / time_step).
   [[nodiscard]] int steps_per_lb_step() const { return steps_per_lb_step_; }
@@ -89,6 +89,12 @@ public:
   void check_state(std::int64_t step) const;
 
   [[nodiscard]] std::int64_t fluid_node_count() const { return plan().fluid_count(); }
+  /// LB steps done (the counter of the thermal noise).
+  [[nodiscard]] std::int64_t lb_steps() const { return lb_steps_; }
+  /// Random numbers drawn so far (16 per fluid node and step with kT > 0, none with kT = 0).
+  [[nodiscard]] std::int64_t random_numbers_drawn() const { return random_numbers_drawn_; }
+  /// The seed the noise uses (the system's unless one was given).
+  [[nodiscard]] std::uint64_t seed() const { return seed_; }
   /// Incremented whenever the set of effects this fluid needs may have changed.
   [[nodiscard]] std::int64_t configuration_version() const { return configuration_version_; }
 
@@ -124,6 +130,9 @@ private:
   AlignedVector<double> next_populations_;
   std::array<AlignedVector<double>, 3> force_field_; ///< lattice units, per padded node
   std::int64_t configuration_version_ = 0;
+  std::int64_t lb_steps_ = 0;
+  std::int64_t random_numbers_drawn_ = 0;
+  std::uint64_t seed_ = 0;
 };
 
 } // namespace cortexflow::lb

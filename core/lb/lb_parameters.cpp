@@ -101,6 +101,31 @@ LBUnits::LBUnits(const LBParameters& parameters) : parameters_(parameters) {
   rates_.gamma_even =
       parameters_.gamma_even ? checked_gamma("gamma_even", *parameters_.gamma_even) : 0.0;
   parameters_.kinematic_viscosity = kinematic_viscosity_;
+  require_finite(owner, "kT", parameters_.kT);
+  if (parameters_.kT < 0.0) {
+    throw_parameter_error(owner, "kT", parameters_.kT, "kT >= 0 (0 switches the noise off)");
+  }
+  if (parameters_.kT > 0.0 && model_ != CollisionModel::mrt) {
+    throw_parameter_error(owner, "kT", parameters_.kT,
+                          "0 with collision='" + parameters_.collision +
+                              "'; thermal fluctuations need collision='mrt'");
+  }
+}
+
+std::array<double, mrt::modes> LBUnits::noise_amplitudes() const {
+  std::array<double, mrt::modes> amplitude{};
+  const double a = parameters_.agrid;
+  const double kT_lattice =
+      parameters_.kT * parameters_.tau * parameters_.tau / (a * a * a * a * a);
+  const double mu = 3.0 * kT_lattice; // kT / c_s^2
+  for (int k = 4; k < mrt::modes; ++k) {
+    const double gamma = k <= 4    ? rates_.gamma_bulk
+                         : k <= 9  ? rates_.gamma_shear
+                         : k <= 15 ? rates_.gamma_odd
+                                   : rates_.gamma_even;
+    amplitude[static_cast<std::size_t>(k)] = std::sqrt(mu * mrt::norm(k) * (1.0 - gamma * gamma));
+  }
+  return amplitude;
 }
 
 double LBUnits::bulk_viscosity() const {

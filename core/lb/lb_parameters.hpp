@@ -6,7 +6,10 @@
 
 #include "lb/collision.hpp"
 
+#include "lb/mrt_basis.hpp"
+
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -27,6 +30,10 @@ struct LBParameters {
   std::optional<double> gamma_bulk;
   std::optional<double> gamma_odd;
   std::optional<double> gamma_even;
+  /// Thermal energy (simulation units); > 0 switches on the fluctuations (MRT only).
+  double kT = 0.0;
+  /// Seed of the noise; unset: the system's seed.
+  std::optional<std::uint64_t> seed;
 };
 
 /// Validated parameters with the derived lattice quantities.
@@ -46,6 +53,10 @@ public:
   /// Bulk viscosity in simulation units: (2/9)(1/omega_bulk - 1/2) agrid^2/tau for MRT
   /// (Duenweg, Schiller & Ladd 2007), and the same with omega_bulk = omega_shear for BGK/TRT.
   [[nodiscard]] double bulk_viscosity() const;
+  [[nodiscard]] bool thermal() const { return parameters_.kT > 0.0; }
+  /// Noise amplitude sqrt(mu b_k (1 - gamma_k^2)) of every mode, mu = kT / c_s^2 in lattice
+  /// units (kT tau^2 / agrid^5); zero for the conserved modes and when kT = 0.
+  [[nodiscard]] std::array<double, mrt::modes> noise_amplitudes() const;
   /// Conversion factors: lattice value = physical value * factor.
   [[nodiscard]] double velocity_to_lattice() const { return parameters_.tau / parameters_.agrid; }
   [[nodiscard]] double force_density_to_lattice() const {

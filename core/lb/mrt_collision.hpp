@@ -21,13 +21,17 @@
 #include "lb/forcing.hpp"
 #include "lb/lattice_block.hpp"
 #include "lb/mrt_basis.hpp"
+#include "lb/thermal_noise.hpp"
+
+#include <cmath>
 
 #include <utility>
 
 namespace cortexflow::lb::detail {
 
 /// Adds coefficient * value to sum, forming only nonzero terms; `first` tracks an empty sum.
-template <int coefficient, class T> inline void add_term(T& sum, bool& first, T value) {
+template <int coefficient, class T>
+[[gnu::always_inline]] inline void add_term(T& sum, bool& first, T value) {
   if constexpr (coefficient != 0) {
     const T term = coefficient == 1 ? value : coefficient == -1 ? -value : T(coefficient) * value;
     sum = first ? term : sum + term;
@@ -41,16 +45,17 @@ constexpr int even_slot_direction(int j) {
 }
 
 /// Mode k from the pair sums: even[j] = f_rest (j = 0) or f_i + f_-i; odd[p] = f_i - f_-i.
-template <int k, class T> inline T mode_from_pairs(const T* even, const T* odd) {
+template <int k, class T>
+[[gnu::always_inline]] inline T mode_from_pairs(const T* even, const T* odd) {
   T sum = T(0);
   bool first = true;
   if constexpr (mrt::is_odd(k)) {
-    [&]<int... p>(std::integer_sequence<int, p...>) {
+    [&]<int... p>(std::integer_sequence<int, p...>) __attribute__((always_inline)) {
       (add_term<mrt::basis(k, 2 * p + 1)>(sum, first, odd[p]), ...);
     }
     (std::make_integer_sequence<int, 9>{});
   } else {
-    [&]<int... j>(std::integer_sequence<int, j...>) {
+    [&]<int... j>(std::integer_sequence<int, j...>) __attribute__((always_inline)) {
       (add_term<mrt::basis(k, even_slot_direction(j))>(sum, first, even[j]), ...);
     }
     (std::make_integer_sequence<int, 10>{});
@@ -59,12 +64,13 @@ template <int k, class T> inline T mode_from_pairs(const T* even, const T* odd) 
 }
 
 /// w_i sum over modes of parity `odd` of e_k(c_i) m_k / b_k.
-template <int i, bool odd, class T> inline T populations_from_modes(const T* m) {
+template <int i, bool odd, class T>
+[[gnu::always_inline]] inline T populations_from_modes(const T* m) {
   T sum = T(0);
   bool first = true;
-  [&]<int... k>(std::integer_sequence<int, k...>) {
+  [&]<int... k>(std::integer_sequence<int, k...>) __attribute__((always_inline)) {
     (
-        [&] {
+        [&]() __attribute__((always_inline)) {
           if constexpr (mrt::is_odd(k) == odd && mrt::basis(k, i) != 0) {
             constexpr T coefficient =
                 T(d3q19::w[static_cast<std::size_t>(i)] * mrt::basis(k, i) / mrt::norm(k));
@@ -80,7 +86,8 @@ template <int i, bool odd, class T> inline T populations_from_modes(const T* m) 
 }
 
 template <class T, int pair>
-inline void store_pair_from_modes(T* const* __restrict out, int z, const T* m) {
+[[gnu::always_inline]] inline void store_pair_from_modes(T* const* __restrict out, int z,
+                                                         const T* m) {
   constexpr int i = 2 * pair + 1;
   const T even = populations_from_modes<i, false>(m);
   const T odd = populations_from_modes<i, true>(m);
@@ -88,9 +95,14 @@ inline void store_pair_from_modes(T* const* __restrict out, int z, const T* m) {
   out[i + 1][z] = even - odd;
 }
 
-template <class T, ForcingMode mode>
+// The helpers above are forced inline: when GCC leaves one of them out of line the loop
+// cannot vectorize (measured: 5x slower).
+template <class T, ForcingMode mode, bool thermal>
 inline void mrt_run(const T* const* row_in, T* const* row_out, Index base, int z0, int z1,
-                    const ForceInput<T>& force, const RelaxationRates& rates) {
+                    const ForceInput<T>& force, const RelaxationRates& rates, const T* noise,
+                    int noise_stride, const ThermalInput& thermal_input) {
+  // Noise of mode k (4..18) is noise number k - 4 of the node, scaled by amplitude[k].
+  const auto& amplitude = thermal_input.amplitude;
   const T* in[d3q19::q];
   T* out[d3q19::q];
   for (int i = 0; i < d3q19::q; ++i) {
@@ -125,7 +137,7 @@ inline void mrt_run(const T* const* row_in, T* const* row_out, Index base, int z
     const T odd[9] = {f1 - f2,   f3 - f4,   f5 - f6,   f7 - f8,  f9 - f10,
                       f11 - f12, f13 - f14, f15 - f16, f17 - f18};
     T m[mrt::modes];
-    [&]<int... k>(std::integer_sequence<int, k...>) {
+    [&]<int... k>(std::integer_sequence<int, k...>) __attribute__((always_inline)) {
       ((m[k] = mode_from_pairs<k>(even, odd)), ...);
     }
     (std::make_integer_sequence<int, mrt::modes>{});
@@ -184,8 +196,15 @@ inline void mrt_run(const T* const* row_in, T* const* row_out, Index base, int z
     for (int k = 16; k < 19; ++k) {
       m[k] *= g_even;
     }
+    if constexpr (thermal) {
+      const T sqrt_rho = std::sqrt(rho);
+      [&]<int... k>(std::integer_sequence<int, k...>) __attribute__((always_inline)) {
+        ((m[k + 4] += T(amplitude[k + 4]) * sqrt_rho * noise[k * noise_stride + z]), ...);
+      }
+      (std::make_integer_sequence<int, 15>{});
+    }
     out[0][z] = populations_from_modes<0, false>(m);
-    [&]<int... pair>(std::integer_sequence<int, pair...>) {
+    [&]<int... pair>(std::integer_sequence<int, pair...>) __attribute__((always_inline)) {
       (store_pair_from_modes<T, pair>(out, z, m), ...);
     }
     (std::make_integer_sequence<int, 9>{});

@@ -22,6 +22,8 @@
 #include "lb/lattice_block.hpp"
 #include "lb/mrt_collision.hpp"
 #include "lb/streaming_plan.hpp"
+#include "lb/thermal_noise.hpp"
+#include "utils/aligned_allocator.hpp"
 
 #include <array>
 #include <utility>
@@ -149,7 +151,7 @@ inline void stream_collide_run(const T* const* row_in, T* const* row_out, Index 
       rest -= T(rates.source_even) * T(d3q19::w_rest) * s.force_power;
     }
     out[0][z] = rest;
-    [&]<int... pair>(std::integer_sequence<int, pair...>) {
+    [&]<int... pair>(std::integer_sequence<int, pair...>) __attribute__((always_inline)) {
       (relax_pair<T, mode, pair>(in, out, z, s, rates), ...);
     }
     (std::make_integer_sequence<int, 9>{});
@@ -160,9 +162,12 @@ inline void stream_collide_run(const T* const* row_in, T* const* row_out, Index 
 
 /// One fused collide-and-stream step from `src` into `dst` over all fluid runs. BGK and TRT
 /// use the pairwise update above (BGK is TRT with equal rates), MRT mrt_collision.hpp.
-template <class T, ForcingMode mode, CollisionModel model = CollisionModel::trt>
+template <class T, ForcingMode mode, CollisionModel model = CollisionModel::trt,
+          bool thermal = false>
 void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const T* src, T* dst,
-                    const RelaxationRates& relaxation, const ForceInput<T>& force) {
+                    const RelaxationRates& relaxation, const ForceInput<T>& force,
+                    const ThermalInput& thermal_input = {}) {
+  static_assert(!thermal || model == CollisionModel::mrt, "thermal noise needs MRT");
   const FluidRuns& runs = plan.fluid_runs();
   const bool wrap_z = plan.wraps_z();
   const int nz = block.interior()[2];
@@ -171,41 +176,50 @@ void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const 
   const Index count = block.padded_count();
   const detail::Rates rates{relaxation.omega_even, relaxation.omega_odd,
                             1.0 - 0.5 * relaxation.omega_even, 1.0 - 0.5 * relaxation.omega_odd};
-#pragma omp parallel for schedule(static)
-  for (Index row = 0; row < rows; ++row) {
-    const int x = static_cast<int>(row / ny);
-    const int y = static_cast<int>(row % ny);
-    // base is the index of (x, y, 0); base + z addresses the row. The target rows of the push
-    // already wrap around periodic x and y.
-    const Index base = block.index(x, y, 0);
-    std::array<const T*, d3q19::q> in{};
-    std::array<T*, d3q19::q> out{};
-    for (int i = 0; i < d3q19::q; ++i) {
-      in[static_cast<std::size_t>(i)] = src + i * count + base;
-      out[static_cast<std::size_t>(i)] = dst + i * count + plan.row_push_target(block, x, y, i);
-    }
-    for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
-         r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
-      const int z0 = runs.z_begin[static_cast<std::size_t>(r)];
-      const int z1 = runs.z_end[static_cast<std::size_t>(r)];
-      if constexpr (model == CollisionModel::mrt) {
-        detail::mrt_run<T, mode>(in.data(), out.data(), base, z0, z1, force, relaxation);
-      } else {
-        detail::stream_collide_run<T, mode>(in.data(), out.data(), base, z0, z1, force, rates);
+#pragma omp parallel
+  {
+    // Per-thread noise of one row, drawn in its own vectorized loop before the collision.
+    AlignedVector<T> noise(thermal ? static_cast<std::size_t>(noise_per_node * nz) : 0);
+#pragma omp for schedule(static)
+    for (Index row = 0; row < rows; ++row) {
+      const int x = static_cast<int>(row / ny);
+      const int y = static_cast<int>(row % ny);
+      // base is the index of (x, y, 0); base + z addresses the row. The target rows of the push
+      // already wrap around periodic x and y.
+      const Index base = block.index(x, y, 0);
+      std::array<const T*, d3q19::q> in{};
+      std::array<T*, d3q19::q> out{};
+      for (int i = 0; i < d3q19::q; ++i) {
+        in[static_cast<std::size_t>(i)] = src + i * count + base;
+        out[static_cast<std::size_t>(i)] = dst + i * count + plan.row_push_target(block, x, y, i);
       }
-    }
-    if (wrap_z) {
-      // Periodic z: what left the row through its ends sits in the halo slots just written
-      // (in cache) and moves to the other end of the same target row. Each such slot has this
-      // one writer. Where the pushing end node is solid the copied value is stale, and the
-      // target, if fluid, gets its value from bounce-back afterwards.
-      for (int i = 1; i < d3q19::q; ++i) {
-        const int cz = d3q19::c[static_cast<std::size_t>(i)][2];
-        T* target = out[static_cast<std::size_t>(i)];
-        if (cz > 0) {
-          target[-1] = target[nz - 1];
-        } else if (cz < 0) {
-          target[nz] = target[0];
+      for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
+           r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
+        const int z0 = runs.z_begin[static_cast<std::size_t>(r)];
+        const int z1 = runs.z_end[static_cast<std::size_t>(r)];
+        if constexpr (model == CollisionModel::mrt) {
+          if constexpr (thermal) {
+            fill_row_noise(noise.data(), nz, row * nz, z0, z1, thermal_input);
+          }
+          detail::mrt_run<T, mode, thermal>(in.data(), out.data(), base, z0, z1, force, relaxation,
+                                            noise.data(), nz, thermal_input);
+        } else {
+          detail::stream_collide_run<T, mode>(in.data(), out.data(), base, z0, z1, force, rates);
+        }
+      }
+      if (wrap_z) {
+        // Periodic z: what left the row through its ends sits in the halo slots just written
+        // (in cache) and moves to the other end of the same target row. Each such slot has this
+        // one writer. Where the pushing end node is solid the copied value is stale, and the
+        // target, if fluid, gets its value from bounce-back afterwards.
+        for (int i = 1; i < d3q19::q; ++i) {
+          const int cz = d3q19::c[static_cast<std::size_t>(i)][2];
+          T* target = out[static_cast<std::size_t>(i)];
+          if (cz > 0) {
+            target[-1] = target[nz - 1];
+          } else if (cz < 0) {
+            target[nz] = target[0];
+          }
         }
       }
     }

@@ -22,7 +22,7 @@ System::System(const SystemParameters& parameters)
 
 void System::set_lb(std::shared_ptr<lb::LBFluid> fluid) {
   if (fluid) {
-    fluid->attach(box_, time_step_);
+    fluid->attach(box_, time_step_, seed_);
   }
   lb_ = std::move(fluid);
   built_for_version_ = -1;

@@ -1,5 +1,6 @@
-// LB kernel speed: MLUPS of a full LB step (collide-stream, periodic halo) on periodic cubes of
-// 32^3, 64^3 and 128^3 with 1 and 2 OpenMP threads, for TRT and BGK in double precision, and
+// LB kernel speed: MLUPS of a full LB step (collide-stream, periodic closure) on periodic cubes of
+// 32^3, 64^3 and 128^3 with 1 and 2 OpenMP threads, for TRT, BGK, MRT and MRT with thermal
+// fluctuations in double precision, and
 // the fraction of the D3Q19 bandwidth roofline: MLUPS * 304 B / copy bandwidth (19 populations
 // read and written, 8 bytes each). Prints a table and writes JSON.
 //
@@ -47,7 +48,10 @@ void lb_step(benchmark::State& state, const std::string& collision) {
   sp.box_l = {double(size), double(size), double(size)};
   system::System sys(sp);
   lb::LBParameters lp;
-  lp.collision = collision;
+  // "mrt-thermal": MRT with fluctuations on (kT = 1e-4 in lattice units).
+  const bool thermal = collision == "mrt-thermal";
+  lp.collision = thermal ? "mrt" : collision;
+  lp.kT = thermal ? 1e-4 : 0.0;
   sys.set_lb(std::make_shared<lb::LBFluid>(lp));
   sys.integrate(2); // warm-up: first touch of both population buffers
   for (auto _ : state) {
@@ -68,7 +72,7 @@ struct CollectingReporter : benchmark::ConsoleReporter {
       int size = 0;
       int threads = 0;
       // names look like "lb/trt/128/2/real_time"
-      if (std::sscanf(name.c_str(), "lb/%*[a-z]/%d/%d", &size, &threads) == 2) {
+      if (std::sscanf(name.c_str(), "lb/%*[a-z-]/%d/%d", &size, &threads) == 2) {
         r.size = size;
         r.threads = threads;
         r.mlups = run.counters.at("MLUPS").value; // already a rate: updates / 1e6 / s
@@ -94,7 +98,7 @@ int main(int argc, char** argv) {
     }
   }
   const std::vector<int> sizes = quick ? std::vector<int>{16} : std::vector<int>{32, 64, 128};
-  for (const char* collision : {"trt", "bgk", "mrt"}) {
+  for (const char* collision : {"trt", "bgk", "mrt", "mrt-thermal"}) {
     for (int size : sizes) {
       for (int threads : {1, 2}) {
         benchmark::RegisterBenchmark(("lb/" + std::string(collision) + "/" + std::to_string(size) +

@@ -196,3 +196,12 @@ def test_bad_obstacle_parameters():
                               daughter_length=1)
     with pytest.raises(ValueError, match="Union: shapes"):
         cf.shapes.Union([])
+
+
+def test_negative_kT_and_noise_without_mrt():
+    with pytest.raises(ValueError, match=r"kT = -1 .*kT >= 0"):
+        cf.LBFluid(collision="mrt", kT=-1.0)
+    with pytest.raises(ValueError, match=r"kT = 0.001 .*need collision='mrt'"):
+        cf.LBFluid(collision="trt", kT=1e-3)
+    with pytest.raises(ValueError, match="kT"):
+        cf.LBFluid(collision="mrt", kT=math.nan)

@@ -218,3 +218,29 @@ def test_bifurcation_mask_has_one_inlet_and_two_outlets():
     assert fluid[31, 35, 4] or fluid[31, 34, 4]
     assert not fluid[39, 20, 4]  # between the daughters
     assert len(vessel.ends) == 3
+
+
+def test_noise_is_reproducible_and_off_without_kT():
+    def field(seed, threads=2, kT=1e-4):
+        cf.set_num_threads(threads)
+        system = cf.System(box_l=[6, 5, 7], time_step=1.0, seed=seed)
+        lb = cf.LBFluid(collision="mrt", kT=kT)
+        system.lb = lb
+        system.integrator.run(20)
+        return lb.velocity, lb.random_numbers_drawn
+
+    before = cf.get_num_threads()
+    try:
+        a, drawn = field(1)
+        b, _ = field(1, threads=1)
+        c, _ = field(2)
+        quiet, none_drawn = field(1, kT=0.0)
+    finally:
+        cf.set_num_threads(before)
+    assert np.array_equal(a, b)  # keyed by (seed, step, node): no dependence on threads
+    assert not np.array_equal(a, c)
+    assert drawn == 16 * 6 * 5 * 7 * 20
+    assert none_drawn == 0 and not quiet.any()
+    lb = cf.LBFluid(collision="mrt", kT=1e-4, seed=99)
+    cf.System(box_l=[4, 4, 4], time_step=1.0, seed=5).lb = lb
+    assert lb.get_params()["seed"] == 99
