@@ -14,6 +14,11 @@
 
 #include <array>
 #include <cstdint>
+#include <type_traits>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 namespace cortexflow::lb {
 
@@ -27,6 +32,65 @@ struct ThermalInput {
   std::array<double, mrt::modes> amplitude{};
 };
 
+#if defined(__AVX512F__)
+namespace detail {
+
+/// Philox4x32-10 on 16 counters at once: GCC vectorizes the portable version with 64x64-bit
+/// multiplies (vpmullq); the 32x32 -> 64-bit vpmuludq used here is about twice as fast.
+[[gnu::always_inline]] inline void philox_16_lanes(__m512i& c0, __m512i& c1, __m512i& c2,
+                                                   __m512i& c3, std::uint32_t k0,
+                                                   std::uint32_t k1) {
+  const __m512i multiplier0 = _mm512_set1_epi64(0xD2511F53);
+  const __m512i multiplier1 = _mm512_set1_epi64(0xCD9E8D57);
+  constexpr __mmask16 odd_lanes = 0xAAAA;
+  // The maskz forms with all lanes set avoid the "undefined" pass-through operands of the plain
+  // intrinsics, which GCC 12 reports as maybe-uninitialized.
+  constexpr __mmask8 all = 0xFF;
+  for (int round = 0; round < 10; ++round) {
+    if (round > 0) {
+      k0 += 0x9E3779B9U;
+      k1 += 0xBB67AE85U;
+    }
+    // Products of the even and the odd 32-bit lanes, as 64-bit results.
+    const __m512i even0 = _mm512_maskz_mul_epu32(all, c0, multiplier0);
+    const __m512i odd0 =
+        _mm512_maskz_mul_epu32(all, _mm512_maskz_srli_epi64(all, c0, 32), multiplier0);
+    const __m512i even1 = _mm512_maskz_mul_epu32(all, c2, multiplier1);
+    const __m512i odd1 =
+        _mm512_maskz_mul_epu32(all, _mm512_maskz_srli_epi64(all, c2, 32), multiplier1);
+    const __m512i hi0 =
+        _mm512_mask_blend_epi32(odd_lanes, _mm512_maskz_srli_epi64(all, even0, 32), odd0);
+    const __m512i lo0 =
+        _mm512_mask_blend_epi32(odd_lanes, even0, _mm512_maskz_slli_epi64(all, odd0, 32));
+    const __m512i hi1 =
+        _mm512_mask_blend_epi32(odd_lanes, _mm512_maskz_srli_epi64(all, even1, 32), odd1);
+    const __m512i lo1 =
+        _mm512_mask_blend_epi32(odd_lanes, even1, _mm512_maskz_slli_epi64(all, odd1, 32));
+    const __m512i new0 =
+        _mm512_xor_si512(_mm512_xor_si512(hi1, c1), _mm512_set1_epi32(static_cast<int>(k0)));
+    const __m512i new2 =
+        _mm512_xor_si512(_mm512_xor_si512(hi0, c3), _mm512_set1_epi32(static_cast<int>(k1)));
+    c0 = new0;
+    c1 = lo1;
+    c2 = new2;
+    c3 = lo0;
+  }
+}
+
+/// 16 uint32 draws to unit-variance uniform doubles, stored at out[0..15].
+[[gnu::always_inline]] inline void store_unit_variance(double* out, __m512i r) {
+  constexpr __mmask8 all = 0xFF;
+  const __m512d scale = _mm512_set1_pd(unit_variance_scale);
+  const __m512d offset = _mm512_set1_pd(unit_variance_offset);
+  const __m512d low = _mm512_maskz_cvtepu32_pd(all, _mm512_maskz_extracti64x4_epi64(0xF, r, 0));
+  const __m512d high = _mm512_maskz_cvtepu32_pd(all, _mm512_maskz_extracti64x4_epi64(0xF, r, 1));
+  _mm512_storeu_pd(out, _mm512_fmadd_pd(low, scale, offset));
+  _mm512_storeu_pd(out + 8, _mm512_fmadd_pd(high, scale, offset));
+}
+
+} // namespace detail
+#endif
+
 /// Fills noise[j * stride + z], j < 16, for the nodes z0 <= z < z1 of the row whose node z = 0
 /// has the global index `row_start`.
 template <class T>
@@ -35,6 +99,29 @@ inline void fill_row_noise(T* __restrict noise, int stride, std::int64_t row_sta
   const auto k0 = static_cast<std::uint32_t>(thermal.seed);
   const auto k1 = static_cast<std::uint32_t>(thermal.seed >> 32U);
   const auto step = static_cast<std::uint32_t>(thermal.step);
+#if defined(__AVX512F__)
+  if constexpr (std::is_same_v<T, double>) {
+    const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    for (; z0 + 16 <= z1; z0 += 16) {
+      const auto first = static_cast<std::uint64_t>(row_start + z0);
+      if ((first >> 32U) != ((first + 15) >> 32U)) {
+        break; // the 16 counters straddle 2^32: the portable loop below handles the rest
+      }
+      for (std::uint32_t block = 0; block < 4; ++block) {
+        __m512i c0 = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(first)), lanes);
+        __m512i c1 = _mm512_set1_epi32(static_cast<int>(first >> 32U));
+        __m512i c2 = _mm512_set1_epi32(static_cast<int>(step));
+        __m512i c3 = _mm512_set1_epi32(static_cast<int>(block));
+        detail::philox_16_lanes(c0, c1, c2, c3, k0, k1);
+        T* out = noise + 4 * block * static_cast<std::uint32_t>(stride) + z0;
+        detail::store_unit_variance(out, c0);
+        detail::store_unit_variance(out + stride, c1);
+        detail::store_unit_variance(out + 2 * stride, c2);
+        detail::store_unit_variance(out + 3 * stride, c3);
+      }
+    }
+  }
+#endif
   for (std::uint32_t block = 0; block < 4; ++block) {
     T* __restrict out = noise + 4 * block * static_cast<std::uint32_t>(stride);
 #pragma omp simd

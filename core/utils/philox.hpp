@@ -6,6 +6,7 @@
 // same way everywhere: a pure function of (key, counter).
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 
 namespace cortexflow {
@@ -58,10 +59,13 @@ inline std::array<std::uint32_t, 4> philox4x32_10(PhiloxCounter counter, std::ui
 }
 
 /// A 32-bit draw mapped to a uniform number of zero mean and unit variance,
-/// sqrt(12) ((r + 1/2) / 2^32 - 1/2).
+/// sqrt(12) ((r + 1/2) / 2^32 - 1/2), as one fused multiply-add so that scalar and vector code
+/// (thermal_noise.hpp) round identically.
+inline constexpr double unit_variance_scale = 3.4641016151377544 / 4294967296.0; // sqrt(12)/2^32
+inline constexpr double unit_variance_offset = 0.5 * unit_variance_scale - 1.7320508075688772;
+
 template <class T> [[gnu::always_inline]] inline T unit_variance_uniform(std::uint32_t r) {
-  constexpr double scale = 3.4641016151377544 / 4294967296.0; // sqrt(12) / 2^32
-  return T((static_cast<double>(r) + 0.5) * scale - 1.7320508075688772);
+  return T(std::fma(static_cast<double>(r), unit_variance_scale, unit_variance_offset));
 }
 
 } // namespace cortexflow

@@ -1,10 +1,13 @@
 // Counter-based Philox draws: reproducible for the same key and counter, different otherwise,
 // uniform on (0, 1).
 
+#include "lb/thermal_noise.hpp"
 #include "utils/philox.hpp"
 #include "utils/random.hpp"
 
 #include <gtest/gtest.h>
+
+#include <vector>
 
 namespace {
 
@@ -77,6 +80,36 @@ TEST(Random, UnitVarianceUniform) {
   // Standard errors: mean 1/sqrt(8e5) = 1.1e-3, variance sqrt(0.8/8e5) = 1e-3; 5 sigma.
   EXPECT_NEAR(sum / count, 0.0, 5.6e-3);
   EXPECT_NEAR(sum_sq / count, 1.0, 5e-3);
+}
+
+} // namespace
+
+namespace {
+
+TEST(Random, RowNoiseEqualsTheReferenceDraws) {
+  // The row generator (16 lanes at a time where the CPU has AVX-512) must give exactly the
+  // draws of the scalar Philox for (node, step, block): rows of any length and start.
+  cortexflow::lb::ThermalInput thermal;
+  thermal.seed = 0x123456789ABCULL;
+  thermal.step = 77;
+  const int stride = 53;
+  std::vector<double> noise(16 * stride, 0.0);
+  const std::int64_t row_start = (std::int64_t{1} << 32) - 20; // crosses 2^32 inside the row
+  cortexflow::lb::fill_row_noise(noise.data(), stride, row_start, 3, 50, thermal);
+  for (int z = 3; z < 50; ++z) {
+    const auto node = static_cast<std::uint64_t>(row_start + z);
+    for (std::uint32_t block = 0; block < 4; ++block) {
+      const auto r = cortexflow::philox4x32_10(
+          {static_cast<std::uint32_t>(node), static_cast<std::uint32_t>(node >> 32U), 77, block},
+          static_cast<std::uint32_t>(thermal.seed),
+          static_cast<std::uint32_t>(thermal.seed >> 32U));
+      for (std::uint32_t j = 0; j < 4; ++j) {
+        ASSERT_DOUBLE_EQ(noise[(4 * block + j) * stride + static_cast<std::uint32_t>(z)],
+                         cortexflow::unit_variance_uniform<double>(r[j]))
+            << z << " " << block << " " << j;
+      }
+    }
+  }
 }
 
 } // namespace
