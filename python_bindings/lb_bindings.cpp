@@ -135,6 +135,15 @@ void bind_lb(py::module_& module) {
       .def("add_boundary", &lb::LBFluid::add_boundary, py::arg("shape"),
            py::arg("velocity") = std::array<double, 3>{0.0, 0.0, 0.0},
            "Marks the nodes inside `shape` solid (halfway bounce-back), moving with `velocity`.")
+      .def_property_readonly("_box_l",
+                             [](const lb::LBFluid& f) {
+                               const auto& l = f.box().lengths();
+                               return std::array<double, 3>{l[0], l[1], l[2]};
+                             })
+      .def("_add_inlet", &lb::LBFluid::add_inlet, py::arg("axis"), py::arg("side"),
+           py::arg("velocity"))
+      .def("_add_outlet", &lb::LBFluid::add_outlet, py::arg("axis"), py::arg("side"),
+           py::arg("density"))
       .def_property_readonly("boundaries", &lb::LBFluid::boundaries)
       .def(
           "add_boundary_mask",

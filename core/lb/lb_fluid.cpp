@@ -42,6 +42,11 @@ const LatticeBlock& LBFluid::block() const {
   return *block_;
 }
 
+const geometry::Box& LBFluid::box() const {
+  require_attached("box");
+  return *box_;
+}
+
 const StreamingPlan& LBFluid::plan() const {
   require_attached("the streaming plan");
   return *plan_;
@@ -91,6 +96,7 @@ void LBFluid::attach(const geometry::Box& box, double time_step, std::uint64_t s
     component.clear();
   }
   masks_.clear();
+  open_faces_ = {};
   rebuild_boundaries();
 }
 
@@ -117,6 +123,63 @@ void LBFluid::add_boundary(std::shared_ptr<const geometry::Shape> shape,
       throw;
     }
   }
+}
+
+void LBFluid::require_open_face(const char* what, int axis, int side) const {
+  require_attached(what);
+  if (axis < 0 || axis > 2) {
+    throw_parameter_error("LBFluid", std::string(what) + " axis", axis, "0, 1 or 2");
+  }
+  if (side < 0 || side > 1) {
+    throw_parameter_error("LBFluid", std::string(what) + " side", side,
+                          "0 (low face) or 1 (high face)");
+  }
+  if (box_->is_periodic(axis)) {
+    throw_parameter_error("LBFluid", std::string(what) + " axis", axis,
+                          "a non-periodic axis: make the box non-periodic along it (System(..., "
+                          "periodic=...)) to open its faces");
+  }
+}
+
+void LBFluid::add_inlet(int axis, int side, const std::vector<std::array<double, 3>>& velocity) {
+  require_open_face("add_inlet", axis, side);
+  const auto& n = block_->interior();
+  const int b = axis == 0 ? 1 : 0;
+  const int c = axis == 2 ? 1 : 2;
+  const auto nodes = static_cast<std::size_t>(n[static_cast<std::size_t>(b)]) *
+                     static_cast<std::size_t>(n[static_cast<std::size_t>(c)]);
+  if (velocity.size() != nodes) {
+    throw_parameter_error("LBFluid", "inlet velocity size", velocity.size(),
+                          "one velocity per face node: " + std::to_string(nodes));
+  }
+  OpenFace face;
+  face.kind = OpenFace::Kind::velocity;
+  face.velocity.resize(nodes);
+  const double to_lattice = units_.velocity_to_lattice();
+  for (std::size_t k = 0; k < nodes; ++k) {
+    for (std::size_t a = 0; a < 3; ++a) {
+      require_finite("LBFluid", "inlet velocity entry", velocity[k][a]);
+      face.velocity[k][a] = velocity[k][a] * to_lattice;
+    }
+  }
+  const auto index = static_cast<std::size_t>(2 * axis + side);
+  const OpenFace previous = open_faces_[index];
+  open_faces_[index] = std::move(face);
+  try {
+    rebuild_boundaries();
+  } catch (...) {
+    open_faces_[index] = previous;
+    rebuild_boundaries();
+    throw;
+  }
+}
+
+void LBFluid::add_outlet(int axis, int side, double density) {
+  require_open_face("add_outlet", axis, side);
+  require_positive("LBFluid", "outlet density", density);
+  const auto index = static_cast<std::size_t>(2 * axis + side);
+  open_faces_[index] = OpenFace{OpenFace::Kind::pressure, {}, density};
+  rebuild_boundaries();
 }
 
 void LBFluid::add_boundary_mask(const std::vector<std::uint8_t>& mask) {
@@ -174,7 +237,7 @@ void LBFluid::rebuild_boundaries() {
       solid_[node] = static_cast<std::uint8_t>(solid_[node] | (mask[node] != 0 ? 1 : 0));
     }
   }
-  StreamingPlan plan(*block_, solid_, box_->periodic(), wall_velocity);
+  StreamingPlan plan(*block_, solid_, box_->periodic(), wall_velocity, open_faces_);
   if (plan.fluid_count() == 0) {
     throw ParameterError("LBFluid: the boundaries leave no fluid node in the box; check the "
                          "shapes' positions and sizes (last added: " +
@@ -239,6 +302,9 @@ void LBFluid::apply_bounce_back() {
   // the step, whose densities the moving-wall term uses.
   plan_->moving_walls().apply(populations_.data(), next_populations_.data(),
                               block_->padded_count());
+  for (const auto& outlet : plan_->outlets()) {
+    outlet.apply(populations_.data(), next_populations_.data(), block_->padded_count());
+  }
 }
 
 void LBFluid::set_ext_force_density(const std::array<double, 3>& force_density) {

@@ -34,6 +34,8 @@ public:
   /// Integrator steps per LB step (tau / time_step).
   [[nodiscard]] int steps_per_lb_step() const { return steps_per_lb_step_; }
   [[nodiscard]] const LatticeBlock& block() const;
+  /// The box the fluid is attached to.
+  [[nodiscard]] const geometry::Box& box() const;
   [[nodiscard]] std::array<int, 3> shape() const;
 
   /// Adds a solid region, moving with `velocity` (simulation units; tangential motion gives
@@ -43,6 +45,11 @@ public:
   [[nodiscard]] const std::vector<std::shared_ptr<const geometry::Shape>>& boundaries() const {
     return shapes_;
   }
+  /// Makes face 2 * axis + side of a non-periodic axis a velocity inlet: `velocity` (simulation
+  /// units) per face node, (n_b * n_c) entries for the two other axes b < c.
+  void add_inlet(int axis, int side, const std::vector<std::array<double, 3>>& velocity);
+  /// Makes that face a pressure outlet at `density` (anti-bounce-back).
+  void add_outlet(int axis, int side, double density);
   /// Adds solid nodes from a voxel mask: one entry per interior node (C order, (nx, ny, nz)),
   /// nonzero where solid. Needs the lattice (attach first).
   void add_boundary_mask(const std::vector<std::uint8_t>& mask);
@@ -57,7 +64,8 @@ public:
   /// Halfway bounce-back at solid nodes and non-periodic box faces.
   void apply_bounce_back();
   [[nodiscard]] bool has_bounce_back() const {
-    return !plan().bounce_back().empty() || !plan().moving_walls().empty();
+    return !plan().bounce_back().empty() || !plan().moving_walls().empty() ||
+           !plan().outlets().empty();
   }
 
   /// Uniform body force density (simulation units); may change between runs.
@@ -114,6 +122,7 @@ private:
   template <class Function> void for_each_interior_node(Function&& function) const;
   void require_field_size(const std::vector<double>& values, const char* name) const;
   void require_attached(const char* what) const;
+  void require_open_face(const char* what, int axis, int side) const;
   void rebuild_boundaries();
   [[nodiscard]] std::array<double, 3> node_force_lattice(Index node) const;
 
@@ -125,6 +134,7 @@ private:
   std::vector<std::shared_ptr<const geometry::Shape>> shapes_;
   std::vector<std::array<double, 3>> shape_velocities_; ///< simulation units, per shape
   std::vector<std::vector<std::uint8_t>> masks_;
+  OpenFaces open_faces_; ///< inlets and outlets on faces of non-periodic axes (lattice units)
   std::vector<std::uint8_t> solid_;
   AlignedVector<double> populations_;
   AlignedVector<double> next_populations_;

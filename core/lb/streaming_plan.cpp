@@ -21,7 +21,8 @@ bool wrap(int& coordinate, int n, bool periodic) {
 
 StreamingPlan::StreamingPlan(const LatticeBlock& block, const std::vector<std::uint8_t>& solid,
                              const std::array<bool, 3>& periodic,
-                             const std::vector<std::array<double, 3>>& wall_velocity) {
+                             const std::vector<std::array<double, 3>>& wall_velocity,
+                             const OpenFaces& open_faces) {
   const auto& n = block.interior();
   const Index count = block.padded_count();
   auto interior_solid = [&](int x, int y, int z) {
@@ -63,6 +64,44 @@ StreamingPlan::StreamingPlan(const LatticeBlock& block, const std::vector<std::u
   wrap_z_ = periodic[2];
   const int nz = n[2];
 
+  std::array<int, 6> outlet_of_face{};
+  outlet_of_face.fill(-1);
+  for (int face = 0; face < 6; ++face) {
+    if (open_faces[static_cast<std::size_t>(face)].kind == OpenFace::Kind::pressure) {
+      outlet_of_face[static_cast<std::size_t>(face)] = static_cast<int>(outlets_.size());
+      outlets_.emplace_back();
+      outlets_.back().density = open_faces[static_cast<std::size_t>(face)].density;
+    }
+  }
+  // The open face a link leaves through: outside along exactly one non-periodic axis and inside
+  // along the others; -1 otherwise.
+  auto face_of_link = [&](int tx, int ty, int tz) {
+    const std::array<int, 3> t = {tx, ty, tz};
+    int face = -1;
+    for (int axis = 0; axis < 3; ++axis) {
+      const auto a = static_cast<std::size_t>(axis);
+      if ((t[a] >= 0 && t[a] < n[a]) || periodic[a]) {
+        continue; // inside, or wrapped along a periodic axis
+      }
+      if (face >= 0) {
+        return -1; // out through an edge or corner: a wall
+      }
+      face = 2 * axis + (t[a] < 0 ? 0 : 1);
+    }
+    return face >= 0 && open_faces[static_cast<std::size_t>(face)].kind != OpenFace::Kind::wall
+               ? face
+               : -1;
+  };
+  auto face_node = [&](int face, int x, int y, int z) {
+    const std::array<int, 3> p = {x, y, z};
+    const int axis = face / 2;
+    const int b = axis == 0 ? 1 : 0;
+    const int c = axis == 2 ? 1 : 2;
+    return static_cast<std::size_t>(p[static_cast<std::size_t>(b)]) *
+               static_cast<std::size_t>(n[static_cast<std::size_t>(c)]) +
+           static_cast<std::size_t>(p[static_cast<std::size_t>(c)]);
+  };
+
   // Halfway bounce-back: for fluid x with solid x + c_i, f_{-i}(x) <- the population x pushed
   // towards the solid node in the same step, read where the kernel put it.
   for (int x = 0; x < n[0]; ++x) {
@@ -78,14 +117,27 @@ StreamingPlan::StreamingPlan(const LatticeBlock& block, const std::vector<std::u
           }
           const Index from = i * count + row_push_target(block, x, y, i) + z;
           const Index to = d3q19::opposite(i) * count + block.index(x, y, z);
-          // The wall velocity of the solid node, if it lies in the box (the faces of
-          // non-periodic axes are at rest).
+          // The wall velocity of the solid node, if it lies in the box; a velocity inlet's
+          // for links through an inlet face; other faces of non-periodic axes are at rest.
           std::array<double, 3> u{};
           int sx = x + c[0];
           int sy = y + c[1];
           int sz = z + c[2];
-          if (!wall_velocity.empty() && wrap(sx, n[0], periodic[0]) &&
-              wrap(sy, n[1], periodic[1]) && wrap(sz, n[2], periodic[2])) {
+          const int face = face_of_link(sx, sy, sz);
+          if (face >= 0 &&
+              open_faces[static_cast<std::size_t>(face)].kind == OpenFace::Kind::pressure) {
+            auto& outlet =
+                outlets_[static_cast<std::size_t>(outlet_of_face[static_cast<std::size_t>(face)])];
+            outlet.from.push_back(from);
+            outlet.to.push_back(to);
+            outlet.fluid_node.push_back(block.index(x, y, z));
+            outlet.direction.push_back(i);
+            continue;
+          }
+          if (face >= 0) {
+            u = open_faces[static_cast<std::size_t>(face)].velocity[face_node(face, x, y, z)];
+          } else if (!wall_velocity.empty() && wrap(sx, n[0], periodic[0]) &&
+                     wrap(sy, n[1], periodic[1]) && wrap(sz, n[2], periodic[2])) {
             u = wall_velocity[static_cast<std::size_t>((Index{sx} * n[1] + sy) * n[2] + sz)];
           }
           const double cu = c[0] * u[0] + c[1] * u[1] + c[2] * u[2];

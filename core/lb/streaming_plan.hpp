@@ -64,6 +64,60 @@ struct MovingWallLinks {
   }
 };
 
+/// Pressure (density) outlet links: anti-bounce-back (Krueger et al. 2017, eq. 5.53),
+///   f_-i(x) <- -f_i(x) + 2 w_i rho_out (1 + 9/2 (c_i . u)^2 - 3/2 u^2),
+/// with u the velocity of the fluid node x at the start of the step (the wall velocity to first
+/// order); it fixes the density at the outlet plane to rho_out.
+struct PressureOutletLinks {
+  std::vector<Index> from;
+  std::vector<Index> to;
+  std::vector<Index> fluid_node;
+  std::vector<int> direction; ///< i, the direction pushed out through the face
+  double density = 1.0;
+
+  [[nodiscard]] bool empty() const { return from.empty(); }
+  template <class T> void apply(T* data, const T* previous, Index count) const {
+    const std::size_t n = from.size();
+#pragma omp parallel for schedule(static) if (n > 16384)
+    for (std::size_t k = 0; k < n; ++k) {
+      T rho = T(0);
+      std::array<T, 3> j{};
+      for (int i = 0; i < d3q19::q; ++i) {
+        const T f = previous[i * count + fluid_node[k]];
+        const auto& c = d3q19::c[static_cast<std::size_t>(i)];
+        rho += f;
+        j[0] += c[0] * f;
+        j[1] += c[1] * f;
+        j[2] += c[2] * f;
+      }
+      const auto& c = d3q19::c[static_cast<std::size_t>(direction[k])];
+      const T ux = j[0] / rho;
+      const T uy = j[1] / rho;
+      const T uz = j[2] / rho;
+      const T cu = c[0] * ux + c[1] * uy + c[2] * uz;
+      const T usq = ux * ux + uy * uy + uz * uz;
+      const T w = d3q19::w[static_cast<std::size_t>(direction[k])];
+      data[to[k]] =
+          -data[from[k]] + T(2) * w * T(density) * (T(1) + T(4.5) * cu * cu - T(1.5) * usq);
+    }
+  }
+};
+
+/// What a face of a non-periodic box axis is: a wall at rest (default), a velocity inlet
+/// (velocity per face node, lattice units; bounce-back with that wall velocity, Krueger et al.
+/// 2017, sec. 5.3.3) or a pressure outlet (density, anti-bounce-back).
+struct OpenFace {
+  enum class Kind { wall, velocity, pressure };
+  Kind kind = Kind::wall;
+  /// Per node of the face, indexed by its two tangential coordinates (b, c) in axis order:
+  /// b * n_c + c.
+  std::vector<std::array<double, 3>> velocity;
+  double density = 1.0;
+};
+
+/// Faces as 2 * axis + side (side 0: the face at coordinate 0, side 1: at the far end).
+using OpenFaces = std::array<OpenFace, 6>;
+
 /// Runs [z_begin, z_end) of fluid nodes, grouped by row (x, y) in compressed-row form.
 struct FluidRuns {
   std::vector<Index> row_begin; // size rows + 1; runs of row r are row_begin[r] .. row_begin[r+1]
@@ -79,7 +133,8 @@ public:
   /// links to solid nodes with a nonzero velocity become moving-wall links.
   StreamingPlan(const LatticeBlock& block, const std::vector<std::uint8_t>& solid,
                 const std::array<bool, 3>& periodic,
-                const std::vector<std::array<double, 3>>& wall_velocity = {});
+                const std::vector<std::array<double, 3>>& wall_velocity = {},
+                const OpenFaces& open_faces = {});
 
   [[nodiscard]] const FluidRuns& fluid_runs() const { return runs_; }
   /// Whether the kernel closes periodic z within each row.
@@ -102,6 +157,7 @@ public:
   }
   [[nodiscard]] const SlotCopyList& bounce_back() const { return bounce_back_; }
   [[nodiscard]] const MovingWallLinks& moving_walls() const { return moving_walls_; }
+  [[nodiscard]] const std::vector<PressureOutletLinks>& outlets() const { return outlets_; }
   [[nodiscard]] Index fluid_count() const { return fluid_count_; }
 
 private:
@@ -110,6 +166,7 @@ private:
   bool wrap_z_ = false;
   SlotCopyList bounce_back_;
   MovingWallLinks moving_walls_;
+  std::vector<PressureOutletLinks> outlets_;
   Index fluid_count_ = 0;
 };
 

@@ -38,6 +38,68 @@ class LBFluid(_core.LBFluid):
             value = self._broadcast_vector_field(value, "force_density")
         _core.LBFluid.force_density.fset(self, value)
 
+    def add_inlet(self, face, velocity):
+        """Makes a face of a non-periodic box axis a velocity inlet.
+
+        ``face``: ``"x-"``, ``"x+"``, ``"y-"``, ... or a ``cf.shapes.Wall`` lying on that face
+        (normal pointing into the box). ``velocity``: a vector, or a callable that takes the
+        (N, 3) positions of the face nodes (on the face plane) and returns (N, 3) velocities,
+        e.g. ``cf.analysis.poiseuille.pipe_inlet_profile(...)``. Scheme: bounce-back with the
+        inlet velocity as wall velocity (second order, as the walls).
+        """
+        axis, side = self._face(face, "add_inlet")
+        points = self._face_points(axis, side)
+        if callable(velocity):
+            values = np.asarray(velocity(points), dtype=float)
+        else:
+            values = np.broadcast_to(np.asarray(velocity, dtype=float), points.shape)
+        if values.shape != points.shape:
+            raise ValueError(f"LBFluid: inlet velocity shape {values.shape} is not allowed; "
+                             f"allowed: {points.shape} (one velocity per face node)")
+        self._add_inlet(axis, side, [tuple(v) for v in values])
+
+    def add_outlet(self, face, density=None):
+        """Makes a face of a non-periodic box axis a pressure outlet at ``density`` (default:
+        the fluid's density), by anti-bounce-back."""
+        axis, side = self._face(face, "add_outlet")
+        self._add_outlet(axis, side, self.get_params()["density"] if density is None else float(density))
+
+    def _face(self, face, what):
+        if not self.attached:
+            raise ValueError(f"LBFluid: {what} needs a lattice; attach the fluid first (system.lb = lb)")
+        names = {"x-": (0, 0), "x+": (0, 1), "y-": (1, 0), "y+": (1, 1), "z-": (2, 0), "z+": (2, 1)}
+        if isinstance(face, str):
+            if face not in names:
+                raise ValueError(f"LBFluid: {what} face = {face!r} is not allowed; allowed: one of "
+                                 f"{sorted(names)} or a cf.shapes.Wall on a box face")
+            return names[face]
+        from ._core.shapes import Wall
+
+        if isinstance(face, Wall):
+            normal = np.asarray(face.normal)
+            box = np.asarray(self._box_l)
+            for axis in range(3):
+                if abs(abs(normal[axis]) - 1.0) < 1e-12:
+                    if normal[axis] > 0 and abs(face.dist) < 1e-9 * box[axis]:
+                        return axis, 0
+                    if normal[axis] < 0 and abs(face.dist + box[axis]) < 1e-9 * box[axis]:
+                        return axis, 1
+        raise ValueError(f"LBFluid: {what} face = {face!r} is not allowed; allowed: a face of the box "
+                         "('x-', 'x+', ...) or a Wall on it with the normal pointing into the box")
+
+    def _face_points(self, axis, side):
+        box = np.asarray(self._box_l)
+        shape = tuple(self.shape)
+        others = [a for a in range(3) if a != axis]
+        b = (np.arange(shape[others[0]]) + 0.5) * self.agrid
+        c = (np.arange(shape[others[1]]) + 0.5) * self.agrid
+        B, C = np.meshgrid(b, c, indexing="ij")
+        points = np.zeros(B.shape + (3,))
+        points[..., axis] = 0.0 if side == 0 else box[axis]
+        points[..., others[0]] = B
+        points[..., others[1]] = C
+        return points.reshape(-1, 3)
+
     def _broadcast_vector_field(self, value, name):
         if not self.attached:
             raise ValueError(f"LBFluid: {name} needs a lattice; attach the fluid first (system.lb = lb)")

@@ -205,3 +205,20 @@ def test_negative_kT_and_noise_without_mrt():
         cf.LBFluid(collision="trt", kT=1e-3)
     with pytest.raises(ValueError, match="kT"):
         cf.LBFluid(collision="mrt", kT=math.nan)
+
+
+def test_inlet_on_a_periodic_axis_and_bad_faces():
+    system = cf.System(box_l=[8, 4, 4], time_step=1.0)  # all periodic
+    system.lb = cf.LBFluid()
+    with pytest.raises(ValueError, match=r"add_inlet axis = 0 .*non-periodic axis"):
+        system.lb.add_inlet("x-", velocity=(0.01, 0, 0))
+    open_x = cf.System(box_l=[8, 4, 4], time_step=1.0, periodic=(False, True, True))
+    open_x.lb = cf.LBFluid()
+    with pytest.raises(ValueError, match=r"face = 'w-' is not allowed"):
+        open_x.lb.add_inlet("w-", velocity=(0.01, 0, 0))
+    with pytest.raises(ValueError, match=r"face = .* is not allowed; allowed: a face of the box"):
+        open_x.lb.add_outlet(cf.shapes.Wall(normal=(1, 0, 0), dist=3.0))
+    with pytest.raises(ValueError, match=r"outlet density = -1 "):
+        open_x.lb.add_outlet("x+", density=-1.0)
+    with pytest.raises(ValueError, match=r"inlet velocity shape"):
+        open_x.lb.add_inlet("x-", velocity=lambda points: points[:3])

@@ -35,3 +35,34 @@ def relative_l2_error(simulated, analytic):
     simulated = np.asarray(simulated, dtype=float)
     analytic = np.asarray(analytic, dtype=float)
     return float(np.linalg.norm(simulated - analytic) / np.linalg.norm(analytic))
+
+
+def pipe_inlet_profile(center, axis, radius, mean_velocity):
+    """Inlet profile for a pipe: u = 2 <u> (1 - r^2 / R^2) along ``axis`` inside the pipe, zero
+    outside; a callable for ``lb.add_inlet(face, velocity=...)`` (positions (N, 3) in, (N, 3) out)."""
+    center = np.asarray(center, dtype=float)
+    axis = np.asarray(axis, dtype=float)
+    axis = axis / np.linalg.norm(axis)
+
+    def profile(points):
+        relative = np.asarray(points, dtype=float) - center
+        radial = relative - np.outer(relative @ axis, axis)
+        r2 = np.einsum("ij,ij->i", radial, radial)
+        speed = np.where(r2 < radius**2, 2.0 * mean_velocity * (1.0 - r2 / radius**2), 0.0)
+        return np.outer(speed, axis)
+
+    return profile
+
+
+def channel_inlet_profile(wall_axis, y0, y1, flow_axis, mean_velocity):
+    """Inlet profile for a plane channel between walls at y0 < y1 along ``wall_axis``:
+    u = 6 <u> (y - y0)(y1 - y) / (y1 - y0)^2 along ``flow_axis``."""
+
+    def profile(points):
+        y = np.asarray(points, dtype=float)[:, wall_axis]
+        speed = np.where((y > y0) & (y < y1), 6.0 * mean_velocity * (y - y0) * (y1 - y) / (y1 - y0) ** 2, 0.0)
+        out = np.zeros((len(y), 3))
+        out[:, flow_axis] = speed
+        return out
+
+    return profile
