@@ -57,7 +57,7 @@ void bind_lb(py::module_& module) {
                        double magic_parameter, std::array<double, 3> ext_force_density,
                        std::optional<double> gamma_shear, std::optional<double> gamma_bulk,
                        std::optional<double> gamma_odd, std::optional<double> gamma_even, double kT,
-                       std::optional<std::uint64_t> seed) {
+                       std::optional<std::uint64_t> seed, std::string precision) {
              lb::LBParameters parameters;
              parameters.agrid = agrid;
              parameters.tau = tau;
@@ -72,6 +72,7 @@ void bind_lb(py::module_& module) {
              parameters.gamma_even = gamma_even;
              parameters.kT = kT;
              parameters.seed = seed;
+             parameters.precision = std::move(precision);
              return std::make_shared<lb::LBFluid>(parameters);
            }),
            py::kw_only(), py::arg("agrid") = 1.0, py::arg("tau") = 1.0, py::arg("density") = 1.0,
@@ -80,7 +81,7 @@ void bind_lb(py::module_& module) {
            py::arg("ext_force_density") = std::array<double, 3>{0.0, 0.0, 0.0},
            py::arg("gamma_shear") = py::none(), py::arg("gamma_bulk") = py::none(),
            py::arg("gamma_odd") = py::none(), py::arg("gamma_even") = py::none(),
-           py::arg("kT") = 0.0, py::arg("seed") = py::none())
+           py::arg("kT") = 0.0, py::arg("seed") = py::none(), py::arg("precision") = "double")
       .def(
           "get_params",
           [](const lb::LBFluid& fluid) {
@@ -94,6 +95,7 @@ void bind_lb(py::module_& module) {
             d["magic_parameter"] = p.magic_parameter;
             d["ext_force_density"] = p.ext_force_density;
             d["kT"] = p.kT;
+            d["precision"] = p.precision;
             if (fluid.attached()) {
               d["seed"] = fluid.seed();
             }

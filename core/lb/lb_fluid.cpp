@@ -86,15 +86,25 @@ void LBFluid::attach(const geometry::Box& box, double time_step, std::uint64_t s
   steps_per_lb_step_ = static_cast<int>(rounded);
   block_.emplace(nodes, 1);
   const auto count = static_cast<std::size_t>(block_->padded_count());
-  populations_.assign(count * d3q19::q, 0.0);
-  next_populations_.assign(count * d3q19::q, 0.0);
-  for (int i = 0; i < d3q19::q; ++i) {
-    const double value = d3q19::w[static_cast<std::size_t>(i)] * units_.parameters().density;
-    std::fill_n(populations_.begin() + static_cast<std::ptrdiff_t>(i * count), count, value);
+  if (units_.single_precision()) {
+    storage_.emplace<Storage<float>>();
+  } else {
+    storage_.emplace<Storage<double>>();
   }
-  for (auto& component : force_field_) {
-    component.clear();
-  }
+  std::visit(
+      [&](auto& storage) {
+        using T = typename std::decay_t<decltype(storage.populations)>::value_type;
+        storage.populations.assign(count * d3q19::q, T(0));
+        storage.next_populations.assign(count * d3q19::q, T(0));
+        for (int i = 0; i < d3q19::q; ++i) {
+          const auto value =
+              static_cast<T>(d3q19::w[static_cast<std::size_t>(i)] * units_.parameters().density);
+          std::fill_n(storage.populations.begin() + static_cast<std::ptrdiff_t>(i * count), count,
+                      value);
+        }
+      },
+      storage_);
+  has_force_field_ = false;
   masks_.clear();
   open_faces_ = {};
   rebuild_boundaries();
@@ -252,22 +262,10 @@ void LBFluid::rebuild_boundaries() {
 
 void LBFluid::collide_and_stream() {
   const auto& rates = units_.rates();
-  ForceInput<double> force;
   const double to_lattice = units_.force_density_to_lattice();
   const auto& ext = units_.parameters().ext_force_density;
-  for (std::size_t axis = 0; axis < 3; ++axis) {
-    force.uniform[axis] = ext[axis] * to_lattice;
-  }
-  const double* src = populations_.data();
-  double* dst = next_populations_.data();
   const bool field = has_force_density_field();
   const bool uniform = ext[0] != 0.0 || ext[1] != 0.0 || ext[2] != 0.0;
-  if (field) {
-    force.field_x = force_field_[0].data();
-    force.field_y = force_field_[1].data();
-    force.field_z = force_field_[2].data();
-  }
-  // One branch per step picks the kernel instance; nothing is decided per node.
   ThermalInput thermal;
   if (units_.thermal()) {
     thermal.seed = seed_;
@@ -275,36 +273,74 @@ void LBFluid::collide_and_stream() {
     thermal.amplitude = units_.noise_amplitudes();
     random_numbers_drawn_ += noise_per_node * fluid_node_count();
   }
-  auto run = [&]<ForcingMode mode>() {
-    if (units_.thermal()) {
-      stream_collide<double, mode, CollisionModel::mrt, true>(*block_, *plan_, src, dst, rates,
-                                                              force, thermal);
-    } else if (units_.collision_model() == CollisionModel::mrt) {
-      stream_collide<double, mode, CollisionModel::mrt>(*block_, *plan_, src, dst, rates, force);
-    } else {
-      stream_collide<double, mode, CollisionModel::trt>(*block_, *plan_, src, dst, rates, force);
-    }
-  };
-  if (field) {
-    run.template operator()<ForcingMode::field>();
-  } else if (uniform) {
-    run.template operator()<ForcingMode::uniform>();
-  } else {
-    run.template operator()<ForcingMode::none>();
-  }
-  populations_.swap(next_populations_);
+  std::visit(
+      [&](auto& storage) {
+        using T = typename std::decay_t<decltype(storage.populations)>::value_type;
+        ForceInput<T> force;
+        for (std::size_t axis = 0; axis < 3; ++axis) {
+          force.uniform[axis] = static_cast<T>(ext[axis] * to_lattice);
+        }
+        if (field) {
+          force.field_x = storage.force_field[0].data();
+          force.field_y = storage.force_field[1].data();
+          force.field_z = storage.force_field[2].data();
+        }
+        const T* src = storage.populations.data();
+        T* dst = storage.next_populations.data();
+        // One branch per step picks the kernel instance; nothing is decided per node.
+        auto run = [&]<ForcingMode mode>() {
+          if (units_.thermal()) {
+            stream_collide<T, mode, CollisionModel::mrt, true>(*block_, *plan_, src, dst, rates,
+                                                               force, thermal);
+          } else if (units_.collision_model() == CollisionModel::mrt) {
+            stream_collide<T, mode, CollisionModel::mrt>(*block_, *plan_, src, dst, rates, force);
+          } else {
+            stream_collide<T, mode, CollisionModel::trt>(*block_, *plan_, src, dst, rates, force);
+          }
+        };
+        if (field) {
+          run.template operator()<ForcingMode::field>();
+        } else if (uniform) {
+          run.template operator()<ForcingMode::uniform>();
+        } else {
+          run.template operator()<ForcingMode::none>();
+        }
+        storage.populations.swap(storage.next_populations);
+      },
+      storage_);
   ++lb_steps_;
 }
 
 void LBFluid::apply_bounce_back() {
-  plan_->bounce_back().apply(populations_.data());
-  // After the swap in collide_and_stream the second buffer holds the state at the start of
-  // the step, whose densities the moving-wall term uses.
-  plan_->moving_walls().apply(populations_.data(), next_populations_.data(),
-                              block_->padded_count());
-  for (const auto& outlet : plan_->outlets()) {
-    outlet.apply(populations_.data(), next_populations_.data(), block_->padded_count());
+  std::visit(
+      [&](auto& storage) {
+        auto* data = storage.populations.data();
+        // After the swap in collide_and_stream the second buffer holds the state at the start
+        // of the step, whose densities the moving-wall and outlet terms use.
+        const auto* previous = storage.next_populations.data();
+        plan_->bounce_back().apply(data);
+        plan_->moving_walls().apply(data, previous, block_->padded_count());
+        for (const auto& outlet : plan_->outlets()) {
+          outlet.apply(data, previous, block_->padded_count());
+        }
+      },
+      storage_);
+}
+
+const AlignedVector<double>& LBFluid::populations() const {
+  require_attached("populations");
+  if (const auto* storage = std::get_if<Storage<double>>(&storage_)) {
+    return storage->populations;
   }
+  throw ParameterError("LBFluid: populations() is for double precision fluids only");
+}
+
+AlignedVector<double>& LBFluid::populations() {
+  require_attached("populations");
+  if (auto* storage = std::get_if<Storage<double>>(&storage_)) {
+    return storage->populations;
+  }
+  throw ParameterError("LBFluid: populations() is for double precision fluids only");
 }
 
 void LBFluid::set_ext_force_density(const std::array<double, 3>& force_density) {
@@ -340,40 +376,38 @@ template <class Function> void LBFluid::for_each_interior_node(Function&& functi
   }
 }
 
-LBFluid::NodeMoments LBFluid::moments(Index node) const {
-  const Index count = block_->padded_count();
-  NodeMoments m;
-  for (int i = 0; i < d3q19::q; ++i) {
-    const double f = populations_[static_cast<std::size_t>(i * count + node)];
-    const auto& c = d3q19::c[static_cast<std::size_t>(i)];
-    m.density += f;
-    for (std::size_t axis = 0; axis < 3; ++axis) {
-      m.momentum[axis] += c[axis] * f;
-    }
-  }
-  return m;
-}
-
 void LBFluid::set_force_density_field(const std::vector<double>& values) {
   require_attached("force_density");
   require_field_size(values, "force_density");
   const double to_lattice = units_.force_density_to_lattice();
-  for (auto& component : force_field_) {
-    component.assign(static_cast<std::size_t>(block_->padded_count()), 0.0);
-  }
-  for_each_interior_node([&](std::size_t k, Index node) {
-    for (std::size_t axis = 0; axis < 3; ++axis) {
-      force_field_[axis][static_cast<std::size_t>(node)] = values[3 * k + axis] * to_lattice;
-    }
-  });
+  std::visit(
+      [&](auto& storage) {
+        using T = typename std::decay_t<decltype(storage.populations)>::value_type;
+        for (auto& component : storage.force_field) {
+          component.assign(static_cast<std::size_t>(block_->padded_count()), T(0));
+        }
+        for_each_interior_node([&](std::size_t k, Index node) {
+          for (std::size_t axis = 0; axis < 3; ++axis) {
+            storage.force_field[axis][static_cast<std::size_t>(node)] =
+                static_cast<T>(values[3 * k + axis] * to_lattice);
+          }
+        });
+      },
+      storage_);
+  has_force_field_ = true;
   ++configuration_version_;
 }
 
 void LBFluid::clear_force_density_field() {
-  for (auto& component : force_field_) {
-    component.clear();
-    component.shrink_to_fit();
-  }
+  std::visit(
+      [](auto& storage) {
+        for (auto& component : storage.force_field) {
+          component.clear();
+          component.shrink_to_fit();
+        }
+      },
+      storage_);
+  has_force_field_ = false;
   ++configuration_version_;
 }
 
@@ -384,11 +418,17 @@ std::vector<double> LBFluid::force_density_field() const {
     return out;
   }
   const double to_physical = 1.0 / units_.force_density_to_lattice();
-  for_each_interior_node([&](std::size_t k, Index node) {
-    for (std::size_t axis = 0; axis < 3; ++axis) {
-      out[3 * k + axis] = force_field_[axis][static_cast<std::size_t>(node)] * to_physical;
-    }
-  });
+  std::visit(
+      [&](const auto& storage) {
+        for_each_interior_node([&](std::size_t k, Index node) {
+          for (std::size_t axis = 0; axis < 3; ++axis) {
+            out[3 * k + axis] =
+                static_cast<double>(storage.force_field[axis][static_cast<std::size_t>(node)]) *
+                to_physical;
+          }
+        });
+      },
+      storage_);
   return out;
 }
 
@@ -397,9 +437,14 @@ std::array<double, 3> LBFluid::node_force_lattice(Index node) const {
   const auto& ext = units_.parameters().ext_force_density;
   std::array<double, 3> force = {ext[0] * to_lattice, ext[1] * to_lattice, ext[2] * to_lattice};
   if (has_force_density_field()) {
-    for (std::size_t axis = 0; axis < 3; ++axis) {
-      force[axis] += force_field_[axis][static_cast<std::size_t>(node)];
-    }
+    std::visit(
+        [&](const auto& storage) {
+          for (std::size_t axis = 0; axis < 3; ++axis) {
+            force[axis] +=
+                static_cast<double>(storage.force_field[axis][static_cast<std::size_t>(node)]);
+          }
+        },
+        storage_);
   }
   return force;
 }
@@ -408,10 +453,13 @@ std::vector<double> LBFluid::density() const {
   require_attached("density");
   std::vector<double> out(static_cast<std::size_t>(block_->interior_count()),
                           units_.parameters().density);
-  for_each_interior_node([&](std::size_t k, Index node) {
-    if (solid_[k] == 0) {
-      out[k] = moments(node).density;
-    }
+  const Index count = block_->padded_count();
+  visit_populations([&](const auto& populations) {
+    for_each_interior_node([&](std::size_t k, Index node) {
+      if (solid_[k] == 0) {
+        out[k] = moments(populations, count, node).density;
+      }
+    });
   });
   return out;
 }
@@ -420,15 +468,18 @@ std::vector<double> LBFluid::velocity() const {
   require_attached("velocity");
   const double to_physical = 1.0 / units_.velocity_to_lattice();
   std::vector<double> out(static_cast<std::size_t>(block_->interior_count()) * 3, 0.0);
-  for_each_interior_node([&](std::size_t k, Index node) {
-    if (solid_[k] != 0) {
-      return;
-    }
-    const auto m = moments(node);
-    const auto force = node_force_lattice(node);
-    for (std::size_t axis = 0; axis < 3; ++axis) {
-      out[3 * k + axis] = (m.momentum[axis] + 0.5 * force[axis]) / m.density * to_physical;
-    }
+  const Index count = block_->padded_count();
+  visit_populations([&](const auto& populations) {
+    for_each_interior_node([&](std::size_t k, Index node) {
+      if (solid_[k] != 0) {
+        return;
+      }
+      const auto m = moments(populations, count, node);
+      const auto force = node_force_lattice(node);
+      for (std::size_t axis = 0; axis < 3; ++axis) {
+        out[3 * k + axis] = (m.momentum[axis] + 0.5 * force[axis]) / m.density * to_physical;
+      }
+    });
   });
   return out;
 }
@@ -442,7 +493,9 @@ void LBFluid::set_velocity(const std::vector<double>& values) {
     if (solid_[k] != 0) {
       return;
     }
-    const double rho = moments(node).density;
+    const double rho = visit_populations([&](const auto& populations) {
+                         return moments(populations, count, node);
+                       }).density;
     const auto force = node_force_lattice(node);
     // Populations carry j = rho u - F/2, so that the half-force corrected velocity is u.
     std::array<double, 3> u{};
@@ -450,19 +503,28 @@ void LBFluid::set_velocity(const std::vector<double>& values) {
       u[axis] = values[3 * k + axis] * to_lattice - 0.5 * force[axis] / rho;
     }
     const auto f = equilibrium(rho, u);
-    for (int i = 0; i < d3q19::q; ++i) {
-      populations_[static_cast<std::size_t>(i * count + node)] = f[static_cast<std::size_t>(i)];
-    }
+    std::visit(
+        [&](auto& storage) {
+          using T = typename std::decay_t<decltype(storage.populations)>::value_type;
+          for (int i = 0; i < d3q19::q; ++i) {
+            storage.populations[static_cast<std::size_t>(i * count + node)] =
+                static_cast<T>(f[static_cast<std::size_t>(i)]);
+          }
+        },
+        storage_);
   });
 }
 
 double LBFluid::total_mass() const {
   require_attached("total_mass");
   double sum = 0.0;
-  for_each_interior_node([&](std::size_t k, Index node) {
-    if (solid_[k] == 0) {
-      sum += moments(node).density;
-    }
+  const Index count = block_->padded_count();
+  visit_populations([&](const auto& populations) {
+    for_each_interior_node([&](std::size_t k, Index node) {
+      if (solid_[k] == 0) {
+        sum += moments(populations, count, node).density;
+      }
+    });
   });
   return sum * units_.node_volume();
 }
@@ -470,13 +532,16 @@ double LBFluid::total_mass() const {
 std::array<double, 3> LBFluid::total_momentum() const {
   require_attached("total_momentum");
   std::array<double, 3> sum{};
-  for_each_interior_node([&](std::size_t k, Index node) {
-    if (solid_[k] == 0) {
-      const auto m = moments(node);
-      for (std::size_t axis = 0; axis < 3; ++axis) {
-        sum[axis] += m.momentum[axis];
+  const Index count = block_->padded_count();
+  visit_populations([&](const auto& populations) {
+    for_each_interior_node([&](std::size_t k, Index node) {
+      if (solid_[k] == 0) {
+        const auto m = moments(populations, count, node);
+        for (std::size_t axis = 0; axis < 3; ++axis) {
+          sum[axis] += m.momentum[axis];
+        }
       }
-    }
+    });
   });
   const double to_physical = units_.node_volume() / units_.velocity_to_lattice();
   return {sum[0] * to_physical, sum[1] * to_physical, sum[2] * to_physical};
@@ -489,21 +554,26 @@ void LBFluid::check_state(std::int64_t step) const {
   // is finite and positive.
   double max_speed_sq = 0.0;
   bool finite = true;
+  const Index count = block_->padded_count();
+  visit_populations([&](const auto& populations) {
 #pragma omp parallel for schedule(static) reduction(max : max_speed_sq) reduction(&& : finite)
-  for (Index row = 0; row < Index{n[0]} * n[1]; ++row) {
-    const Index base = block_->index(static_cast<int>(row / n[1]), static_cast<int>(row % n[1]), 0);
-    for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
-         r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
-      for (int z = runs.z_begin[static_cast<std::size_t>(r)];
-           z < runs.z_end[static_cast<std::size_t>(r)]; ++z) {
-        const auto m = moments(base + z);
-        const auto& j = m.momentum;
-        const double speed_sq = (j[0] * j[0] + j[1] * j[1] + j[2] * j[2]) / (m.density * m.density);
-        finite = finite && std::isfinite(speed_sq) && m.density > 0.0;
-        max_speed_sq = std::max(max_speed_sq, std::isfinite(speed_sq) ? speed_sq : 0.0);
+    for (Index row = 0; row < Index{n[0]} * n[1]; ++row) {
+      const Index base =
+          block_->index(static_cast<int>(row / n[1]), static_cast<int>(row % n[1]), 0);
+      for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
+           r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
+        for (int z = runs.z_begin[static_cast<std::size_t>(r)];
+             z < runs.z_end[static_cast<std::size_t>(r)]; ++z) {
+          const auto m = moments(populations, count, base + z);
+          const auto& j = m.momentum;
+          const double speed_sq =
+              (j[0] * j[0] + j[1] * j[1] + j[2] * j[2]) / (m.density * m.density);
+          finite = finite && std::isfinite(speed_sq) && m.density > 0.0;
+          max_speed_sq = std::max(max_speed_sq, std::isfinite(speed_sq) ? speed_sq : 0.0);
+        }
       }
     }
-  }
+  });
   // A lattice speed of 1 is a Mach number of sqrt(3): no LB state there means anything.
   if (!finite || max_speed_sq >= 1.0) {
     std::ostringstream message;

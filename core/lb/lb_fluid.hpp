@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <variant>
 #include <vector>
 
 namespace cortexflow::lb {
@@ -77,7 +78,7 @@ public:
   /// in every step until cleared; the immersed-boundary coupling spreads into it.
   void set_force_density_field(const std::vector<double>& values);
   void clear_force_density_field();
-  [[nodiscard]] bool has_force_density_field() const { return !force_field_[0].empty(); }
+  [[nodiscard]] bool has_force_density_field() const { return has_force_field_; }
   [[nodiscard]] std::vector<double> force_density_field() const;
 
   /// Density per node (nx, ny, nz); solid nodes report the set density.
@@ -107,8 +108,9 @@ public:
   [[nodiscard]] std::int64_t configuration_version() const { return configuration_version_; }
 
   /// Direct access for tests and couplings: populations, slot = i * padded_count + node.
-  [[nodiscard]] const AlignedVector<double>& populations() const { return populations_; }
-  AlignedVector<double>& populations() { return populations_; }
+  /// Double precision only (ParameterError for a single-precision fluid).
+  [[nodiscard]] const AlignedVector<double>& populations() const;
+  AlignedVector<double>& populations();
 
 private:
   struct NodeMoments {
@@ -116,7 +118,24 @@ private:
     std::array<double, 3> momentum{}; ///< sum of c_i f_i (without the half force)
   };
   /// Density and momentum of the populations at one node (lattice units).
-  [[nodiscard]] NodeMoments moments(Index node) const;
+  template <class T>
+  [[nodiscard]] static NodeMoments moments(const AlignedVector<T>& populations, Index count,
+                                           Index node) {
+    NodeMoments m;
+    for (int i = 0; i < d3q19::q; ++i) {
+      const auto f = static_cast<double>(populations[static_cast<std::size_t>(i * count + node)]);
+      const auto& c = d3q19::c[static_cast<std::size_t>(i)];
+      m.density += f;
+      for (std::size_t axis = 0; axis < 3; ++axis) {
+        m.momentum[axis] += c[axis] * f;
+      }
+    }
+    return m;
+  }
+  /// Calls function(populations) with the populations in their precision.
+  template <class Function> decltype(auto) visit_populations(Function&& function) const {
+    return std::visit([&](const auto& storage) { return function(storage.populations); }, storage_);
+  }
   /// Calls function(k, node) for every interior node: k its C-order index, node its index in
   /// the padded block.
   template <class Function> void for_each_interior_node(Function&& function) const;
@@ -136,9 +155,15 @@ private:
   std::vector<std::vector<std::uint8_t>> masks_;
   OpenFaces open_faces_; ///< inlets and outlets on faces of non-periodic axes (lattice units)
   std::vector<std::uint8_t> solid_;
-  AlignedVector<double> populations_;
-  AlignedVector<double> next_populations_;
-  std::array<AlignedVector<double>, 3> force_field_; ///< lattice units, per padded node
+  /// Populations (state and second buffer of the push) and the per-node force field (lattice
+  /// units, per padded node), in the precision the fluid was created with.
+  template <class T> struct Storage {
+    AlignedVector<T> populations;
+    AlignedVector<T> next_populations;
+    std::array<AlignedVector<T>, 3> force_field;
+  };
+  std::variant<Storage<double>, Storage<float>> storage_;
+  bool has_force_field_ = false;
   std::int64_t configuration_version_ = 0;
   std::int64_t lb_steps_ = 0;
   std::int64_t random_numbers_drawn_ = 0;

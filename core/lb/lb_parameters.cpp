@@ -43,6 +43,10 @@ LBUnits::LBUnits(const LBParameters& parameters) : parameters_(parameters) {
                           "one of 'bgk', 'trt', 'mrt'");
   }
   require_positive(owner, "magic_parameter", parameters_.magic_parameter);
+  if (parameters_.precision != "double" && parameters_.precision != "single") {
+    throw_parameter_error(owner, "precision", "'" + parameters_.precision + "'",
+                          "one of 'double', 'single'");
+  }
   if (model_ != CollisionModel::mrt) {
     for (const auto& [name, value] : {std::pair{"gamma_shear", parameters_.gamma_shear},
                                       std::pair{"gamma_bulk", parameters_.gamma_bulk},

@@ -34,6 +34,8 @@ struct LBParameters {
   double kT = 0.0;
   /// Seed of the noise; unset: the system's seed.
   std::optional<std::uint64_t> seed;
+  /// Floating-point type of the populations and kernels: "double" or "single".
+  std::string precision = "double";
 };
 
 /// Validated parameters with the derived lattice quantities.
@@ -54,6 +56,7 @@ public:
   /// (Duenweg, Schiller & Ladd 2007), and the same with omega_bulk = omega_shear for BGK/TRT.
   [[nodiscard]] double bulk_viscosity() const;
   [[nodiscard]] bool thermal() const { return parameters_.kT > 0.0; }
+  [[nodiscard]] bool single_precision() const { return parameters_.precision == "single"; }
   /// Noise amplitude sqrt(mu b_k (1 - gamma_k^2)) of every mode, mu = kT / c_s^2 in lattice
   /// units (kT tau^2 / agrid^5); zero for the conserved modes and when kT = 0.
   [[nodiscard]] std::array<double, mrt::modes> noise_amplitudes() const;

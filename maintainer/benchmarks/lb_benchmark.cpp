@@ -27,6 +27,9 @@ namespace {
 using namespace cortexflow;
 
 constexpr double bytes_per_update = 19.0 * 8.0 * 2.0; // D3Q19, double, read + write
+// Single precision moves half the bytes; its fraction is quoted against the double roofline
+// (so 100 % means as many updates as the double roofline allows), and the table adds the
+// speed-up over double of the same collision.
 
 struct Result {
   std::string collision;
@@ -48,10 +51,13 @@ void lb_step(benchmark::State& state, const std::string& collision) {
   sp.box_l = {double(size), double(size), double(size)};
   system::System sys(sp);
   lb::LBParameters lp;
-  // "mrt-thermal": MRT with fluctuations on (kT = 1e-4 in lattice units).
+  // "mrt-thermal": MRT with fluctuations on (kT = 1e-4 in lattice units); "*-single": single
+  // precision populations and kernels.
   const bool thermal = collision == "mrt-thermal";
-  lp.collision = thermal ? "mrt" : collision;
+  const bool single = collision.ends_with("-single");
+  lp.collision = collision.substr(0, 3);
   lp.kT = thermal ? 1e-4 : 0.0;
+  lp.precision = single ? "single" : "double";
   sys.set_lb(std::make_shared<lb::LBFluid>(lp));
   sys.integrate(2); // warm-up: first touch of both population buffers
   for (auto _ : state) {
@@ -98,7 +104,7 @@ int main(int argc, char** argv) {
     }
   }
   const std::vector<int> sizes = quick ? std::vector<int>{16} : std::vector<int>{32, 64, 128};
-  for (const char* collision : {"trt", "bgk", "mrt", "mrt-thermal"}) {
+  for (const char* collision : {"trt", "bgk", "mrt", "mrt-thermal", "trt-single", "mrt-single"}) {
     for (int size : sizes) {
       for (int threads : {1, 2}) {
         benchmark::RegisterBenchmark(("lb/" + std::string(collision) + "/" + std::to_string(size) +

@@ -222,3 +222,8 @@ def test_inlet_on_a_periodic_axis_and_bad_faces():
         open_x.lb.add_outlet("x+", density=-1.0)
     with pytest.raises(ValueError, match=r"inlet velocity shape"):
         open_x.lb.add_inlet("x-", velocity=lambda points: points[:3])
+
+
+def test_unknown_precision():
+    with pytest.raises(ValueError, match=r"precision = 'half' .*one of 'double', 'single'"):
+        cf.LBFluid(precision="half")
