@@ -130,6 +130,9 @@ void bind_lb(py::module_& module) {
       .def_property_readonly("attached", &lb::LBFluid::attached)
       .def_property_readonly("kT", [](const lb::LBFluid& f) { return f.units().parameters().kT; })
       .def_property_readonly("lb_steps", &lb::LBFluid::lb_steps)
+      .def_property_readonly("peak_mach", &lb::LBFluid::peak_mach,
+                             "Largest Mach number seen by the stability checks (every 100 steps).")
+      .def("_take_warning", &lb::LBFluid::take_warning)
       .def_property_readonly("random_numbers_drawn", &lb::LBFluid::random_numbers_drawn,
                              "Noise numbers drawn so far (none with kT = 0).")
       .def_property_readonly("shape", &lb::LBFluid::shape, "Lattice nodes per axis (nx, ny, nz).")

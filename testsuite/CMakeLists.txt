@@ -20,6 +20,8 @@ add_test(NAME python_api COMMAND ${CORTEXFLOW_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR
 set_tests_properties(python_api PROPERTIES LABELS python
   ENVIRONMENT "CORTEXFLOW_BUILD_DIR=${PROJECT_BINARY_DIR};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 add_test(NAME validation_lb COMMAND ${CORTEXFLOW_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/validation)
+add_test(NAME stability_lb COMMAND ${CORTEXFLOW_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/stability)
+set_tests_properties(stability_lb PROPERTIES LABELS stability TIMEOUT 600)
 set_tests_properties(validation_lb PROPERTIES LABELS validation TIMEOUT 1500)
 
 find_program(CLANG_FORMAT clang-format)

@@ -6,6 +6,7 @@
 #include "utils/errors.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace cortexflow::lb {
@@ -547,45 +548,93 @@ std::array<double, 3> LBFluid::total_momentum() const {
   return {sum[0] * to_physical, sum[1] * to_physical, sum[2] * to_physical};
 }
 
-void LBFluid::check_state(std::int64_t step) const {
+void LBFluid::check_state(std::int64_t step) {
   const auto& runs = plan_->fluid_runs();
   const auto& n = block_->interior();
-  // Largest squared lattice speed |j / rho|^2 over the fluid nodes, and whether every density
-  // is finite and positive.
+  // Largest squared lattice speed |j / rho|^2 over the fluid nodes and where it is, and the
+  // first node (C order) whose density is not finite and positive.
   double max_speed_sq = 0.0;
-  bool finite = true;
+  Index peak_node = -1;
+  Index bad_node = std::numeric_limits<Index>::max();
   const Index count = block_->padded_count();
   visit_populations([&](const auto& populations) {
-#pragma omp parallel for schedule(static) reduction(max : max_speed_sq) reduction(&& : finite)
-    for (Index row = 0; row < Index{n[0]} * n[1]; ++row) {
-      const Index base =
-          block_->index(static_cast<int>(row / n[1]), static_cast<int>(row % n[1]), 0);
-      for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
-           r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
-        for (int z = runs.z_begin[static_cast<std::size_t>(r)];
-             z < runs.z_end[static_cast<std::size_t>(r)]; ++z) {
-          const auto m = moments(populations, count, base + z);
-          const auto& j = m.momentum;
-          const double speed_sq =
-              (j[0] * j[0] + j[1] * j[1] + j[2] * j[2]) / (m.density * m.density);
-          finite = finite && std::isfinite(speed_sq) && m.density > 0.0;
-          max_speed_sq = std::max(max_speed_sq, std::isfinite(speed_sq) ? speed_sq : 0.0);
+#pragma omp parallel
+    {
+      double local_max = 0.0;
+      Index local_peak = -1;
+      Index local_bad = std::numeric_limits<Index>::max();
+#pragma omp for schedule(static) nowait
+      for (Index row = 0; row < Index{n[0]} * n[1]; ++row) {
+        const Index base =
+            block_->index(static_cast<int>(row / n[1]), static_cast<int>(row % n[1]), 0);
+        for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
+             r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
+          for (int z = runs.z_begin[static_cast<std::size_t>(r)];
+               z < runs.z_end[static_cast<std::size_t>(r)]; ++z) {
+            const auto m = moments(populations, count, base + z);
+            const auto& j = m.momentum;
+            const double speed_sq =
+                (j[0] * j[0] + j[1] * j[1] + j[2] * j[2]) / (m.density * m.density);
+            if (!std::isfinite(speed_sq) || !(m.density > 0.0)) {
+              local_bad = std::min(local_bad, row * n[2] + z);
+            } else if (speed_sq > local_max) {
+              local_max = speed_sq;
+              local_peak = row * n[2] + z;
+            }
+          }
+        }
+      }
+#pragma omp critical
+      {
+        bad_node = std::min(bad_node, local_bad);
+        if (local_max > max_speed_sq) {
+          max_speed_sq = local_max;
+          peak_node = local_peak;
         }
       }
     }
   });
-  // A lattice speed of 1 is a Mach number of sqrt(3): no LB state there means anything.
-  if (!finite || max_speed_sq >= 1.0) {
+  auto location = [&](Index k) {
+    std::ostringstream out;
+    out << "node (" << k / (Index{n[1]} * n[2]) << ", " << k / n[2] % n[1] << ", " << k % n[2]
+        << ")";
+    return out.str();
+  };
+  const double to_physical = 1.0 / units_.velocity_to_lattice();
+  const double mach = std::sqrt(3.0 * max_speed_sq);
+  peak_mach_ = std::max(peak_mach_, mach);
+  if (bad_node != std::numeric_limits<Index>::max() || mach >= mach_limit) {
     std::ostringstream message;
-    message.precision(3);
-    message << "LBFluid: the fluid became unstable by step " << step << " ("
-            << (finite ? "lattice speed " + format_value(std::sqrt(max_speed_sq)) + " >= 1"
-                       : std::string("non-finite or non-positive density"))
-            << "); lower the driving force or the velocity (Mach number u/c_s well below 0.1), "
+    message.precision(4);
+    message << "LBFluid: the fluid became unstable by step " << step << ": ";
+    if (bad_node != std::numeric_limits<Index>::max()) {
+      message << "non-finite or non-positive density at " << location(bad_node);
+    } else {
+      message << "peak velocity " << std::sqrt(max_speed_sq) * to_physical << " (lattice "
+              << std::sqrt(max_speed_sq) << ", Mach " << mach << " >= " << mach_limit << ") at "
+              << location(peak_node);
+    }
+    message << "; lower the driving force or the velocity (Mach number u/c_s well below 0.1), "
                "or raise the lattice viscosity (kinematic_viscosity * tau / agrid^2 = "
             << units_.lattice_viscosity() << ")";
     throw SimulationError(message.str());
   }
+  if (mach > mach_warning && !mach_warned_) {
+    mach_warned_ = true;
+    std::ostringstream message;
+    message.precision(4);
+    message << "LBFluid: the Mach number reached " << mach << " > " << mach_warning << " by step "
+            << step << " (peak velocity " << std::sqrt(max_speed_sq) * to_physical << " at "
+            << location(peak_node)
+            << "); compressibility errors grow as Mach^2: lower the velocity or refine tau";
+    pending_warning_ = message.str();
+  }
+}
+
+std::string LBFluid::take_warning() {
+  std::string warning;
+  warning.swap(pending_warning_);
+  return warning;
 }
 
 } // namespace cortexflow::lb

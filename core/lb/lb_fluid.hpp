@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <variant>
 #include <vector>
 
@@ -93,9 +94,18 @@ public:
   /// half-force term, so with a body force F it grows by exactly F V t).
   [[nodiscard]] double total_mass() const;
   [[nodiscard]] std::array<double, 3> total_momentum() const;
-  /// Throws SimulationError when the state is unstable: a non-finite or non-positive density
-  /// or a lattice speed |u| >= 1 (Mach sqrt(3)) at any fluid node.
-  void check_state(std::int64_t step) const;
+  /// Mach number u / c_s above which a run warns once (compressibility errors ~ Mach^2).
+  static constexpr double mach_warning = 0.1;
+  /// Mach number at which a run stops: the LB equilibrium means nothing beyond sound speed.
+  static constexpr double mach_limit = 1.0;
+  /// Throws SimulationError (with the step and the node) when the state is unstable: a
+  /// non-finite or non-positive density, or Mach >= mach_limit anywhere. Past mach_warning it
+  /// leaves one warning for take_warning().
+  void check_state(std::int64_t step);
+  /// The pending warning, if any (empty otherwise); clears it.
+  std::string take_warning();
+  /// Largest Mach number seen by the stability checks.
+  [[nodiscard]] double peak_mach() const { return peak_mach_; }
 
   [[nodiscard]] std::int64_t fluid_node_count() const { return plan().fluid_count(); }
   /// LB steps done (the counter of the thermal noise).
@@ -168,6 +178,9 @@ private:
   std::int64_t lb_steps_ = 0;
   std::int64_t random_numbers_drawn_ = 0;
   std::uint64_t seed_ = 0;
+  double peak_mach_ = 0.0;
+  bool mach_warned_ = false;
+  std::string pending_warning_;
 };
 
 } // namespace cortexflow::lb

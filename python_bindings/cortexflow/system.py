@@ -9,6 +9,7 @@ effect since ``system.reset_timings()``.
 import math
 import numbers
 import sys
+import warnings
 
 import numpy as np
 
@@ -47,7 +48,10 @@ class Integrator:
             progress = sys.stderr.isatty()
         core = self._system._core
         if not progress:
-            core.integrate(steps)
+            try:
+                core.integrate(steps)
+            finally:
+                self._emit_warnings()
             return
         from tqdm import tqdm
 
@@ -56,9 +60,19 @@ class Integrator:
             done = 0
             while done < steps:
                 n = min(chunk, steps - done)
-                core.integrate(n)
+                try:
+                    core.integrate(n)
+                finally:
+                    self._emit_warnings()
                 done += n
                 bar.update(n)
+
+    def _emit_warnings(self):
+        lb = self._system.lb
+        if lb is not None:
+            message = lb._take_warning()
+            if message:
+                warnings.warn(message, RuntimeWarning, stacklevel=3)
 
     def run_until_steady(self, tolerance=1e-10, check_every=100, max_steps=1_000_000, progress=None):
         """Runs until the LB velocity changes by less than ``tolerance`` (relative to its

@@ -68,7 +68,7 @@ def test_unstable_run_raises_runtime_error():
     system.lb = cf.LBFluid(kinematic_viscosity=0.01, ext_force_density=(0.5, 0, 0))
     system.lb.add_boundary(cf.shapes.Wall(normal=(0, 1, 0), dist=1.0))
     # The state is checked every 100 steps, at the end of each interval.
-    with pytest.raises(RuntimeError, match="unstable by step 100 "):
+    with pytest.raises(RuntimeError, match="unstable by step 100: peak velocity"):
         system.integrator.run(150)
 
 

@@ -79,9 +79,10 @@ def pipe_flow_rate_error(radius, force_density=1e-6, kinematic_viscosity=1.0 / 6
 
 
 def test_pipe_poiseuille_flow_rate(full_validation):
-    radii = (5, 10, 20, 30, 40) if full_validation else (5, 10, 20)
+    radii = (5, 8, 10, 16, 20, 30, 32, 40) if full_validation else (5, 10, 16, 20)
     errors = {radius: pipe_flow_rate_error(radius) for radius in radii}
     assert abs(errors[10]) < 0.03
+    assert abs(errors[16]) < 0.02  # measured 0.64 %
     # Effective radius within 0.1 lattice spacings of R: |dQ/Q| <= 4 * 0.1 / R.
     for radius, error in errors.items():
         assert abs(error) <= 0.4 / radius, (radius, error)

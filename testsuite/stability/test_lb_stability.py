@@ -1,0 +1,76 @@
+"""Hard cases that must stay stable, or stop with a clear message (never silently)."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+import cortexflow as cf
+from cortexflow.analysis import poiseuille
+
+
+@pytest.mark.parametrize("collision", ["mrt", "trt"])
+def test_relaxation_time_just_above_one_half_stays_finite_and_converges(collision):
+    # tau_lb = 0.5 + 1e-3 (nu_lb = 3.3e-4) in a driven channel of width 4 with noise on the
+    # initial state: 20 000 steps are four diffusion times across the channel, the profile is
+    # within 3 % of the exact one (exp(-4) = 2 % left of the transient) and still approaching.
+    width = 4
+    ny = width + 2
+    nu = 1e-3 / 3
+    system = cf.System(box_l=[8, ny, 8], time_step=1.0)
+    lb = cf.LBFluid(kinematic_viscosity=nu, collision=collision, ext_force_density=(1e-7, 0, 0))
+    system.lb = lb
+    lb.add_boundary(cf.shapes.Wall(normal=(0, 1, 0), dist=1.0))
+    lb.add_boundary(cf.shapes.Wall(normal=(0, -1, 0), dist=-(ny - 1.0)))
+    rng = np.random.default_rng(0)
+    lb.velocity = rng.uniform(-1e-4, 1e-4, size=(8, ny, 8, 3))
+    y = np.arange(ny) + 0.5
+    fluid = ~lb.boundary_mask[0, :, 0]
+    exact = poiseuille.plane_profile(y, 1.0, ny - 1.0, 1e-7, 1.0, nu)[fluid]
+    errors = []
+    for _ in range(4):
+        system.integrator.run(5000)
+        profile = lb.velocity[..., 0].mean(axis=(0, 2))[fluid]
+        assert np.all(np.isfinite(lb.velocity))
+        errors.append(poiseuille.relative_l2_error(profile, exact))
+    assert errors[-1] < 0.03
+    assert errors[-1] < errors[0]
+
+
+def test_mach_above_0_1_warns_once():
+    system = cf.System(box_l=[4, 4, 4], time_step=1.0)
+    lb = cf.LBFluid()
+    system.lb = lb
+    lb.velocity = (0.1, 0, 0)  # Mach 0.17
+    with pytest.warns(RuntimeWarning, match=r"Mach number reached 0.17\d* > 0.1 by step 100"):
+        system.integrator.run(200)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        system.integrator.run(200)  # no second warning
+    assert lb.peak_mach == pytest.approx(0.1 * np.sqrt(3), rel=1e-6)
+
+
+def test_past_the_hard_limit_the_run_stops_with_peak_velocity_and_step():
+    system = cf.System(box_l=[2, 2, 2], time_step=0.25)
+    lb = cf.LBFluid(agrid=0.5, tau=0.25, kinematic_viscosity=0.5)  # physical = 2 x lattice speed
+    system.lb = lb
+    lb.velocity = (1.3, 0, 0)  # lattice 0.65: Mach 1.13
+    with pytest.raises(RuntimeError, match=r"by step 100: peak velocity 1.3\d* \(lattice 0.65\d*, "
+                                           r"Mach 1.12\d* >= 1\) at node"):
+        system.integrator.run(100)
+
+
+def test_nan_in_the_fluid_stops_at_the_next_check_with_the_location():
+    system = cf.System(box_l=[6, 5, 4], time_step=1.0)
+    lb = cf.LBFluid()
+    system.lb = lb
+    velocity = np.zeros((6, 5, 4, 3))
+    lb.velocity = velocity
+    system.integrator.run(50)
+    # Inject a NaN through the force field (bypassing the input checks is not possible from
+    # Python, so a force field entry that overflows to inf does it).
+    field = np.zeros((6, 5, 4, 3))
+    field[3, 2, 1, 0] = 1e308
+    lb.force_density = field
+    with pytest.raises(RuntimeError, match=r"by step 100: non-finite or non-positive density at node"):
+        system.integrator.run(100)
