@@ -8,6 +8,7 @@ release = "0.1.0"
 extensions = ["myst_parser", "sphinx.ext.mathjax"]
 myst_enable_extensions = ["dollarmath", "amsmath"]
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
-exclude_patterns = ["_build", "accuracy_cost_table.md", "lb_benchmark_table.md"]
+exclude_patterns = ["_build", "accuracy_cost_table.md", "lb_benchmark_table.md",
+                    "pipe_accuracy_cost_table.md"]
 html_theme = "alabaster"
 html_static_path = []

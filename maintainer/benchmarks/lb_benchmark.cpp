@@ -52,13 +52,18 @@ void lb_step(benchmark::State& state, const std::string& collision) {
   system::System sys(sp);
   lb::LBParameters lp;
   // "mrt-thermal": MRT with fluctuations on (kT = 1e-4 in lattice units); "*-single": single
-  // precision populations and kernels.
+  // precision populations and kernels; "trt-field": TRT with a per-node force field on.
   const bool thermal = collision == "mrt-thermal";
   const bool single = collision.ends_with("-single");
   lp.collision = collision.substr(0, 3);
   lp.kT = thermal ? 1e-4 : 0.0;
   lp.precision = single ? "single" : "double";
-  sys.set_lb(std::make_shared<lb::LBFluid>(lp));
+  auto fluid = std::make_shared<lb::LBFluid>(lp);
+  sys.set_lb(fluid);
+  if (collision == "trt-field") {
+    // A per-node force field switched on: three more read streams.
+    fluid->set_force_density_field(std::vector<double>(std::size_t(size) * size * size * 3, 1e-8));
+  }
   sys.integrate(2); // warm-up: first touch of both population buffers
   for (auto _ : state) {
     sys.integrate(1);
@@ -104,7 +109,8 @@ int main(int argc, char** argv) {
     }
   }
   const std::vector<int> sizes = quick ? std::vector<int>{16} : std::vector<int>{32, 64, 128};
-  for (const char* collision : {"trt", "bgk", "mrt", "mrt-thermal", "trt-single", "mrt-single"}) {
+  for (const char* collision :
+       {"trt", "trt-field", "bgk", "mrt", "mrt-thermal", "trt-single", "mrt-single"}) {
     for (int size : sizes) {
       for (int threads : {1, 2}) {
         benchmark::RegisterBenchmark(("lb/" + std::string(collision) + "/" + std::to_string(size) +
