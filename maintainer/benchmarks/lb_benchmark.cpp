@@ -2,7 +2,8 @@
 // 32^3, 64^3 and 128^3 with 1 and 2 OpenMP threads, for TRT, BGK, MRT and MRT with thermal
 // fluctuations in double precision, and
 // the fraction of the D3Q19 bandwidth roofline: MLUPS * 304 B / copy bandwidth (19 populations
-// read and written, 8 bytes each). Prints a table and writes JSON.
+// read and written, 8 bytes each). Each configuration runs three times and the best counts (the
+// machine is shared). Prints a table and writes JSON.
 //
 //   lb_benchmark [--quick] [--json=FILE] [Google Benchmark flags]
 
@@ -14,6 +15,7 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -77,6 +79,9 @@ struct CollectingReporter : benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const auto& run : runs) {
+      if (run.run_type == Run::RT_Aggregate) {
+        continue;
+      }
       const std::string name = run.benchmark_name();
       Result r;
       r.collision = run.report_label;
@@ -87,7 +92,16 @@ struct CollectingReporter : benchmark::ConsoleReporter {
         r.size = size;
         r.threads = threads;
         r.mlups = run.counters.at("MLUPS").value; // already a rate: updates / 1e6 / s
-        results().push_back(r);
+        // Best of the repetitions: the machine is shared, slow outliers are other tenants.
+        auto same = std::find_if(results().begin(), results().end(), [&](const Result& other) {
+          return other.collision == r.collision && other.size == r.size &&
+                 other.threads == r.threads;
+        });
+        if (same == results().end()) {
+          results().push_back(r);
+        } else {
+          same->mlups = std::max(same->mlups, r.mlups);
+        }
       }
     }
   }
@@ -120,7 +134,8 @@ int main(int argc, char** argv) {
             ->Args({size, threads})
             ->UseRealTime()
             ->Unit(benchmark::kMillisecond)
-            ->MinTime(quick ? 0.05 : 1.0);
+            ->MinTime(quick ? 0.05 : 0.5)
+            ->Repetitions(quick ? 1 : 3);
       }
     }
   }
