@@ -173,7 +173,7 @@ void LBFluid::add_inlet(int axis, int side, const std::vector<std::array<double,
       face.velocity[k][a] = velocity[k][a] * to_lattice;
     }
   }
-  const auto index = static_cast<std::size_t>(2 * axis + side);
+  const auto index = static_cast<std::size_t>(2 * axis) + static_cast<std::size_t>(side);
   const OpenFace previous = open_faces_[index];
   open_faces_[index] = std::move(face);
   try {
@@ -188,7 +188,7 @@ void LBFluid::add_inlet(int axis, int side, const std::vector<std::array<double,
 void LBFluid::add_outlet(int axis, int side, double density) {
   require_open_face("add_outlet", axis, side);
   require_positive("LBFluid", "outlet density", density);
-  const auto index = static_cast<std::size_t>(2 * axis + side);
+  const auto index = static_cast<std::size_t>(2 * axis) + static_cast<std::size_t>(side);
   open_faces_[index] = OpenFace{OpenFace::Kind::pressure, {}, density};
   rebuild_boundaries();
 }

@@ -119,9 +119,9 @@ LBUnits::LBUnits(const LBParameters& parameters) : parameters_(parameters) {
 std::array<double, mrt::modes> LBUnits::noise_amplitudes() const {
   std::array<double, mrt::modes> amplitude{};
   const double a = parameters_.agrid;
-  const double kT_lattice =
+  const double thermal_energy_lattice =
       parameters_.kT * parameters_.tau * parameters_.tau / (a * a * a * a * a);
-  const double mu = 3.0 * kT_lattice; // kT / c_s^2
+  const double mu = 3.0 * thermal_energy_lattice; // kT / c_s^2
   for (int k = 4; k < mrt::modes; ++k) {
     const double gamma = k <= 4    ? rates_.gamma_bulk
                          : k <= 9  ? rates_.gamma_shear

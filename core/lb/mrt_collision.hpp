@@ -123,7 +123,9 @@ inline void mrt_run(const T* const* row_in, T* const* row_out, Index base, int z
   const T g_even = T(rates.gamma_even);
   const T source_bulk = T(0.5) * (T(1) + g_bulk);
   const T source_shear = T(0.5) * (T(1) + g_shear);
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC ivdep
+#endif
   for (int z = z0; z < z1; ++z) {
     // Explicit loads (as in the TRT kernel): indexing the pointer array inside a lambda makes
     // GCC reload the pointers every iteration and give up vectorizing.
