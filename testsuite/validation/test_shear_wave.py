@@ -49,3 +49,12 @@ def test_shear_wave_decays_with_the_set_viscosity(collision, kinematic_viscosity
 def test_shear_wave_in_physical_units(collision):
     # nu = 0.5 with agrid = 0.5 and tau = 0.05 is nu_lb = 0.1.
     assert abs(viscosity_error(64, collision, 0.5, agrid=0.5, tau=0.05)) < 0.01
+
+
+@pytest.mark.parametrize("collision", ["trt", "mrt"])
+@pytest.mark.parametrize("kinematic_viscosity", [0.02, 1.0 / 6.0, 0.5])
+def test_shear_wave_viscosity_within_half_a_percent_at_wavelength_128(collision,
+                                                                       kinematic_viscosity):
+    # The 0.5 %: met at wavelength 64 for nu <= 1/6 and at 128 for all (measured at
+    # most 0.17 %, at nu = 0.5).
+    assert abs(viscosity_error(128, collision, kinematic_viscosity)) < 0.005
