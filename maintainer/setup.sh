@@ -9,7 +9,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 packages=(
-  cmake make g++ pkg-config clang-format
+  cmake make g++ pkg-config clang-format clang-tidy
   libeigen3-dev libfftw3-dev libopenmpi-dev openmpi-bin libhdf5-openmpi-dev
   libboost-dev libboost-math-dev pybind11-dev librandom123-dev
   libgtest-dev libgmock-dev libbenchmark-dev
