@@ -9,6 +9,7 @@
 #include "geometry/shapes.hpp"
 #include "lb/lattice_block.hpp"
 #include "lb/lb_parameters.hpp"
+#include "lb/node_moments.hpp"
 #include "lb/streaming_plan.hpp"
 #include "utils/aligned_allocator.hpp"
 
@@ -123,24 +124,11 @@ public:
   AlignedVector<double>& populations();
 
 private:
-  struct NodeMoments {
-    double density = 0.0;
-    std::array<double, 3> momentum{}; ///< sum of c_i f_i (without the half force)
-  };
   /// Density and momentum of the populations at one node (lattice units).
   template <class T>
   [[nodiscard]] static NodeMoments moments(const AlignedVector<T>& populations, Index count,
                                            Index node) {
-    NodeMoments m;
-    for (int i = 0; i < d3q19::q; ++i) {
-      const auto f = static_cast<double>(populations[static_cast<std::size_t>(i * count + node)]);
-      const auto& c = d3q19::c[static_cast<std::size_t>(i)];
-      m.density += f;
-      for (std::size_t axis = 0; axis < 3; ++axis) {
-        m.momentum[axis] += c[axis] * f;
-      }
-    }
-    return m;
+    return node_moments(populations.data(), count, node);
   }
   /// Calls function(populations) with the populations in their precision.
   template <class Function> decltype(auto) visit_populations(Function&& function) const {

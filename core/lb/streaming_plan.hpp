@@ -14,6 +14,7 @@
 // Populations are addressed by "slots": slot = i * padded_count + node.
 
 #include "lb/lattice_block.hpp"
+#include "lb/node_moments.hpp"
 
 #include <array>
 #include <cstdint>
@@ -55,11 +56,8 @@ struct MovingWallLinks {
     const std::size_t n = from.size();
 #pragma omp parallel for schedule(static) if (n > 16384)
     for (std::size_t k = 0; k < n; ++k) {
-      T rho = T(0);
-      for (int i = 0; i < d3q19::q; ++i) {
-        rho += previous[i * count + fluid_node[k]];
-      }
-      data[to[k]] = data[from[k]] - rho * T(correction[k]);
+      const double rho = node_moments(previous, count, fluid_node[k]).density;
+      data[to[k]] = data[from[k]] - static_cast<T>(rho * correction[k]);
     }
   }
 };
@@ -80,25 +78,16 @@ struct PressureOutletLinks {
     const std::size_t n = from.size();
 #pragma omp parallel for schedule(static) if (n > 16384)
     for (std::size_t k = 0; k < n; ++k) {
-      T rho = T(0);
-      std::array<T, 3> j{};
-      for (int i = 0; i < d3q19::q; ++i) {
-        const T f = previous[i * count + fluid_node[k]];
-        const auto& c = d3q19::c[static_cast<std::size_t>(i)];
-        rho += f;
-        j[0] += c[0] * f;
-        j[1] += c[1] * f;
-        j[2] += c[2] * f;
-      }
+      const auto m = node_moments(previous, count, fluid_node[k]);
       const auto& c = d3q19::c[static_cast<std::size_t>(direction[k])];
-      const T ux = j[0] / rho;
-      const T uy = j[1] / rho;
-      const T uz = j[2] / rho;
-      const T cu = c[0] * ux + c[1] * uy + c[2] * uz;
-      const T usq = ux * ux + uy * uy + uz * uz;
-      const T w = d3q19::w[static_cast<std::size_t>(direction[k])];
+      const double ux = m.momentum[0] / m.density;
+      const double uy = m.momentum[1] / m.density;
+      const double uz = m.momentum[2] / m.density;
+      const double cu = c[0] * ux + c[1] * uy + c[2] * uz;
+      const double usq = ux * ux + uy * uy + uz * uz;
+      const double w = d3q19::w[static_cast<std::size_t>(direction[k])];
       data[to[k]] =
-          -data[from[k]] + T(2) * w * T(density) * (T(1) + T(4.5) * cu * cu - T(1.5) * usq);
+          -data[from[k]] + static_cast<T>(2.0 * w * density * (1.0 + 4.5 * cu * cu - 1.5 * usq));
     }
   }
 };

@@ -1,0 +1,31 @@
+#pragma once
+// Density and momentum of the populations of one node in structure-of-arrays storage
+// (slot = i * count + node), accumulated in double whatever the storage precision. Used by the
+// observables, the stability check and the boundary links that need the local density.
+
+#include "lb/d3q19.hpp"
+#include "lb/lattice_block.hpp"
+
+#include <array>
+
+namespace cortexflow::lb {
+
+struct NodeMoments {
+  double density = 0.0;
+  std::array<double, 3> momentum{}; ///< sum of c_i f_i (without the half force)
+};
+
+template <class T> inline NodeMoments node_moments(const T* populations, Index count, Index node) {
+  NodeMoments m;
+  for (int i = 0; i < d3q19::q; ++i) {
+    const auto f = static_cast<double>(populations[i * count + node]);
+    const auto& c = d3q19::c[static_cast<std::size_t>(i)];
+    m.density += f;
+    m.momentum[0] += c[0] * f;
+    m.momentum[1] += c[1] * f;
+    m.momentum[2] += c[2] * f;
+  }
+  return m;
+}
+
+} // namespace cortexflow::lb
