@@ -139,18 +139,25 @@ int main(int argc, char** argv) {
       }
     }
   }
+  // Copy bandwidth with 1 and 2 threads, arrays far larger than the last-level cache, measured
+  // before and after the kernels; the larger value counts, so the roofline fractions are
+  // conservative on a machine whose bandwidth varies.
+  const std::size_t doubles = quick ? (std::size_t{1} << 22) : (std::size_t{1} << 26);
+  std::map<int, double> bandwidth;
+  auto measure_bandwidth = [&] {
+    for (int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      bandwidth[threads] =
+          std::max(bandwidth[threads], benchmarks::copy_bandwidth(doubles, quick ? 3 : 10));
+    }
+  };
+  measure_bandwidth();
+
   int count = static_cast<int>(args.size());
   benchmark::Initialize(&count, args.data());
   CollectingReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
-
-  // Copy bandwidth with 1 and 2 threads, arrays far larger than the last-level cache.
-  const std::size_t doubles = quick ? (std::size_t{1} << 22) : (std::size_t{1} << 26);
-  std::map<int, double> bandwidth;
-  for (int threads : {1, 2}) {
-    omp_set_num_threads(threads);
-    bandwidth[threads] = benchmarks::copy_bandwidth(doubles, quick ? 3 : 10);
-  }
+  measure_bandwidth();
 
   std::printf("\nmemory copy bandwidth: 1 thread %.2f GB/s, 2 threads %.2f GB/s\n",
               bandwidth[1] / 1e9, bandwidth[2] / 1e9);
