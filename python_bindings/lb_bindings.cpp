@@ -145,8 +145,18 @@ void bind_lb(py::module_& module) {
                                const auto& l = f.box().lengths();
                                return std::array<double, 3>{l[0], l[1], l[2]};
                              })
-      .def("_add_inlet", &lb::LBFluid::add_inlet, py::arg("axis"), py::arg("side"),
-           py::arg("velocity"))
+      .def(
+          "_add_inlet",
+          [](lb::LBFluid& fluid, int axis, int side, const DoubleArray& velocity) {
+            if (velocity.ndim() != 2 || velocity.shape(1) != 3) {
+              throw_parameter_error("LBFluid", "inlet velocity ndim", velocity.ndim(),
+                                    "an array of shape (face nodes, 3)");
+            }
+            std::vector<std::array<double, 3>> values(static_cast<std::size_t>(velocity.shape(0)));
+            std::copy_n(velocity.data(), velocity.size(), values.front().data());
+            fluid.add_inlet(axis, side, values);
+          },
+          py::arg("axis"), py::arg("side"), py::arg("velocity"))
       .def("_add_outlet", &lb::LBFluid::add_outlet, py::arg("axis"), py::arg("side"),
            py::arg("density"))
       .def_property_readonly("boundaries", &lb::LBFluid::boundaries)

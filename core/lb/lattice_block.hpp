@@ -6,8 +6,6 @@
 // A single process owns one block covering the whole lattice; the MPI decomposition gives
 // each rank its own block and only adds the exchange of the halo (DESIGN.md section 5).
 
-#include "lb/d3q19.hpp"
-
 #include <array>
 #include <cstdint>
 
@@ -24,10 +22,8 @@ public:
   explicit LatticeBlock(const std::array<int, 3>& interior, int halo = 1);
 
   [[nodiscard]] const std::array<int, 3>& interior() const { return interior_; }
-  [[nodiscard]] const std::array<int, 3>& padded() const { return padded_; }
   /// Number of padded nodes (a multiple of alignment_nodes): the length of one population
   /// array.
-  [[nodiscard]] int halo() const { return halo_; }
   [[nodiscard]] Index padded_count() const { return padded_count_; }
   [[nodiscard]] Index interior_count() const {
     return Index{interior_[0]} * interior_[1] * interior_[2];
@@ -36,16 +32,6 @@ public:
   /// -halo .. -1 and n .. n + halo - 1.
   [[nodiscard]] Index index(int x, int y, int z) const {
     return (Index{x + halo_} * padded_[1] + (y + halo_)) * padded_[2] + (z + z_front_);
-  }
-  /// Linear-index offset from a node to its neighbour along D3Q19 direction i.
-  [[nodiscard]] Index neighbour_offset(int i) const {
-    const auto& c = d3q19::c[static_cast<std::size_t>(i)];
-    return Index{c[0]} * stride_x_ + Index{c[1]} * stride_y_ + c[2];
-  }
-  [[nodiscard]] Index stride_x() const { return stride_x_; }
-  [[nodiscard]] Index stride_y() const { return stride_y_; }
-  [[nodiscard]] bool is_interior(int x, int y, int z) const {
-    return x >= 0 && x < interior_[0] && y >= 0 && y < interior_[1] && z >= 0 && z < interior_[2];
   }
 
 private:

@@ -49,8 +49,11 @@ void System::rebuild_pipeline_if_needed() {
                          [fluid](std::int64_t step) { fluid->check_state(step + 1); },
                          stability_check_interval, stability_check_interval - 1});
   }
+  // Each effect's timer is looked up once here, not by name in every step (std::map nodes
+  // stay where they are).
+  pipeline_timers_.clear();
   for (const auto& effect : pipeline_) {
-    timers_.try_emplace(effect.name);
+    pipeline_timers_.push_back(&timers_[effect.name]);
   }
   built_for_version_ = version;
 }
@@ -61,13 +64,14 @@ void System::integrate(std::int64_t steps) {
   }
   rebuild_pipeline_if_needed();
   for (std::int64_t n = 0; n < steps; ++n) {
-    for (const auto& effect : pipeline_) {
+    for (std::size_t e = 0; e < pipeline_.size(); ++e) {
+      const auto& effect = pipeline_[e];
       if (step_ % effect.period != effect.phase) {
         continue;
       }
       const auto start = AccumulatingTimer::Clock::now();
       effect.apply(step_);
-      timers_[effect.name].add(AccumulatingTimer::Clock::now() - start);
+      pipeline_timers_[e]->add(AccumulatingTimer::Clock::now() - start);
     }
     ++step_;
     ++steps_since_reset_;

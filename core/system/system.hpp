@@ -63,6 +63,7 @@ private:
   std::shared_ptr<lb::LBFluid> lb_;
   std::vector<Effect> pipeline_;
   std::map<std::string, AccumulatingTimer> timers_;
+  std::vector<AccumulatingTimer*> pipeline_timers_; ///< timers_ entry of each pipeline effect
   std::int64_t built_for_version_ = -1;
 };
 

@@ -56,7 +56,7 @@ class LBFluid(_core.LBFluid):
         if values.shape != points.shape:
             raise ValueError(f"LBFluid: inlet velocity shape {values.shape} is not allowed; "
                              f"allowed: {points.shape} (one velocity per face node)")
-        self._add_inlet(axis, side, [tuple(v) for v in values])
+        self._add_inlet(axis, side, np.ascontiguousarray(values))
 
     def add_outlet(self, face, density=None):
         """Makes a face of a non-periodic box axis a pressure outlet at ``density`` (default:
