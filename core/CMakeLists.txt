@@ -3,11 +3,15 @@
 add_library(cortexflow_core STATIC
   geometry/box.cpp
   geometry/shapes.cpp
+  lb/halo_exchange.cpp
   lb/lattice_block.cpp
   lb/lb_fluid.cpp
   lb/lb_parameters.cpp
   lb/streaming_plan.cpp
+  parallel/block_gather.cpp
+  parallel/cartesian_decomposition.cpp
   parallel/communicator.cpp
+  parallel/reductions.cpp
   system/build_info.cpp
   system/system.cpp
 )

@@ -137,6 +137,19 @@ void bind_lb(py::module_& module) {
                              "Noise numbers drawn so far (none with kT = 0).")
       .def_property_readonly("shape", &lb::LBFluid::shape, "Lattice nodes per axis (nx, ny, nz).")
       .def_property_readonly("fluid_node_count", &lb::LBFluid::fluid_node_count)
+      .def_property_readonly(
+          "decomposition",
+          [](const lb::LBFluid& fluid) {
+            const auto& d = fluid.decomposition();
+            py::dict out;
+            out["grid"] = py::make_tuple(d.grid[0], d.grid[1], d.grid[2]);
+            out["coords"] = py::make_tuple(d.coords[0], d.coords[1], d.coords[2]);
+            out["offset"] = py::make_tuple(d.offset[0], d.offset[1], d.offset[2]);
+            out["extent"] = py::make_tuple(d.extent[0], d.extent[1], d.extent[2]);
+            return out;
+          },
+          "This rank's block of the MPI decomposition: grid (blocks per axis), coords, offset "
+          "(first global node) and extent (nodes per axis).")
       .def("add_boundary", &lb::LBFluid::add_boundary, py::arg("shape"),
            py::arg("velocity") = std::array<double, 3>{0.0, 0.0, 0.0},
            "Marks the nodes inside `shape` solid (halfway bounce-back), moving with `velocity`.")
@@ -190,7 +203,7 @@ void bind_lb(py::module_& module) {
       .def_property_readonly(
           "boundary_mask",
           [](const lb::LBFluid& fluid) {
-            const auto& mask = fluid.boundary_mask();
+            const auto mask = fluid.boundary_mask();
             const auto shape = scalar_shape(fluid);
             py::array_t<bool> out(std::vector<py::ssize_t>(shape.begin(), shape.end()));
             std::transform(mask.begin(), mask.end(), out.mutable_data(),

@@ -11,6 +11,7 @@ add_executable(cortexflow_unit_tests
   unit/test_shapes.cpp
   unit/test_random.cpp
   unit/test_mrt.cpp
+  unit/test_decomposition.cpp
 )
 target_link_libraries(cortexflow_unit_tests PRIVATE cortexflow_core cortexflow_options GTest::gtest_main)
 gtest_discover_tests(cortexflow_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
@@ -39,3 +40,8 @@ if(CLANG_TIDY)
             -DBUILD_DIR=${PROJECT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_tidy.cmake)
   set_tests_properties(clang_tidy PROPERTIES LABELS style TIMEOUT 900)
 endif()
+
+# MPI: the same scenes under mpiexec -n 2, 3, 4, 6 (oversubscribed) against one rank.
+add_test(NAME mpi_equivalence COMMAND ${CORTEXFLOW_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/mpi)
+set_tests_properties(mpi_equivalence PROPERTIES LABELS mpi TIMEOUT 900
+  ENVIRONMENT "CORTEXFLOW_BUILD_DIR=${PROJECT_BINARY_DIR};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")

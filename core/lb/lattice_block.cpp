@@ -4,8 +4,9 @@
 
 namespace cortexflow::lb {
 
-LatticeBlock::LatticeBlock(const std::array<int, 3>& interior, int halo)
-    : interior_(interior), halo_(halo) {
+LatticeBlock::LatticeBlock(const std::array<int, 3>& interior, int halo,
+                           const std::array<int, 3>& offset, const std::array<int, 3>& global_shape)
+    : interior_(interior), offset_(offset), global_shape_(global_shape), halo_(halo) {
   if (halo_ < 1) {
     throw_parameter_error("LatticeBlock", "halo", halo_, "an integer >= 1");
   }
@@ -15,6 +16,13 @@ LatticeBlock::LatticeBlock(const std::array<int, 3>& interior, int halo)
                             interior_[axis], "an integer >= 1");
     }
     padded_[axis] = interior_[axis] + 2 * halo_;
+    if (global_shape_[axis] == 0) {
+      global_shape_[axis] = interior_[axis];
+    }
+    if (offset_[axis] < 0 || offset_[axis] + interior_[axis] > global_shape_[axis]) {
+      throw_parameter_error("LatticeBlock", "offset[" + std::to_string(axis) + "]", offset_[axis],
+                            "a block inside the global lattice");
+    }
   }
   z_front_ = (halo_ + alignment_nodes - 1) / alignment_nodes * alignment_nodes;
   padded_[2] =

@@ -3,8 +3,9 @@
 // y, then x (C order, as NumPy's (nx, ny, nz) arrays), padded by `halo` nodes on each side.
 // Along z, rows are further padded so that interior node z = 0 of every row starts at a 64-byte
 // boundary (with 64-byte aligned arrays): the kernel's row loads are then aligned vector loads.
-// A single process owns one block covering the whole lattice; the MPI decomposition gives
-// each rank its own block and only adds the exchange of the halo (DESIGN.md section 5).
+// A single process owns one block covering the whole lattice; under MPI each rank owns the
+// block of its part of the Cartesian decomposition (parallel/cartesian_decomposition.hpp),
+// placed at `offset` in the global lattice, and the halo is exchanged (lb/halo_exchange.hpp).
 
 #include <array>
 #include <cstdint>
@@ -18,10 +19,25 @@ public:
   /// Nodes per 64-byte line in double precision: the row alignment unit.
   static constexpr int alignment_nodes = 8;
 
-  /// `interior` nodes per axis (each >= 1) and `halo` layers (>= 1) on every side.
-  explicit LatticeBlock(const std::array<int, 3>& interior, int halo = 1);
+  /// `interior` nodes per axis (each >= 1) and `halo` layers (>= 1) on every side; the block
+  /// starts at global node `offset` of a lattice of `global_shape` nodes (default: the block
+  /// is the whole lattice).
+  explicit LatticeBlock(const std::array<int, 3>& interior, int halo = 1,
+                        const std::array<int, 3>& offset = {0, 0, 0},
+                        const std::array<int, 3>& global_shape = {0, 0, 0});
 
   [[nodiscard]] const std::array<int, 3>& interior() const { return interior_; }
+  [[nodiscard]] const std::array<int, 3>& offset() const { return offset_; }
+  [[nodiscard]] const std::array<int, 3>& global_shape() const { return global_shape_; }
+  [[nodiscard]] int halo() const { return halo_; }
+  /// Global C-order index of the node (x, y, 0) of this block (interior coordinates): the key
+  /// of the thermal noise, the same for every decomposition.
+  [[nodiscard]] Index global_row_start(int x, int y) const {
+    return (Index{x + offset_[0]} * global_shape_[1] + (y + offset_[1])) * global_shape_[2];
+  }
+  /// Distance in slots between neighbouring nodes along y and x.
+  [[nodiscard]] Index stride_y() const { return stride_y_; }
+  [[nodiscard]] Index stride_x() const { return stride_x_; }
   /// Number of padded nodes (a multiple of alignment_nodes): the length of one population
   /// array.
   [[nodiscard]] Index padded_count() const { return padded_count_; }
@@ -36,6 +52,8 @@ public:
 
 private:
   std::array<int, 3> interior_;
+  std::array<int, 3> offset_;
+  std::array<int, 3> global_shape_;
   std::array<int, 3> padded_{};
   int halo_;
   int z_front_ = 0; ///< storage slots before interior z = 0 in a row (>= halo, aligned)

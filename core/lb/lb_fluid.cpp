@@ -3,6 +3,9 @@
 #include "lb/d3q19.hpp"
 #include "lb/equilibrium.hpp"
 #include "lb/stream_collide.hpp"
+#include "parallel/block_gather.hpp"
+#include "parallel/communicator.hpp"
+#include "parallel/reductions.hpp"
 #include "utils/errors.hpp"
 
 #include <cmath>
@@ -53,13 +56,18 @@ const StreamingPlan& LBFluid::plan() const {
   return *plan_;
 }
 
-std::array<int, 3> LBFluid::shape() const {
-  return block().interior();
+const parallel::CartesianDecomposition& LBFluid::decomposition() const {
+  require_attached("decomposition");
+  return decomposition_;
 }
 
-const std::vector<std::uint8_t>& LBFluid::boundary_mask() const {
+std::array<int, 3> LBFluid::shape() const {
+  return block().global_shape();
+}
+
+std::vector<std::uint8_t> LBFluid::boundary_mask() const {
   require_attached("boundary_mask");
-  return solid_;
+  return parallel::gather_blocks(solid_, decomposition_, 1);
 }
 
 void LBFluid::attach(const geometry::Box& box, double time_step, std::uint64_t system_seed) {
@@ -83,9 +91,15 @@ void LBFluid::attach(const geometry::Box& box, double time_step, std::uint64_t s
   for (const auto& shape : shapes_) {
     shape->check_fits(box);
   }
+  // Every rank computes the same decomposition; a rank count that cannot split the lattice is
+  // a ParameterError on all of them.
+  auto decomposition =
+      parallel::decompose(nodes, box.periodic(), parallel::world_size(), parallel::world_rank());
   box_ = box;
   steps_per_lb_step_ = static_cast<int>(rounded);
-  block_.emplace(nodes, 1);
+  decomposition_ = decomposition;
+  block_.emplace(decomposition_.extent, 1, decomposition_.offset, nodes);
+  halo_.emplace(*block_, decomposition_);
   const auto count = static_cast<std::size_t>(block_->padded_count());
   if (units_.single_precision()) {
     storage_.emplace<Storage<float>>();
@@ -154,7 +168,7 @@ void LBFluid::require_open_face(const char* what, int axis, int side) const {
 
 void LBFluid::add_inlet(int axis, int side, const std::vector<std::array<double, 3>>& velocity) {
   require_open_face("add_inlet", axis, side);
-  const auto& n = block_->interior();
+  const auto& n = block_->global_shape();
   const int b = axis == 0 ? 1 : 0;
   const int c = axis == 2 ? 1 : 2;
   const auto nodes = static_cast<std::size_t>(n[static_cast<std::size_t>(b)]) *
@@ -195,8 +209,9 @@ void LBFluid::add_outlet(int axis, int side, double density) {
 
 void LBFluid::add_boundary_mask(const std::vector<std::uint8_t>& mask) {
   require_attached("add_boundary_mask");
-  const auto& n = block_->interior();
-  if (mask.size() != static_cast<std::size_t>(block_->interior_count())) {
+  const auto& n = block_->global_shape();
+  if (mask.size() != static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]) *
+                         static_cast<std::size_t>(n[2])) {
     std::ostringstream allowed;
     allowed << "a boolean array of shape (" << n[0] << ", " << n[1] << ", " << n[2] << ")";
     throw_parameter_error("LBFluid", "mask size", mask.size(), allowed.str());
@@ -213,43 +228,77 @@ void LBFluid::add_boundary_mask(const std::vector<std::uint8_t>& mask) {
 
 void LBFluid::rebuild_boundaries() {
   const auto& n = block_->interior();
+  const auto& global = block_->global_shape();
+  const auto& offset = block_->offset();
+  const auto& periodic = box_->periodic();
   const double a = units_.parameters().agrid;
-  solid_.assign(static_cast<std::size_t>(block_->interior_count()), 0);
   // Nodes sit at cell centres, (i + 1/2) agrid, as in ESPResSo; a node is solid when it lies
   // inside any shape. The halfway wall then lies between the last fluid and first solid node.
-  // A solid node moves with the first shape that contains it.
+  // A solid node moves with the first shape that contains it. The mask covers the block and
+  // its halo: a halo node has the status of the global node it stands for, solid beyond a box
+  // face of a non-periodic axis.
   bool moving = false;
   for (const auto& v : shape_velocities_) {
     moving = moving || v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0;
   }
-  std::vector<std::array<double, 3>> wall_velocity(moving ? solid_.size() : 0);
+  HaloMask mask(n);
+  if (moving) {
+    mask.wall_velocity.resize(mask.solid.size());
+  }
   const double to_lattice = units_.velocity_to_lattice();
-  std::size_t k = 0;
-  for (int x = 0; x < n[0]; ++x) {
-    for (int y = 0; y < n[1]; ++y) {
-      for (int z = 0; z < n[2]; ++z, ++k) {
-        const geometry::Vector3 position((x + 0.5) * a, (y + 0.5) * a, (z + 0.5) * a);
+  for (int x = -1; x <= n[0]; ++x) {
+    for (int y = -1; y <= n[1]; ++y) {
+      for (int z = -1; z <= n[2]; ++z) {
+        std::array<int, 3> g = {x + offset[0], y + offset[1], z + offset[2]};
+        const std::size_t k = mask.index(x, y, z);
+        bool outside = false;
+        for (std::size_t axis = 0; axis < 3; ++axis) {
+          if (g[axis] < 0 || g[axis] >= global[axis]) {
+            outside = outside || !periodic[axis];
+            g[axis] = (g[axis] + global[axis]) % global[axis];
+          }
+        }
+        if (outside) {
+          mask.solid[k] = 1;
+          continue;
+        }
+        const geometry::Vector3 position((g[0] + 0.5) * a, (g[1] + 0.5) * a, (g[2] + 0.5) * a);
         for (std::size_t s = 0; s < shapes_.size(); ++s) {
           if (shapes_[s]->signed_distance(position) < 0.0) {
-            solid_[k] = 1;
+            mask.solid[k] = 1;
             if (moving) {
               for (std::size_t axis = 0; axis < 3; ++axis) {
-                wall_velocity[k][axis] = shape_velocities_[s][axis] * to_lattice;
+                mask.wall_velocity[k][axis] = shape_velocities_[s][axis] * to_lattice;
               }
             }
             break;
           }
         }
+        const auto node =
+            static_cast<std::size_t>((Index{g[0]} * global[1] + g[1]) * global[2] + g[2]);
+        for (const auto& voxels : masks_) {
+          mask.solid[k] = static_cast<std::uint8_t>(mask.solid[k] | (voxels[node] != 0 ? 1 : 0));
+        }
       }
     }
   }
-  for (const auto& mask : masks_) {
-    for (std::size_t node = 0; node < solid_.size(); ++node) {
-      solid_[node] = static_cast<std::uint8_t>(solid_[node] | (mask[node] != 0 ? 1 : 0));
+  solid_.assign(static_cast<std::size_t>(block_->interior_count()), 0);
+  std::size_t k = 0;
+  for (int x = 0; x < n[0]; ++x) {
+    for (int y = 0; y < n[1]; ++y) {
+      for (int z = 0; z < n[2]; ++z, ++k) {
+        solid_[k] = mask.solid[mask.index(x, y, z)];
+      }
     }
   }
-  StreamingPlan plan(*block_, solid_, box_->periodic(), wall_velocity, open_faces_);
-  if (plan.fluid_count() == 0) {
+  std::array<bool, 3> kernel_wraps = periodic;
+  for (int axis = 0; axis < 3; ++axis) {
+    kernel_wraps[static_cast<std::size_t>(axis)] =
+        periodic[static_cast<std::size_t>(axis)] && !decomposition_.split(axis);
+  }
+  StreamingPlan plan(*block_, mask, periodic, kernel_wraps, open_faces_);
+  const std::int64_t fluid_count = parallel::sum_over_ranks(std::int64_t{plan.fluid_count()});
+  if (fluid_count == 0) {
     throw ParameterError("LBFluid: the boundaries leave no fluid node in the box; check the "
                          "shapes' positions and sizes (last added: " +
                          (shapes_.empty() ? std::string("none") : shapes_.back()->describe()) +
@@ -258,6 +307,7 @@ void LBFluid::rebuild_boundaries() {
   // The state is the set of populations at fluid nodes; halo and solid slots only buffer
   // populations during a step, so a new plan needs no change of the state.
   plan_.emplace(std::move(plan));
+  global_fluid_count_ = fluid_count;
   ++configuration_version_;
 }
 
@@ -312,6 +362,10 @@ void LBFluid::collide_and_stream() {
   ++lb_steps_;
 }
 
+void LBFluid::exchange_halo() {
+  std::visit([&](auto& storage) { halo_->exchange(storage.populations.data()); }, storage_);
+}
+
 void LBFluid::apply_bounce_back() {
   std::visit(
       [&](auto& storage) {
@@ -352,8 +406,9 @@ void LBFluid::set_ext_force_density(const std::array<double, 3>& force_density) 
 }
 
 void LBFluid::require_field_size(const std::vector<double>& values, const char* name) const {
-  const auto& n = block_->interior();
-  if (values.size() != static_cast<std::size_t>(block_->interior_count()) * 3) {
+  const auto& n = block_->global_shape();
+  if (values.size() != static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]) *
+                           static_cast<std::size_t>(n[2]) * 3) {
     std::ostringstream allowed;
     allowed << "an array of shape (" << n[0] << ", " << n[1] << ", " << n[2] << ", 3)";
     throw_parameter_error("LBFluid", std::string(name) + " size", values.size(), allowed.str());
@@ -370,8 +425,9 @@ template <class Function> void LBFluid::for_each_interior_node(Function&& functi
   std::size_t k = 0;
   for (int x = 0; x < n[0]; ++x) {
     for (int y = 0; y < n[1]; ++y) {
+      const auto row = static_cast<std::size_t>(block_->global_row_start(x, y));
       for (int z = 0; z < n[2]; ++z, ++k) {
-        function(k, block_->index(x, y, z));
+        function(k, row + static_cast<std::size_t>(z), block_->index(x, y, z));
       }
     }
   }
@@ -387,10 +443,10 @@ void LBFluid::set_force_density_field(const std::vector<double>& values) {
         for (auto& component : storage.force_field) {
           component.assign(static_cast<std::size_t>(block_->padded_count()), T(0));
         }
-        for_each_interior_node([&](std::size_t k, Index node) {
+        for_each_interior_node([&](std::size_t, std::size_t g, Index node) {
           for (std::size_t axis = 0; axis < 3; ++axis) {
             storage.force_field[axis][static_cast<std::size_t>(node)] =
-                static_cast<T>(values[3 * k + axis] * to_lattice);
+                static_cast<T>(values[3 * g + axis] * to_lattice);
           }
         });
       },
@@ -416,12 +472,12 @@ std::vector<double> LBFluid::force_density_field() const {
   require_attached("force_density");
   std::vector<double> out(static_cast<std::size_t>(block_->interior_count()) * 3, 0.0);
   if (!has_force_density_field()) {
-    return out;
+    return parallel::gather_blocks(out, decomposition_, 3);
   }
   const double to_physical = 1.0 / units_.force_density_to_lattice();
   std::visit(
       [&](const auto& storage) {
-        for_each_interior_node([&](std::size_t k, Index node) {
+        for_each_interior_node([&](std::size_t k, std::size_t, Index node) {
           for (std::size_t axis = 0; axis < 3; ++axis) {
             out[3 * k + axis] =
                 static_cast<double>(storage.force_field[axis][static_cast<std::size_t>(node)]) *
@@ -430,7 +486,7 @@ std::vector<double> LBFluid::force_density_field() const {
         });
       },
       storage_);
-  return out;
+  return parallel::gather_blocks(out, decomposition_, 3);
 }
 
 std::array<double, 3> LBFluid::node_force_lattice(Index node) const {
@@ -456,13 +512,13 @@ std::vector<double> LBFluid::density() const {
                           units_.parameters().density);
   const Index count = block_->padded_count();
   visit_populations([&](const auto& populations) {
-    for_each_interior_node([&](std::size_t k, Index node) {
+    for_each_interior_node([&](std::size_t k, std::size_t, Index node) {
       if (solid_[k] == 0) {
         out[k] = moments(populations, count, node).density;
       }
     });
   });
-  return out;
+  return parallel::gather_blocks(out, decomposition_, 1);
 }
 
 std::vector<double> LBFluid::velocity() const {
@@ -471,7 +527,7 @@ std::vector<double> LBFluid::velocity() const {
   std::vector<double> out(static_cast<std::size_t>(block_->interior_count()) * 3, 0.0);
   const Index count = block_->padded_count();
   visit_populations([&](const auto& populations) {
-    for_each_interior_node([&](std::size_t k, Index node) {
+    for_each_interior_node([&](std::size_t k, std::size_t, Index node) {
       if (solid_[k] != 0) {
         return;
       }
@@ -482,7 +538,7 @@ std::vector<double> LBFluid::velocity() const {
       }
     });
   });
-  return out;
+  return parallel::gather_blocks(out, decomposition_, 3);
 }
 
 void LBFluid::set_velocity(const std::vector<double>& values) {
@@ -490,7 +546,7 @@ void LBFluid::set_velocity(const std::vector<double>& values) {
   require_field_size(values, "velocity");
   const Index count = block_->padded_count();
   const double to_lattice = units_.velocity_to_lattice();
-  for_each_interior_node([&](std::size_t k, Index node) {
+  for_each_interior_node([&](std::size_t k, std::size_t g, Index node) {
     if (solid_[k] != 0) {
       return;
     }
@@ -501,7 +557,7 @@ void LBFluid::set_velocity(const std::vector<double>& values) {
     // Populations carry j = rho u - F/2, so that the half-force corrected velocity is u.
     std::array<double, 3> u{};
     for (std::size_t axis = 0; axis < 3; ++axis) {
-      u[axis] = values[3 * k + axis] * to_lattice - 0.5 * force[axis] / rho;
+      u[axis] = values[3 * g + axis] * to_lattice - 0.5 * force[axis] / rho;
     }
     const auto f = equilibrium(rho, u);
     std::visit(
@@ -521,13 +577,13 @@ double LBFluid::total_mass() const {
   double sum = 0.0;
   const Index count = block_->padded_count();
   visit_populations([&](const auto& populations) {
-    for_each_interior_node([&](std::size_t k, Index node) {
+    for_each_interior_node([&](std::size_t k, std::size_t, Index node) {
       if (solid_[k] == 0) {
         sum += moments(populations, count, node).density;
       }
     });
   });
-  return sum * units_.node_volume();
+  return parallel::sum_over_ranks(sum) * units_.node_volume();
 }
 
 std::array<double, 3> LBFluid::total_momentum() const {
@@ -535,7 +591,7 @@ std::array<double, 3> LBFluid::total_momentum() const {
   std::array<double, 3> sum{};
   const Index count = block_->padded_count();
   visit_populations([&](const auto& populations) {
-    for_each_interior_node([&](std::size_t k, Index node) {
+    for_each_interior_node([&](std::size_t k, std::size_t, Index node) {
       if (solid_[k] == 0) {
         const auto m = moments(populations, count, node);
         for (std::size_t axis = 0; axis < 3; ++axis) {
@@ -544,6 +600,7 @@ std::array<double, 3> LBFluid::total_momentum() const {
       }
     });
   });
+  sum = parallel::sum_over_ranks(sum);
   const double to_physical = units_.node_volume() / units_.velocity_to_lattice();
   return {sum[0] * to_physical, sum[1] * to_physical, sum[2] * to_physical};
 }
@@ -551,6 +608,7 @@ std::array<double, 3> LBFluid::total_momentum() const {
 void LBFluid::check_state(std::int64_t step) {
   const auto& runs = plan_->fluid_runs();
   const auto& n = block_->interior();
+  const auto& global = block_->global_shape();
   // Largest squared lattice speed |j / rho|^2 over the fluid nodes and where it is, and the
   // first node (C order) whose density is not finite and positive.
   double max_speed_sq = 0.0;
@@ -565,8 +623,10 @@ void LBFluid::check_state(std::int64_t step) {
       Index local_bad = std::numeric_limits<Index>::max();
 #pragma omp for schedule(static) nowait
       for (Index row = 0; row < Index{n[0]} * n[1]; ++row) {
-        const Index base =
-            block_->index(static_cast<int>(row / n[1]), static_cast<int>(row % n[1]), 0);
+        const int x = static_cast<int>(row / n[1]);
+        const int y = static_cast<int>(row % n[1]);
+        const Index base = block_->index(x, y, 0);
+        const Index global_row = block_->global_row_start(x, y);
         for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
              r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
           for (int z = runs.z_begin[static_cast<std::size_t>(r)];
@@ -576,10 +636,10 @@ void LBFluid::check_state(std::int64_t step) {
             const double speed_sq =
                 (j[0] * j[0] + j[1] * j[1] + j[2] * j[2]) / (m.density * m.density);
             if (!std::isfinite(speed_sq) || !(m.density > 0.0)) {
-              local_bad = std::min(local_bad, row * n[2] + z);
+              local_bad = std::min(local_bad, global_row + z);
             } else if (speed_sq > local_max) {
               local_max = speed_sq;
-              local_peak = row * n[2] + z;
+              local_peak = global_row + z;
             }
           }
         }
@@ -594,10 +654,18 @@ void LBFluid::check_state(std::int64_t step) {
       }
     }
   });
+  // The same verdict on every rank: the largest speed over all blocks, at the first such node
+  // in C order, and the first bad node.
+  bad_node = parallel::min_over_ranks(bad_node);
+  const double local_max_speed_sq = max_speed_sq;
+  max_speed_sq = parallel::max_over_ranks(max_speed_sq);
+  peak_node = parallel::min_over_ranks(local_max_speed_sq == max_speed_sq && peak_node >= 0
+                                           ? peak_node
+                                           : std::numeric_limits<Index>::max());
   auto location = [&](Index k) {
     std::ostringstream out;
-    out << "node (" << k / (Index{n[1]} * n[2]) << ", " << k / n[2] % n[1] << ", " << k % n[2]
-        << ")";
+    out << "node (" << k / (Index{global[1]} * global[2]) << ", " << k / global[2] % global[1]
+        << ", " << k % global[2] << ")";
     return out.str();
   };
   const double to_physical = 1.0 / units_.velocity_to_lattice();

@@ -4,13 +4,19 @@
 // bounce-back from shapes. The state between steps is the set of post-streaming
 // (pre-collision) populations with halo and bounce-back applied, so every observable is a
 // local sum over one node.
+//
+// Under MPI every rank holds one block of the Cartesian decomposition (DESIGN.md section 5);
+// the API is collective and global: fields go in and come out as whole-lattice arrays on every
+// rank, totals are summed over the ranks, and a stability failure is reported alike on all.
 
 #include "geometry/box.hpp"
 #include "geometry/shapes.hpp"
+#include "lb/halo_exchange.hpp"
 #include "lb/lattice_block.hpp"
 #include "lb/lb_parameters.hpp"
 #include "lb/node_moments.hpp"
 #include "lb/streaming_plan.hpp"
+#include "parallel/cartesian_decomposition.hpp"
 #include "utils/aligned_allocator.hpp"
 
 #include <array>
@@ -36,9 +42,13 @@ public:
   [[nodiscard]] bool attached() const { return block_.has_value(); }
   /// Integrator steps per LB step (tau / time_step).
   [[nodiscard]] int steps_per_lb_step() const { return steps_per_lb_step_; }
+  /// This rank's block of the lattice (the whole lattice on one rank).
   [[nodiscard]] const LatticeBlock& block() const;
+  /// How the lattice is split over the MPI ranks.
+  [[nodiscard]] const parallel::CartesianDecomposition& decomposition() const;
   /// The box the fluid is attached to.
   [[nodiscard]] const geometry::Box& box() const;
+  /// Nodes of the whole lattice per axis.
   [[nodiscard]] std::array<int, 3> shape() const;
 
   /// Adds a solid region, moving with `velocity` (simulation units; tangential motion gives
@@ -56,14 +66,17 @@ public:
   /// Adds solid nodes from a voxel mask: one entry per interior node (C order, (nx, ny, nz)),
   /// nonzero where solid. Needs the lattice (attach first).
   void add_boundary_mask(const std::vector<std::uint8_t>& mask);
-  /// One entry per interior node (C order), 1 where solid.
-  [[nodiscard]] const std::vector<std::uint8_t>& boundary_mask() const;
+  /// One entry per node of the lattice (C order), 1 where solid.
+  [[nodiscard]] std::vector<std::uint8_t> boundary_mask() const;
   [[nodiscard]] const StreamingPlan& plan() const;
 
   // The parts of one LB step, each a separate pipeline effect (see system/effect.hpp).
   /// Fused collide and push-stream into the second buffer (periodic axes closed inside the
   /// kernel), then swap the buffers.
   void collide_and_stream();
+  /// Moves what the kernel pushed into the halo planes of split axes to the neighbour ranks.
+  void exchange_halo();
+  [[nodiscard]] bool has_halo_exchange() const { return halo_.has_value() && !halo_->empty(); }
   /// Halfway bounce-back at solid nodes and non-periodic box faces.
   void apply_bounce_back();
   [[nodiscard]] bool has_bounce_back() const {
@@ -108,7 +121,11 @@ public:
   /// Largest Mach number seen by the stability checks.
   [[nodiscard]] double peak_mach() const { return peak_mach_; }
 
-  [[nodiscard]] std::int64_t fluid_node_count() const { return plan().fluid_count(); }
+  /// Fluid nodes of the whole lattice.
+  [[nodiscard]] std::int64_t fluid_node_count() const {
+    require_attached("fluid_node_count");
+    return global_fluid_count_;
+  }
   /// LB steps done (the counter of the thermal noise).
   [[nodiscard]] std::int64_t lb_steps() const { return lb_steps_; }
   /// Random numbers drawn so far (16 per fluid node and step with kT > 0, none with kT = 0).
@@ -118,7 +135,8 @@ public:
   /// Incremented whenever the set of effects this fluid needs may have changed.
   [[nodiscard]] std::int64_t configuration_version() const { return configuration_version_; }
 
-  /// Direct access for tests and couplings: populations, slot = i * padded_count + node.
+  /// Direct access for tests and couplings: populations of this rank's block, slot =
+  /// i * padded_count + node.
   /// Double precision only (ParameterError for a single-precision fluid).
   [[nodiscard]] const AlignedVector<double>& populations() const;
   AlignedVector<double>& populations();
@@ -134,8 +152,8 @@ private:
   template <class Function> decltype(auto) visit_populations(Function&& function) const {
     return std::visit([&](const auto& storage) { return function(storage.populations); }, storage_);
   }
-  /// Calls function(k, node) for every interior node: k its C-order index, node its index in
-  /// the padded block.
+  /// Calls function(k, g, node) for every interior node of the block: k its C-order index in
+  /// the block, g in the whole lattice, node its index in the padded block.
   template <class Function> void for_each_interior_node(Function&& function) const;
   void require_field_size(const std::vector<double>& values, const char* name) const;
   void require_attached(const char* what) const;
@@ -147,12 +165,15 @@ private:
   std::optional<geometry::Box> box_;
   std::optional<LatticeBlock> block_;
   std::optional<StreamingPlan> plan_;
+  parallel::CartesianDecomposition decomposition_;
+  std::optional<HaloExchange> halo_;
+  std::int64_t global_fluid_count_ = 0;
   int steps_per_lb_step_ = 1;
   std::vector<std::shared_ptr<const geometry::Shape>> shapes_;
   std::vector<std::array<double, 3>> shape_velocities_; ///< simulation units, per shape
-  std::vector<std::vector<std::uint8_t>> masks_;
+  std::vector<std::vector<std::uint8_t>> masks_;        ///< whole-lattice voxel masks
   OpenFaces open_faces_; ///< inlets and outlets on faces of non-periodic axes (lattice units)
-  std::vector<std::uint8_t> solid_;
+  std::vector<std::uint8_t> solid_; ///< per interior node of the block (C order)
   /// Populations (state and second buffer of the push) and the per-node force field (lattice
   /// units, per padded node), in the precision the fluid was created with.
   template <class T> struct Storage {

@@ -185,7 +185,8 @@ void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const 
       const int x = static_cast<int>(row / ny);
       const int y = static_cast<int>(row % ny);
       // base is the index of (x, y, 0); base + z addresses the row. The target rows of the push
-      // already wrap around periodic x and y.
+      // already wrap around periodic x and y that are not split over ranks (else they lie in
+      // the halo, see halo_exchange.hpp).
       const Index base = block.index(x, y, 0);
       std::array<const T*, d3q19::q> in{};
       std::array<T*, d3q19::q> out{};
@@ -199,7 +200,8 @@ void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const 
         const int z1 = runs.z_end[static_cast<std::size_t>(r)];
         if constexpr (model == CollisionModel::mrt) {
           if constexpr (thermal) {
-            fill_row_noise(noise.data(), nz, row * nz, z0, z1, thermal_input);
+            // Keyed by the global node index: the same noise for every decomposition.
+            fill_row_noise(noise.data(), nz, block.global_row_start(x, y), z0, z1, thermal_input);
           }
           detail::mrt_run<T, mode, thermal>(in.data(), out.data(), base, z0, z1, force, relaxation,
                                             noise.data(), nz, thermal_input);

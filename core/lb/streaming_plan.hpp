@@ -3,11 +3,12 @@
 // mask (DESIGN.md section 2, step 4):
 //  - the runs of consecutive fluid nodes along z that the fused stream-collide kernel visits,
 //    so that the kernel has no branch per node and never touches solid nodes;
-//  - periodic closure inside the kernel: along periodic x and y the kernel pushes straight
-//    into the periodic image (its row pointers wrap, at no cost per node); along periodic z
-//    what leaves a row through an end lands in the row's halo slot and the kernel moves it to
-//    the other end of the row right away (in cache). A single block therefore needs no halo
-//    pass; the MPI decomposition adds the exchange of the halo between blocks;
+//  - periodic closure inside the kernel: along periodic x and y that are not split over MPI
+//    ranks the kernel pushes straight into the periodic image (its row pointers wrap, at no
+//    cost per node); along periodic z what leaves a row through an end lands in the row's halo
+//    slot and the kernel moves it to the other end of the row right away (in cache). A single
+//    block therefore needs no halo pass; along a split axis the kernel pushes into the halo
+//    planes and the halo exchange (lb/halo_exchange.hpp) moves them to the neighbour block;
 //  - the halfway bounce-back links: a population pushed from fluid node x into a solid node
 //    y = x + c_i comes back to x as direction -c_i in the same step (Ladd 1994; Krueger et al.
 //    2017, section 5.2.3), which puts the no-slip wall halfway between x and y.
@@ -114,16 +115,47 @@ struct FluidRuns {
   std::vector<int> z_end;
 };
 
+/// Solid status (and wall velocity) of every node of a block and its one-node halo, C order
+/// over (nx + 2, ny + 2, nz + 2): a halo node has the status of the global node it stands for
+/// (its periodic image, or solid beyond a box face of a non-periodic axis), whichever rank
+/// owns it.
+struct HaloMask {
+  std::array<int, 3> interior{};
+  std::vector<std::uint8_t> solid;
+  /// Empty (all walls at rest) or the lattice velocity of every node.
+  std::vector<std::array<double, 3>> wall_velocity;
+
+  explicit HaloMask(const std::array<int, 3>& n)
+      : interior(n), solid(static_cast<std::size_t>(n[0] + 2) * static_cast<std::size_t>(n[1] + 2) *
+                           static_cast<std::size_t>(n[2] + 2)) {}
+  /// Index of the node at interior coordinates x, y, z in -1 .. n.
+  [[nodiscard]] std::size_t index(int x, int y, int z) const {
+    return (static_cast<std::size_t>(x + 1) * static_cast<std::size_t>(interior[1] + 2) +
+            static_cast<std::size_t>(y + 1)) *
+               static_cast<std::size_t>(interior[2] + 2) +
+           static_cast<std::size_t>(z + 1);
+  }
+  [[nodiscard]] bool is_solid(int x, int y, int z) const { return solid[index(x, y, z)] != 0; }
+  /// The mask of a block that is the whole lattice, from one entry per interior node (C order).
+  static HaloMask single_block(const std::array<int, 3>& n, const std::vector<std::uint8_t>& solid,
+                               const std::array<bool, 3>& periodic,
+                               const std::vector<std::array<double, 3>>& wall_velocity = {});
+};
+
 class StreamingPlan {
 public:
-  /// `solid` has one entry per interior node (C order), nonzero where the node is solid.
-  /// Along a non-periodic axis the halo is solid: the box face is then a halfway wall.
-  /// `wall_velocity`, if not empty, has the lattice velocity of every interior node (C order);
-  /// links to solid nodes with a nonzero velocity become moving-wall links.
-  StreamingPlan(const LatticeBlock& block, const std::vector<std::uint8_t>& solid,
-                const std::array<bool, 3>& periodic,
-                const std::vector<std::array<double, 3>>& wall_velocity = {},
+  /// `mask` marks the solid nodes of the block and its halo; a box face of a non-periodic
+  /// axis is then a halfway wall (or the open face `open_faces` makes it). Links to solid
+  /// nodes with a nonzero wall velocity become moving-wall links. `kernel_wraps[a]`: the kernel
+  /// closes periodic axis a itself (the axis is not split over ranks; z always is).
+  StreamingPlan(const LatticeBlock& block, const HaloMask& mask,
+                const std::array<bool, 3>& periodic, const std::array<bool, 3>& kernel_wraps,
                 const OpenFaces& open_faces = {});
+  /// A block that is the whole lattice; `solid` has one entry per interior node (C order).
+  StreamingPlan(const LatticeBlock& block, const std::vector<std::uint8_t>& solid,
+                const std::array<bool, 3>& periodic)
+      : StreamingPlan(block, HaloMask::single_block(block.interior(), solid, periodic), periodic,
+                      periodic) {}
 
   [[nodiscard]] const FluidRuns& fluid_runs() const { return runs_; }
   /// Whether the kernel closes periodic z within each row.

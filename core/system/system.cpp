@@ -39,6 +39,12 @@ void System::rebuild_pipeline_if_needed() {
     const int period = fluid->steps_per_lb_step();
     pipeline_.push_back(
         {"lb_collide_stream", [fluid](std::int64_t) { fluid->collide_and_stream(); }, period});
+    // Under MPI: what the kernel pushed across a block face goes to the neighbour rank before
+    // bounce-back, which overwrites the slots of links from solid nodes (halo_exchange.hpp).
+    if (fluid->has_halo_exchange()) {
+      pipeline_.push_back(
+          {"lb_halo_exchange", [fluid](std::int64_t) { fluid->exchange_halo(); }, period});
+    }
     if (fluid->has_bounce_back()) {
       pipeline_.push_back(
           {"lb_bounce_back", [fluid](std::int64_t) { fluid->apply_bounce_back(); }, period});

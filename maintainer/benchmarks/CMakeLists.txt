@@ -7,3 +7,14 @@ if(BUILD_TESTING)
   add_test(NAME benchmark_smoke COMMAND lb_benchmark --quick --json=${CMAKE_CURRENT_BINARY_DIR}/smoke.json)
   set_tests_properties(benchmark_smoke PROPERTIES LABELS benchmark TIMEOUT 300)
 endif()
+
+add_executable(lb_mpi_benchmark lb_mpi_benchmark.cpp)
+target_link_libraries(lb_mpi_benchmark PRIVATE cortexflow_core cortexflow_options)
+if(BUILD_TESTING)
+  # Smoke test under mpiexec -n 2 (tiny size): the halo exchange runs and the ranks agree.
+  add_test(NAME mpi_benchmark_smoke
+    COMMAND mpiexec -n 2 --oversubscribe $<TARGET_FILE:lb_mpi_benchmark> --size=12 --steps=5
+            --repetitions=1)
+  set_tests_properties(mpi_benchmark_smoke PROPERTIES LABELS "benchmark;mpi" TIMEOUT 120
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+endif()

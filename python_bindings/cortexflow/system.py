@@ -38,6 +38,7 @@ class Integrator:
         """Runs ``steps`` time steps.
 
         ``progress``: None shows a tqdm bar when stderr is a terminal, True always, False never.
+        Under mpiexec only rank 0 shows the bar and the warnings (every rank runs the same steps).
         Raises ValueError for a bad ``steps`` and RuntimeError when the simulation becomes
         unstable (the fluid state is left as it was at the failing check).
         """
@@ -46,6 +47,7 @@ class Integrator:
         steps = int(steps)
         if progress is None:
             progress = sys.stderr.isatty()
+        progress = progress and _core.mpi_rank() == 0
         core = self._system._core
         if not progress:
             try:
@@ -71,7 +73,7 @@ class Integrator:
         lb = self._system.lb
         if lb is not None:
             message = lb._take_warning()
-            if message:
+            if message and _core.mpi_rank() == 0:
                 warnings.warn(message, RuntimeWarning, stacklevel=3)
 
     def run_until_steady(self, tolerance=1e-10, check_every=100, max_steps=1_000_000, progress=None):
@@ -93,6 +95,7 @@ class Integrator:
                              "allowed: a finite number > 0")
         if progress is None:
             progress = sys.stderr.isatty()
+        progress = progress and _core.mpi_rank() == 0
         bar = None
         if progress:
             from tqdm import tqdm

@@ -1,0 +1,47 @@
+#include "parallel/reductions.hpp"
+
+#include "parallel/communicator.hpp"
+
+#include <mpi.h>
+
+namespace cortexflow::parallel {
+
+namespace {
+
+template <class T> T reduce(T value, MPI_Datatype type, MPI_Op op) {
+  if (world_size() == 1) {
+    return value;
+  }
+  T result{};
+  MPI_Allreduce(&value, &result, 1, type, op, MPI_COMM_WORLD);
+  return result;
+}
+
+} // namespace
+
+double sum_over_ranks(double value) {
+  return reduce(value, MPI_DOUBLE, MPI_SUM);
+}
+
+std::int64_t sum_over_ranks(std::int64_t value) {
+  return reduce(value, MPI_INT64_T, MPI_SUM);
+}
+
+std::array<double, 3> sum_over_ranks(const std::array<double, 3>& value) {
+  if (world_size() == 1) {
+    return value;
+  }
+  std::array<double, 3> result{};
+  MPI_Allreduce(value.data(), result.data(), 3, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  return result;
+}
+
+double max_over_ranks(double value) {
+  return reduce(value, MPI_DOUBLE, MPI_MAX);
+}
+
+std::int64_t min_over_ranks(std::int64_t value) {
+  return reduce(value, MPI_INT64_T, MPI_MIN);
+}
+
+} // namespace cortexflow::parallel

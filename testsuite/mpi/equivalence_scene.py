@@ -1,0 +1,97 @@
+"""A scene run identically under any number of MPI ranks; rank 0 saves what it gathered.
+
+Usage: pycortexflow equivalence_scene.py CASE STEPS OUT.npz
+Cases cover every part of the LB step that crosses a block face: the fused kernel's push into
+the halo (x and y splits, edges and corners), periodic closure by the neighbour ranks, walls
+and obstacles cut by a block face, moving walls, inlet and outlet faces, force fields, the
+thermal noise keyed by the global node index, and single precision.
+"""
+
+import sys
+
+import numpy as np
+
+import cortexflow as cf
+
+
+def build(case):
+    if case in ("periodic-thermal", "periodic-thermal-y"):
+        # Fully periodic, MRT with fluctuations, a sphere obstacle and a per-node force field.
+        # The "-y" box is long in y, so that the ranks split y only.
+        nx, ny, nz = (12, 12, 10) if case == "periodic-thermal" else (5, 16, 10)
+        system = cf.System(box_l=[nx, ny, nz], time_step=1.0, seed=7)
+        lb = cf.LBFluid(collision="mrt", kT=1e-4, kinematic_viscosity=0.05, seed=11)
+        system.lb = lb
+        lb.add_boundary(cf.shapes.Sphere(center=[nx / 2 + 0.3, ny / 2 - 0.9, 4.7], radius=2.1))
+        x = (np.arange(nx) + 0.5)[:, None, None]
+        y = (np.arange(ny) + 0.5)[None, :, None]
+        z = (np.arange(nz) + 0.5)[None, None, :]
+        force = np.zeros((nx, ny, nz, 3))
+        force[..., 0] = 1e-5 * np.sin(2 * np.pi * y / ny) * np.cos(2 * np.pi * z / nz)
+        force[..., 1] = 1e-5 * np.cos(2 * np.pi * x / nx)
+        force[..., 2] = 2e-6 * (x + 0 * y) / nx
+        lb.force_density = force
+    elif case == "channel":
+        # Non-periodic x with a Poiseuille inlet and a pressure outlet, walls in y moving in
+        # opposite directions (shear), a cylinder cut by block faces, TRT with a body force.
+        system = cf.System(box_l=[13, 12, 8], time_step=1.0, periodic=(False, False, True))
+        lb = cf.LBFluid(collision="trt", kinematic_viscosity=0.1, ext_force_density=(0, 0, 1e-6))
+        system.lb = lb
+        lb.add_boundary(cf.shapes.Wall(normal=[0, 1, 0], dist=1.0), velocity=(0, 0, 0.01))
+        lb.add_boundary(cf.shapes.Wall(normal=[0, -1, 0], dist=-11.0), velocity=(0, 0, -0.01))
+        lb.add_boundary(cf.shapes.Cylinder(center=[6.5, 6.0, 4.0], axis=[0, 0, 1], radius=2.2,
+                                           length=20.0))
+        lb.add_inlet("x-", velocity=lambda p: np.stack(
+            [0.02 * (p[:, 1] - 1) * (11 - p[:, 1]) / 25, 0 * p[:, 1], 0 * p[:, 1]], axis=1))
+        lb.add_outlet("x+")
+    elif case == "single-mask":
+        # Single precision BGK, periodic, boundaries from a voxel mask; a start velocity field.
+        system = cf.System(box_l=[12, 12, 9], time_step=1.0)
+        lb = cf.LBFluid(collision="bgk", precision="single", kinematic_viscosity=0.08)
+        system.lb = lb
+        rng = np.random.default_rng(3)
+        mask = rng.random((12, 12, 9)) < 0.08
+        lb.add_boundary_mask(mask)
+        lb.velocity = rng.uniform(-0.01, 0.01, size=(12, 12, 9, 3))
+    elif case == "unsplittable":
+        # 2 x 1 nodes across x and y cannot be split into 3 blocks (z is never split).
+        system = cf.System(box_l=[2, 1, 8], time_step=1.0)
+        lb = cf.LBFluid()
+        system.lb = lb
+    elif case == "unstable":
+        # A fast jet inside the last rank's block: every rank must stop with the same error.
+        system = cf.System(box_l=[12, 6, 6], time_step=1.0)
+        lb = cf.LBFluid(kinematic_viscosity=0.01)
+        system.lb = lb
+        velocity = np.zeros((12, 6, 6, 3))
+        velocity[10, 2, 3] = (0.0, 0.0, 2.0)
+        lb.velocity = velocity
+    else:
+        raise SystemExit(f"unknown case {case!r}")
+    return system, lb
+
+
+def main():
+    case, steps, out = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+    if case in ("unsplittable", "unstable"):
+        # Each rank writes the error it got, to show that all ranks fail alike.
+        try:
+            system, _ = build(case)
+            system.integrator.run(steps, progress=False)
+        except (ValueError, RuntimeError) as error:
+            with open(f"{out}.rank{cf.mpi_rank()}", "w") as file:
+                file.write(f"{type(error).__name__}: {error}")
+        return
+    system, lb = build(case)
+    system.integrator.run(steps, progress=False)
+    density, velocity, mask = lb.density, lb.velocity, lb.boundary_mask
+    mass, momentum = lb.total_mass(), np.asarray(lb.total_momentum())
+    if cf.mpi_rank() == 0:
+        np.savez(out, density=density, velocity=velocity, mask=mask, mass=mass,
+                 momentum=momentum, grid=np.asarray(lb.decomposition["grid"]),
+                 fluid_nodes=lb.fluid_node_count, random_numbers=lb.random_numbers_drawn,
+                 effects=np.asarray(system.effects()))
+
+
+if __name__ == "__main__":
+    main()

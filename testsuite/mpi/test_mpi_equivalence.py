@@ -1,0 +1,105 @@
+"""`mpiexec -n N` runs the same script as one rank and gives the same fluid.
+
+Bit-identical (exact equality): every per-node field (density, velocity, boundary mask), for
+any rank count and block grid, since each node sees the same arithmetic in the same order (the
+kernel's rows along z are never split, the thermal noise is keyed by the global node index,
+and the halo exchange only moves values). Equal to round-off only: sums over the lattice
+(total mass and momentum), whose order of summation follows the blocks; tolerance 1e-12
+relative, a few hundred ulps for the ~1000 terms of these sums.
+"""
+
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+HERE = pathlib.Path(__file__).resolve().parent
+BUILD = pathlib.Path(os.environ.get("CORTEXFLOW_BUILD_DIR", HERE.parents[1] / "build"))
+SCENE = HERE / "equivalence_scene.py"
+STEPS = 60
+
+
+def run_scene(case, ranks, out, steps=STEPS):
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+               OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1")
+    command = [str(BUILD / "pycortexflow"), str(SCENE), case, str(steps), str(out)]
+    if ranks > 1:
+        command = ["mpiexec", "-n", str(ranks)] + command
+    result = subprocess.run(command, capture_output=True, text=True, timeout=300, env=env)
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+@pytest.fixture(scope="module")
+def single_rank(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("single")
+    results = {}
+
+    def get(case):
+        if case not in results:
+            out = directory / f"{case}.npz"
+            run_scene(case, 1, out)
+            results[case] = np.load(out)
+        return results[case]
+
+    return get
+
+
+@pytest.mark.parametrize("case, ranks, grid", [
+    ("periodic-thermal", 2, (2, 1, 1)),
+    ("periodic-thermal", 3, (3, 1, 1)),
+    ("periodic-thermal", 6, (3, 2, 1)),
+    ("periodic-thermal-y", 2, (1, 2, 1)),
+    ("periodic-thermal-y", 4, (1, 4, 1)),
+    ("channel", 2, (2, 1, 1)),
+    ("channel", 6, (3, 2, 1)),
+    ("single-mask", 2, (2, 1, 1)),
+    ("single-mask", 4, (4, 1, 1)),
+])
+def test_ranks_give_the_populations_of_one_rank(single_rank, tmp_path, case, ranks, grid):
+    reference = single_rank(case)
+    out = tmp_path / "parallel.npz"
+    run_scene(case, ranks, out)
+    parallel = np.load(out)
+    assert tuple(parallel["grid"]) == grid
+    assert tuple(reference["grid"]) == (1, 1, 1)
+    # The scene is not trivial: the fluid moves and has solid nodes.
+    assert np.abs(reference["velocity"]).max() > 1e-4
+    assert reference["mask"].any() and not reference["mask"].all()
+    np.testing.assert_array_equal(parallel["mask"], reference["mask"])
+    np.testing.assert_array_equal(parallel["density"], reference["density"])
+    np.testing.assert_array_equal(parallel["velocity"], reference["velocity"])
+    assert int(parallel["fluid_nodes"]) == int(reference["fluid_nodes"])
+    assert int(parallel["random_numbers"]) == int(reference["random_numbers"])
+    assert float(parallel["mass"]) == pytest.approx(float(reference["mass"]), rel=1e-12)
+    scale = max(1.0, np.abs(reference["momentum"]).max())
+    np.testing.assert_allclose(parallel["momentum"], reference["momentum"], rtol=0,
+                               atol=1e-12 * scale * float(reference["mass"]))
+    assert "lb_halo_exchange" in list(parallel["effects"])
+    assert "lb_halo_exchange" not in list(reference["effects"])
+
+
+def test_thermal_noise_draws_only_with_kT(single_rank):
+    assert int(single_rank("periodic-thermal")["random_numbers"]) == 16 * STEPS * int(
+        single_rank("periodic-thermal")["fluid_nodes"])
+    assert int(single_rank("channel")["random_numbers"]) == 0
+
+
+def test_a_rank_count_that_cannot_split_the_box_is_a_value_error_on_every_rank(tmp_path):
+    out = tmp_path / "unsplittable"
+    run_scene("unsplittable", 3, out, steps=1)
+    for rank in range(3):
+        message = (tmp_path / f"unsplittable.rank{rank}").read_text()
+        assert message.startswith("ValueError: LBFluid: number of MPI ranks = 3 is not allowed")
+        assert "px <= 2, py <= 1" in message
+
+
+def test_an_instability_in_one_block_stops_every_rank_with_the_message_of_one_rank(tmp_path):
+    run_scene("unstable", 1, tmp_path / "serial", steps=200)
+    run_scene("unstable", 2, tmp_path / "parallel", steps=200)
+    serial = (tmp_path / "serial.rank0").read_text()
+    messages = [(tmp_path / f"parallel.rank{rank}").read_text() for rank in range(2)]
+    assert serial.startswith("RuntimeError: LBFluid: the fluid became unstable by step 100")
+    # Same step, same global node, same numbers on every rank as on one rank.
+    assert messages == [serial, serial]

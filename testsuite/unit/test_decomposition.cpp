@@ -1,0 +1,112 @@
+// The Cartesian decomposition of the lattice over ranks: grids, block extents and offsets,
+// neighbours, and the error for rank counts that cannot split the lattice. Pure arithmetic,
+// so every rank count is tested in one process.
+
+#include "parallel/cartesian_decomposition.hpp"
+#include "utils/errors.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+namespace {
+
+using cortexflow::parallel::decompose;
+
+TEST(Decomposition, OneRankOwnsTheWholeLatticeWithoutNeighbours) {
+  const auto d = decompose({7, 5, 3}, {true, true, true}, 1, 0);
+  EXPECT_EQ(d.grid, (std::array<int, 3>{1, 1, 1}));
+  EXPECT_EQ(d.extent, (std::array<int, 3>{7, 5, 3}));
+  EXPECT_EQ(d.offset, (std::array<int, 3>{0, 0, 0}));
+  for (const auto& axis : d.neighbours) {
+    EXPECT_EQ(axis[0], -1);
+    EXPECT_EQ(axis[1], -1);
+  }
+}
+
+TEST(Decomposition, TwoRanksOnACubeAreXSlabsWithPeriodicNeighbours) {
+  for (int rank = 0; rank < 2; ++rank) {
+    const auto d = decompose({128, 128, 128}, {true, true, true}, 2, rank);
+    EXPECT_EQ(d.grid, (std::array<int, 3>{2, 1, 1}));
+    EXPECT_EQ(d.extent, (std::array<int, 3>{64, 128, 128}));
+    EXPECT_EQ(d.offset[0], 64 * rank);
+    // Periodic: the other rank is the neighbour on both sides; y and z are closed in the rank.
+    EXPECT_EQ(d.neighbours[0][0], 1 - rank);
+    EXPECT_EQ(d.neighbours[0][1], 1 - rank);
+    EXPECT_EQ(d.neighbours[1][0], -1);
+    EXPECT_EQ(d.neighbours[2][1], -1);
+  }
+}
+
+TEST(Decomposition, NonPeriodicFacesHaveNoNeighbour) {
+  const auto first = decompose({30, 10, 10}, {false, true, true}, 3, 0);
+  const auto last = decompose({30, 10, 10}, {false, true, true}, 3, 2);
+  EXPECT_EQ(first.neighbours[0][0], -1);
+  EXPECT_EQ(first.neighbours[0][1], 1);
+  EXPECT_EQ(last.neighbours[0][0], 1);
+  EXPECT_EQ(last.neighbours[0][1], -1);
+}
+
+TEST(Decomposition, UnevenSplitsGiveTheRemainderToTheFirstBlocks) {
+  std::vector<int> extents;
+  std::vector<int> offsets;
+  for (int rank = 0; rank < 3; ++rank) {
+    const auto d = decompose({13, 4, 4}, {true, true, true}, 3, rank);
+    extents.push_back(d.extent[0]);
+    offsets.push_back(d.offset[0]);
+  }
+  EXPECT_EQ(extents, (std::vector<int>{5, 4, 4}));
+  EXPECT_EQ(offsets, (std::vector<int>{0, 5, 9}));
+}
+
+TEST(Decomposition, TheGridMinimisesTheHaloAndNeverSplitsZ) {
+  // Long in y: split y. Square in x, y with 6 ranks: 3 x 2 has less halo than 6 x 1.
+  EXPECT_EQ(decompose({4, 64, 64}, {true, true, true}, 2, 0).grid, (std::array<int, 3>{1, 2, 1}));
+  EXPECT_EQ(decompose({12, 12, 100}, {true, true, true}, 6, 0).grid, (std::array<int, 3>{3, 2, 1}));
+  // Rank = coords[0] * grid[1] + coords[1], as MPI's row-major Cartesian order.
+  const auto d = decompose({12, 12, 100}, {true, true, true}, 6, 5);
+  EXPECT_EQ(d.coords, (std::array<int, 3>{2, 1, 0}));
+  EXPECT_EQ(d.offset, (std::array<int, 3>{8, 6, 0}));
+  EXPECT_EQ(d.extent, (std::array<int, 3>{4, 6, 100}));
+  EXPECT_EQ(d.neighbours[0][1], 1); // wraps to coords (0, 1)
+  EXPECT_EQ(d.neighbours[1][1], 4); // wraps to coords (2, 0)
+}
+
+TEST(Decomposition, TheBlocksTileTheLatticeExactly) {
+  const std::array<int, 3> n = {11, 9, 5};
+  for (int ranks : {1, 2, 3, 4, 5, 6, 8, 9, 12}) {
+    std::vector<int> owner(11 * 9 * 5, -1);
+    for (int rank = 0; rank < ranks; ++rank) {
+      const auto d = decompose(n, {true, false, true}, ranks, rank);
+      for (int x = 0; x < d.extent[0]; ++x) {
+        for (int y = 0; y < d.extent[1]; ++y) {
+          for (int z = 0; z < d.extent[2]; ++z) {
+            auto& o = owner[static_cast<std::size_t>(
+                ((d.offset[0] + x) * n[1] + d.offset[1] + y) * n[2] + d.offset[2] + z)];
+            EXPECT_EQ(o, -1) << "node owned twice with " << ranks << " ranks";
+            o = rank;
+          }
+        }
+      }
+    }
+    for (int o : owner) {
+      ASSERT_GE(o, 0) << "node owned by no rank with " << ranks << " ranks";
+    }
+  }
+}
+
+TEST(Decomposition, TooManyRanksForTheLatticeIsAParameterError) {
+  try {
+    static_cast<void>(decompose({2, 1, 8}, {true, true, true}, 3, 0));
+    FAIL() << "expected a ParameterError";
+  } catch (const cortexflow::ParameterError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("number of MPI ranks = 3 is not allowed"), std::string::npos) << message;
+    EXPECT_NE(message.find("px <= 2, py <= 1"), std::string::npos) << message;
+  }
+  EXPECT_THROW(static_cast<void>(decompose({4, 4, 4}, {true, true, true}, 17, 0)),
+               cortexflow::ParameterError);
+}
+
+} // namespace
