@@ -27,10 +27,12 @@ lb.add_boundary(cf.shapes.Pipe(center=(side / 2, side / 2, 0), axis=(0, 0, 1), r
 steps = system.integrator.run_until_steady(tolerance=1e-9, check_every=500)
 flow_rate = lb.velocity[:, :, 0, 2].sum()
 expected = poiseuille.pipe_flow_rate(args.radius, 1e-6, 1.0, 1 / 6)
-print(f"R = {args.radius}: steady after {steps} steps; flow rate {flow_rate:.6e}, "
-      f"Hagen-Poiseuille {expected:.6e}, relative error {flow_rate / expected - 1:+.2%}")
 x = np.arange(side) + 0.5
 centre = lb.velocity[side // 2, side // 2, 0, 2]
 r = math.hypot(x[side // 2] - side / 2, x[side // 2] - side / 2)
-print(f"velocity next to the axis {centre:.6e}, analytic "
-      f"{poiseuille.pipe_profile(r, args.radius, 1e-6, 1.0, 1 / 6):.6e}")
+# Under mpiexec every rank runs this script and holds the gathered fields; rank 0 reports.
+if cf.mpi_rank() == 0:
+    print(f"R = {args.radius}: steady after {steps} steps; flow rate {flow_rate:.6e}, "
+          f"Hagen-Poiseuille {expected:.6e}, relative error {flow_rate / expected - 1:+.2%}")
+    print(f"velocity next to the axis {centre:.6e}, analytic "
+          f"{poiseuille.pipe_profile(r, args.radius, 1e-6, 1.0, 1 / 6):.6e}")

@@ -42,10 +42,13 @@ u = lb.velocity[0, :, 0, 0]
 fluid = ~lb.boundary_mask[0, :, 0]
 u_exact = poiseuille.plane_profile(y, 1.0, ny - 1.0, force_density, 1.0, 1 / 6)
 error = poiseuille.relative_l2_error(u[fluid], u_exact[fluid])
-print(f"{args.collision}, width {args.width}: steady after {steps} steps, relative L2 error {error:.2e}")
-print("seconds per step:", {name: f"{t:.2e}" for name, t in system.timings().items()})
+# Under mpiexec every rank runs this script and holds the gathered fields; rank 0 reports.
+if cf.mpi_rank() == 0:
+    print(f"{args.collision}, width {args.width}: steady after {steps} steps, "
+          f"relative L2 error {error:.2e}")
+    print("seconds per step:", {name: f"{t:.2e}" for name, t in system.timings().items()})
 
-if args.plot:
+if args.plot and cf.mpi_rank() == 0:
     import matplotlib
 
     matplotlib.use("Agg")

@@ -52,6 +52,9 @@ def run(out_dir, width=32, collision="trt", force_density=1e-6, kinematic_viscos
         "timings_s_per_step": system.timings(),
         "build": cf.build_info(),
     }
+    summary["mpi_ranks"] = cf.mpi_size()
+    if cf.mpi_rank() != 0:
+        return summary  # under mpiexec every rank has the gathered fields; rank 0 writes
     np.savetxt(out / "profile.csv", np.column_stack([y, simulated, analytic]), delimiter=",",
                header="y,u_simulated,u_analytic", comments="")
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
