@@ -5,8 +5,13 @@
 namespace cortexflow::lb {
 
 LatticeBlock::LatticeBlock(const std::array<int, 3>& interior, int halo,
-                           const std::array<int, 3>& offset, const std::array<int, 3>& global_shape)
+                           const std::array<int, 3>& offset, const std::array<int, 3>& global_shape,
+                           int value_size)
     : interior_(interior), offset_(offset), global_shape_(global_shape), halo_(halo) {
+  if (value_size != 4 && value_size != 8) {
+    throw_parameter_error("LatticeBlock", "value_size", value_size, "4 (float) or 8 (double)");
+  }
+  const int alignment_nodes = alignment_bytes / value_size;
   if (halo_ < 1) {
     throw_parameter_error("LatticeBlock", "halo", halo_, "an integer >= 1");
   }

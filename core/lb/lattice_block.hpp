@@ -16,15 +16,19 @@ using Index = std::int64_t;
 
 class LatticeBlock {
 public:
-  /// Nodes per 64-byte line in double precision: the row alignment unit.
-  static constexpr int alignment_nodes = 8;
+  /// Bytes of a cache line (and of an AVX-512 vector): rows start at this alignment.
+  static constexpr int alignment_bytes = 64;
 
   /// `interior` nodes per axis (each >= 1) and `halo` layers (>= 1) on every side; the block
   /// starts at global node `offset` of a lattice of `global_shape` nodes (default: the block
   /// is the whole lattice).
+  /// `value_size` is the bytes of one population value (8 for double, 4 for float): rows are
+  /// aligned to alignment_bytes in that precision, so that every vector load of a row is one
+  /// cache line, not a split across two.
   explicit LatticeBlock(const std::array<int, 3>& interior, int halo = 1,
                         const std::array<int, 3>& offset = {0, 0, 0},
-                        const std::array<int, 3>& global_shape = {0, 0, 0});
+                        const std::array<int, 3>& global_shape = {0, 0, 0},
+                        int value_size = 8);
 
   [[nodiscard]] const std::array<int, 3>& interior() const { return interior_; }
   [[nodiscard]] const std::array<int, 3>& offset() const { return offset_; }
@@ -38,7 +42,7 @@ public:
   /// Distance in slots between neighbouring nodes along y and x.
   [[nodiscard]] Index stride_y() const { return stride_y_; }
   [[nodiscard]] Index stride_x() const { return stride_x_; }
-  /// Number of padded nodes (a multiple of alignment_nodes): the length of one population
+  /// Number of padded nodes (a multiple of the row alignment): the length of one population
   /// array.
   [[nodiscard]] Index padded_count() const { return padded_count_; }
   [[nodiscard]] Index interior_count() const {

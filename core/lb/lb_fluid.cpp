@@ -98,7 +98,8 @@ void LBFluid::attach(const geometry::Box& box, double time_step, std::uint64_t s
   box_ = box;
   steps_per_lb_step_ = static_cast<int>(rounded);
   decomposition_ = decomposition;
-  block_.emplace(decomposition_.extent, 1, decomposition_.offset, nodes);
+  block_.emplace(decomposition_.extent, 1, decomposition_.offset, nodes,
+                 units_.single_precision() ? 4 : 8);
   halo_.emplace(*block_, decomposition_);
   const auto count = static_cast<std::size_t>(block_->padded_count());
   if (units_.single_precision()) {

@@ -35,57 +35,44 @@ struct ThermalInput {
 #if defined(__AVX512F__)
 namespace detail {
 
-/// Philox4x32-10 on 16 counters at once: GCC vectorizes the portable version with 64x64-bit
-/// multiplies (vpmullq); the 32x32 -> 64-bit vpmuludq used here is about twice as fast.
-[[gnu::always_inline]] inline void philox_16_lanes(__m512i& c0, __m512i& c1, __m512i& c2,
-                                                   __m512i& c3, std::uint32_t k0,
-                                                   std::uint32_t k1) {
-  const __m512i multiplier0 = _mm512_set1_epi64(0xD2511F53);
-  const __m512i multiplier1 = _mm512_set1_epi64(0xCD9E8D57);
-  constexpr __mmask16 odd_lanes = 0xAAAA;
+/// Philox4x32-10 on 8 counters at once, each 32-bit word in the low half of a 64-bit lane, so
+/// that one 32x32 -> 64-bit multiply (vpmuludq) gives both halves of a Philox product without
+/// shuffles, and one three-way xor (vpternlogq) forms each new word: 6 instructions per round
+/// and 8 counters. The upper halves of the lanes carry garbage, which neither the multiplies
+/// (they read the low halves) nor the final conversion (it truncates) look at.
+[[gnu::always_inline]] inline void philox_8_lanes(__m512i& c0, __m512i& c1, __m512i& c2,
+                                                  __m512i& c3, std::uint32_t k0, std::uint32_t k1) {
   // The maskz forms with all lanes set avoid the "undefined" pass-through operands of the plain
   // intrinsics, which GCC 12 reports as maybe-uninitialized.
   constexpr __mmask8 all = 0xFF;
+  constexpr int three_way_xor = 0x96;
+  const __m512i multiplier0 = _mm512_set1_epi64(0xD2511F53);
+  const __m512i multiplier1 = _mm512_set1_epi64(0xCD9E8D57);
   for (int round = 0; round < 10; ++round) {
     if (round > 0) {
       k0 += 0x9E3779B9U;
       k1 += 0xBB67AE85U;
     }
-    // Products of the even and the odd 32-bit lanes, as 64-bit results.
-    const __m512i even0 = _mm512_maskz_mul_epu32(all, c0, multiplier0);
-    const __m512i odd0 =
-        _mm512_maskz_mul_epu32(all, _mm512_maskz_srli_epi64(all, c0, 32), multiplier0);
-    const __m512i even1 = _mm512_maskz_mul_epu32(all, c2, multiplier1);
-    const __m512i odd1 =
-        _mm512_maskz_mul_epu32(all, _mm512_maskz_srli_epi64(all, c2, 32), multiplier1);
-    const __m512i hi0 =
-        _mm512_mask_blend_epi32(odd_lanes, _mm512_maskz_srli_epi64(all, even0, 32), odd0);
-    const __m512i lo0 =
-        _mm512_mask_blend_epi32(odd_lanes, even0, _mm512_maskz_slli_epi64(all, odd0, 32));
-    const __m512i hi1 =
-        _mm512_mask_blend_epi32(odd_lanes, _mm512_maskz_srli_epi64(all, even1, 32), odd1);
-    const __m512i lo1 =
-        _mm512_mask_blend_epi32(odd_lanes, even1, _mm512_maskz_slli_epi64(all, odd1, 32));
-    const __m512i new0 =
-        _mm512_xor_si512(_mm512_xor_si512(hi1, c1), _mm512_set1_epi32(static_cast<int>(k0)));
-    const __m512i new2 =
-        _mm512_xor_si512(_mm512_xor_si512(hi0, c3), _mm512_set1_epi32(static_cast<int>(k1)));
-    c0 = new0;
-    c1 = lo1;
-    c2 = new2;
-    c3 = lo0;
+    const __m512i product0 = _mm512_maskz_mul_epu32(all, c0, multiplier0);
+    const __m512i product1 = _mm512_maskz_mul_epu32(all, c2, multiplier1);
+    const __m512i key0 = _mm512_set1_epi64(static_cast<long long>(k0));
+    const __m512i key1 = _mm512_set1_epi64(static_cast<long long>(k1));
+    c0 = _mm512_maskz_ternarylogic_epi64(all, _mm512_maskz_srli_epi64(all, product1, 32), c1, key0,
+                                         three_way_xor);
+    c2 = _mm512_maskz_ternarylogic_epi64(all, _mm512_maskz_srli_epi64(all, product0, 32), c3, key1,
+                                         three_way_xor);
+    c1 = product1;
+    c3 = product0;
   }
 }
 
-/// 16 uint32 draws to unit-variance uniform doubles, stored at out[0..15].
+/// The low 32 bits of 8 lanes to unit-variance uniform doubles, stored at out[0..7].
 [[gnu::always_inline]] inline void store_unit_variance(double* out, __m512i r) {
   constexpr __mmask8 all = 0xFF;
   const __m512d scale = _mm512_set1_pd(unit_variance_scale);
   const __m512d offset = _mm512_set1_pd(unit_variance_offset);
-  const __m512d low = _mm512_maskz_cvtepu32_pd(all, _mm512_maskz_extracti64x4_epi64(0xF, r, 0));
-  const __m512d high = _mm512_maskz_cvtepu32_pd(all, _mm512_maskz_extracti64x4_epi64(0xF, r, 1));
-  _mm512_storeu_pd(out, _mm512_fmadd_pd(low, scale, offset));
-  _mm512_storeu_pd(out + 8, _mm512_fmadd_pd(high, scale, offset));
+  const __m512d value = _mm512_maskz_cvtepu32_pd(all, _mm512_maskz_cvtepi64_epi32(all, r));
+  _mm512_storeu_pd(out, _mm512_fmadd_pd(value, scale, offset));
 }
 
 } // namespace detail
@@ -101,18 +88,22 @@ inline void fill_row_noise(T* __restrict noise, int stride, std::int64_t row_sta
   const auto step = static_cast<std::uint32_t>(thermal.step);
 #if defined(__AVX512F__)
   if constexpr (std::is_same_v<T, double>) {
-    const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    for (; z0 + 16 <= z1; z0 += 16) {
+    const __m512i lanes = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7);
+    for (; z0 + 8 <= z1; z0 += 8) {
       const auto first = static_cast<std::uint64_t>(row_start + z0);
-      if ((first >> 32U) != ((first + 15) >> 32U)) {
-        break; // the 16 counters straddle 2^32: the portable loop below handles the rest
+      if ((first >> 32U) != ((first + 7) >> 32U)) {
+        break; // the 8 counters straddle 2^32: the portable loop below handles the rest
       }
+      // The four draw blocks of these 8 nodes are independent chains: unrolled, their rounds
+      // interleave and hide the multiply latency.
+#pragma GCC unroll 4
       for (std::uint32_t block = 0; block < 4; ++block) {
-        __m512i c0 = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(first)), lanes);
-        __m512i c1 = _mm512_set1_epi32(static_cast<int>(first >> 32U));
-        __m512i c2 = _mm512_set1_epi32(static_cast<int>(step));
-        __m512i c3 = _mm512_set1_epi32(static_cast<int>(block));
-        detail::philox_16_lanes(c0, c1, c2, c3, k0, k1);
+        __m512i c0 =
+            _mm512_add_epi64(_mm512_set1_epi64(static_cast<long long>(first & 0xFFFFFFFFU)), lanes);
+        __m512i c1 = _mm512_set1_epi64(static_cast<long long>(first >> 32U));
+        __m512i c2 = _mm512_set1_epi64(static_cast<long long>(step));
+        __m512i c3 = _mm512_set1_epi64(static_cast<long long>(block));
+        detail::philox_8_lanes(c0, c1, c2, c3, k0, k1);
         T* out = noise + 4 * block * static_cast<std::uint32_t>(stride) + z0;
         detail::store_unit_variance(out, c0);
         detail::store_unit_variance(out + stride, c1);
