@@ -27,8 +27,7 @@ public:
   /// cache line, not a split across two.
   explicit LatticeBlock(const std::array<int, 3>& interior, int halo = 1,
                         const std::array<int, 3>& offset = {0, 0, 0},
-                        const std::array<int, 3>& global_shape = {0, 0, 0},
-                        int value_size = 8);
+                        const std::array<int, 3>& global_shape = {0, 0, 0}, int value_size = 8);
 
   [[nodiscard]] const std::array<int, 3>& interior() const { return interior_; }
   [[nodiscard]] const std::array<int, 3>& offset() const { return offset_; }
