@@ -100,8 +100,9 @@ template <class T, int pair>
 template <class T, ForcingMode mode, bool thermal>
 inline void mrt_run(const T* const* row_in, T* const* row_out, Index base, int z0, int z1,
                     const ForceInput<T>& force, const RelaxationRates& rates, const T* noise,
-                    int noise_stride, const ThermalInput& thermal_input) {
-  // Noise of mode k (4..18) is noise number k - 4 of the node, scaled by amplitude[k].
+                    int noise_stride, const ThermalInput& thermal_input, int noise_first = 0) {
+  // Noise of mode k (4..18) is noise number k - 4 of the node, scaled by amplitude[k]; that of
+  // node z is at noise[(k - 4) * noise_stride + z - noise_first].
   const auto& amplitude = thermal_input.amplitude;
   const T* in[d3q19::q];
   T* out[d3q19::q];
@@ -201,7 +202,8 @@ inline void mrt_run(const T* const* row_in, T* const* row_out, Index base, int z
     if constexpr (thermal) {
       const T sqrt_rho = std::sqrt(rho);
       [&]<int... k>(std::integer_sequence<int, k...>) __attribute__((always_inline)) {
-        ((m[k + 4] += T(amplitude[k + 4]) * sqrt_rho * noise[k * noise_stride + z]), ...);
+        ((m[k + 4] += T(amplitude[k + 4]) * sqrt_rho * noise[k * noise_stride + z - noise_first]),
+         ...);
       }
       (std::make_integer_sequence<int, 15>{});
     }

@@ -25,6 +25,7 @@
 #include "lb/thermal_noise.hpp"
 #include "utils/aligned_allocator.hpp"
 
+#include <algorithm>
 #include <array>
 #include <utility>
 
@@ -162,6 +163,9 @@ inline void stream_collide_run(const T* const* row_in, T* const* row_out, Index 
 
 /// One fused collide-and-stream step from `src` into `dst` over all fluid runs. BGK and TRT
 /// use the pairwise update above (BGK is TRT with equal rates), MRT mrt_collision.hpp.
+/// Nodes per chunk of thermal noise: 16 x 32 doubles, 4 KB.
+inline constexpr int noise_chunk = 32;
+
 template <class T, ForcingMode mode, CollisionModel model = CollisionModel::trt,
           bool thermal = false>
 void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const T* src, T* dst,
@@ -179,7 +183,7 @@ void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const 
 #pragma omp parallel
   {
     // Per-thread noise of one row, drawn in its own vectorized loop before the collision.
-    AlignedVector<T> noise(thermal ? static_cast<std::size_t>(noise_per_node * nz) : 0);
+    AlignedVector<T> noise(thermal ? static_cast<std::size_t>(noise_per_node * noise_chunk) : 0);
 #pragma omp for schedule(static)
     for (Index row = 0; row < rows; ++row) {
       const int x = static_cast<int>(row / ny);
@@ -200,11 +204,21 @@ void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const 
         const int z1 = runs.z_end[static_cast<std::size_t>(r)];
         if constexpr (model == CollisionModel::mrt) {
           if constexpr (thermal) {
-            // Keyed by the global node index: the same noise for every decomposition.
-            fill_row_noise(noise.data(), nz, block.global_row_start(x, y), z0, z1, thermal_input);
+            // Keyed by the global node index: the same noise for every decomposition. Drawn in
+            // chunks of noise_chunk nodes, so that the noise of a chunk is still in L1 when the
+            // collision reads it.
+            for (int c0 = z0; c0 < z1; c0 += noise_chunk) {
+              const int c1 = std::min(z1, c0 + noise_chunk);
+              fill_row_noise(noise.data(), noise_chunk, block.global_row_start(x, y) + c0, 0,
+                             c1 - c0, thermal_input);
+              detail::mrt_run<T, mode, thermal>(in.data(), out.data(), base, c0, c1, force,
+                                                relaxation, noise.data(), noise_chunk,
+                                                thermal_input, c0);
+            }
+          } else {
+            detail::mrt_run<T, mode, thermal>(in.data(), out.data(), base, z0, z1, force,
+                                              relaxation, noise.data(), nz, thermal_input);
           }
-          detail::mrt_run<T, mode, thermal>(in.data(), out.data(), base, z0, z1, force, relaxation,
-                                            noise.data(), nz, thermal_input);
         } else {
           detail::stream_collide_run<T, mode>(in.data(), out.data(), base, z0, z1, force, rates);
         }
