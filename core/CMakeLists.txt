@@ -8,6 +8,7 @@ add_library(cortexflow_core STATIC
   lb/lb_fluid.cpp
   lb/lb_parameters.cpp
   lb/streaming_plan.cpp
+  membrane/mesh.cpp
   parallel/block_gather.cpp
   parallel/cartesian_decomposition.cpp
   parallel/communicator.cpp

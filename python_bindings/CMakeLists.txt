@@ -6,6 +6,7 @@ pybind11_add_module(_core MODULE NO_EXTRAS
   module.cpp
   geometry_bindings.cpp
   lb_bindings.cpp
+  membrane_bindings.cpp
   system_bindings.cpp
 )
 target_link_libraries(_core PRIVATE cortexflow_core cortexflow_options)

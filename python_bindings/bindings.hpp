@@ -11,6 +11,7 @@ namespace cortexflow::bindings {
 
 void bind_geometry(pybind11::module_& module);
 void bind_lb(pybind11::module_& module);
+void bind_membrane(pybind11::module_& module);
 void bind_system(pybind11::module_& module);
 
 /// A NumPy array of `shape` holding a copy of `values` (C order).

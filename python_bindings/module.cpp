@@ -42,5 +42,6 @@ PYBIND11_MODULE(_core, module) {
   module.def("get_num_threads", []() { return omp_get_max_threads(); });
   cortexflow::bindings::bind_geometry(module);
   cortexflow::bindings::bind_lb(module);
+  cortexflow::bindings::bind_membrane(module);
   cortexflow::bindings::bind_system(module);
 }
