@@ -27,3 +27,12 @@ def test_pipe_flow_sample(tmp_path):
     out = run_sample("pipe_flow.py", "--radius", "5", cwd=tmp_path)
     error = float(re.search(r"relative error ([0-9.e+-]+)%", out).group(1))
     assert abs(error) < 3.0  # percent; staircase pipe at R = 5 (see the validation suite)
+
+
+def test_cell_meshes_sample(tmp_path):
+    out = run_sample("cell_meshes.py", "--subdivisions", "3", "--out", "meshes", cwd=tmp_path)
+    for name in ("sphere", "red_blood_cell", "platelet", "proplatelet", "periodic_tube"):
+        assert (tmp_path / "meshes" / f"{name}.vtk").exists()
+        row = next(line for line in out.splitlines() if line.startswith(name))
+        volume, exact = (float(v) for v in row.split()[2:4])
+        assert abs(volume / exact - 1) < 0.02  # inscribed meshes at 642 vertices: < 1 %
