@@ -3,11 +3,14 @@
 add_library(cortexflow_core STATIC
   geometry/box.cpp
   geometry/shapes.cpp
+  interactions/triangle_elasticity.cpp
+  interactions/volume_conservation.cpp
   lb/halo_exchange.cpp
   lb/lattice_block.cpp
   lb/lb_fluid.cpp
   lb/lb_parameters.cpp
   lb/streaming_plan.cpp
+  membrane/cell.cpp
   membrane/mesh.cpp
   parallel/block_gather.cpp
   parallel/cartesian_decomposition.cpp

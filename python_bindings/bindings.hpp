@@ -9,6 +9,7 @@
 
 namespace cortexflow::bindings {
 
+void bind_cells(pybind11::module_& module);
 void bind_geometry(pybind11::module_& module);
 void bind_lb(pybind11::module_& module);
 void bind_membrane(pybind11::module_& module);
@@ -23,4 +24,14 @@ pybind11::array_t<double> to_numpy(const std::vector<double>& values,
   return out;
 }
 
+} // namespace cortexflow::bindings
+
+namespace cortexflow::interactions {
+struct NodeArrays;
+}
+
+namespace cortexflow::bindings {
+/// (N, 3) array to node arrays (ParameterError naming `owner` and `name` on a bad shape).
+interactions::NodeArrays node_arrays_from_numpy(const pybind11::array& array, const char* owner,
+                                                const char* name);
 } // namespace cortexflow::bindings

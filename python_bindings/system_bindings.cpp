@@ -2,6 +2,9 @@
 
 #include "bindings.hpp"
 
+#include "interactions/interaction.hpp"
+#include "membrane/cell.hpp"
+
 #include "system/system.hpp"
 
 #include <pybind11/stl.h>
@@ -40,7 +43,18 @@ void bind_system(py::module_& module) {
       .def("effect_names", &system::System::effect_names)
       .def("timings", &system::System::timings)
       .def("call_counts", &system::System::call_counts)
-      .def("reset_timings", &system::System::reset_timings);
+      .def("reset_timings", &system::System::reset_timings)
+      .def(
+          "_add_cell",
+          [](system::System& s, const std::shared_ptr<membrane::Mesh>& mesh,
+             const py::array& positions, const py::array& reference) {
+            return s.add_cell(mesh, node_arrays_from_numpy(positions, "cells.add", "positions"),
+                              node_arrays_from_numpy(reference, "cells.add", "reference"));
+          },
+          py::arg("mesh"), py::arg("positions"), py::arg("reference"))
+      .def_property_readonly("cells", &system::System::cells)
+      .def("compute_forces", &system::System::compute_forces,
+           "Evaluates the forces of every cell at its current positions, moving nothing.");
 }
 
 } // namespace cortexflow::bindings

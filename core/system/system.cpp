@@ -28,6 +28,38 @@ void System::set_lb(std::shared_ptr<lb::LBFluid> fluid) {
   built_for_version_ = -1;
 }
 
+std::shared_ptr<membrane::Cell> System::add_cell(std::shared_ptr<const membrane::Mesh> mesh,
+                                                 interactions::NodeArrays positions,
+                                                 interactions::NodeArrays reference) {
+  auto cell =
+      std::make_shared<membrane::Cell>(std::move(mesh), std::move(positions), std::move(reference));
+  const auto& p = cell->positions();
+  const std::array<const std::vector<double>*, 3> coordinates = {&p.x, &p.y, &p.z};
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    if (box_.is_periodic(static_cast<int>(axis))) {
+      continue;
+    }
+    const double length = box_.lengths()[static_cast<int>(axis)];
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double value = (*coordinates[axis])[i];
+      if (value < 0.0 || value > length) {
+        throw_parameter_error(
+            "cells.add", "node " + std::to_string(i) + " coordinate " + std::to_string(axis), value,
+            "inside the box along the non-periodic axis, 0 .. " + std::to_string(length) +
+                "; move the cell (position=...)");
+      }
+    }
+  }
+  cells_.push_back(cell);
+  return cell;
+}
+
+void System::compute_forces() {
+  for (const auto& cell : cells_) {
+    cell->compute_forces();
+  }
+}
+
 void System::rebuild_pipeline_if_needed() {
   const std::int64_t version = lb_ ? lb_->configuration_version() : 0;
   if (version == built_for_version_) {

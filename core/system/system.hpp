@@ -1,10 +1,11 @@
 #pragma once
-// The System: box, time step, seed and the parts a script attached (for now the LB fluid).
+// The System: box, time step, seed and the parts a script attached (the LB fluid, cells).
 // It owns the effect pipeline, rebuilt whenever the attached parts change, and the per-effect
 // timers behind timings().
 
 #include "geometry/box.hpp"
 #include "lb/lb_fluid.hpp"
+#include "membrane/cell.hpp"
 #include "system/effect.hpp"
 #include "utils/timer.hpp"
 
@@ -40,6 +41,15 @@ public:
   void set_lb(std::shared_ptr<lb::LBFluid> fluid);
   [[nodiscard]] const std::shared_ptr<lb::LBFluid>& lb() const { return lb_; }
 
+  /// Adds a cell: `mesh` with node `positions` and the stress-free `reference` (one entry per
+  /// vertex each). ParameterError if a node lies outside the box along a non-periodic axis.
+  std::shared_ptr<membrane::Cell> add_cell(std::shared_ptr<const membrane::Mesh> mesh,
+                                           interactions::NodeArrays positions,
+                                           interactions::NodeArrays reference);
+  [[nodiscard]] const std::vector<std::shared_ptr<membrane::Cell>>& cells() const { return cells_; }
+  /// Evaluates the forces of every cell at its current positions, moving nothing.
+  void compute_forces();
+
   /// Advances `steps` integrator steps through the pipeline. The stability check effect
   /// throws SimulationError (with the step) if the run became unstable.
   void integrate(std::int64_t steps);
@@ -61,6 +71,7 @@ private:
   std::int64_t step_ = 0;
   std::int64_t steps_since_reset_ = 0;
   std::shared_ptr<lb::LBFluid> lb_;
+  std::vector<std::shared_ptr<membrane::Cell>> cells_;
   std::vector<Effect> pipeline_;
   std::map<std::string, AccumulatingTimer> timers_;
   std::vector<AccumulatingTimer*> pipeline_timers_; ///< timers_ entry of each pipeline effect

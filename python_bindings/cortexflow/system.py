@@ -141,6 +141,9 @@ class System:
             raise ValueError(f"System: time_step = {time_step!r} is not allowed; allowed: a finite number > 0")
         self._core = _core.System(box_l=box_l, time_step=float(time_step), periodic=periodic, seed=int(seed))
         self.integrator = Integrator(self)
+        from .cells import CellList
+
+        self.cells = CellList(self)
         # The Python object of the attached fluid is kept so that system.lb returns it (with its
         # Python-level conveniences), not a bare wrapper of the C++ object.
         self._lb = None
@@ -181,6 +184,11 @@ class System:
     @property
     def time(self):
         return self._core.time
+
+    def compute_forces(self):
+        """Evaluates the forces of every cell at its current positions, moving nothing; then
+        ``cell.forces``, ``cell.energy()`` and ``cell.energies()`` hold the result."""
+        self._core.compute_forces()
 
     def effects(self):
         """Names of the effects in the time-step pipeline, in the order they run."""

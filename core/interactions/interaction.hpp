@@ -1,0 +1,55 @@
+#pragma once
+// A bonded membrane interaction (DESIGN.md section 4): validated parameters, a prepare step
+// that stores what it needs from the cell's reference shape, and one loop over the cell's
+// contiguous data that adds forces and returns the energy. One virtual call per interaction
+// and cell per step, none per node.
+
+#include "membrane/mesh.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cortexflow::interactions {
+
+/// Node coordinates or forces of one cell, structure of arrays.
+struct NodeArrays {
+  std::vector<double> x, y, z;
+
+  NodeArrays() = default;
+  explicit NodeArrays(std::size_t n) : x(n, 0.0), y(n, 0.0), z(n, 0.0) {}
+  [[nodiscard]] std::size_t size() const { return x.size(); }
+  void fill(double value) {
+    std::fill(x.begin(), x.end(), value);
+    std::fill(y.begin(), y.end(), value);
+    std::fill(z.begin(), z.end(), value);
+  }
+  [[nodiscard]] membrane::Vertex at(std::size_t i) const { return {x[i], y[i], z[i]}; }
+  [[nodiscard]] std::vector<membrane::Vertex> to_vertices() const {
+    std::vector<membrane::Vertex> out(size());
+    for (std::size_t i = 0; i < size(); ++i) {
+      out[i] = at(i);
+    }
+    return out;
+  }
+};
+
+class Interaction {
+public:
+  virtual ~Interaction() = default;
+  /// Name in energies() and timings, e.g. "neo_hookean".
+  [[nodiscard]] virtual std::string name() const = 0;
+  /// A fresh, unprepared copy with the same parameters (each cell prepares its own).
+  [[nodiscard]] virtual std::unique_ptr<Interaction> clone() const = 0;
+  /// Stores what the interaction needs from the stress-free shape `reference` of `mesh`.
+  virtual void prepare(const membrane::Mesh& mesh, const NodeArrays& reference) = 0;
+  /// Adds this interaction's forces at `positions` to `forces`; returns its energy.
+  virtual double add_forces(const membrane::Mesh& mesh, const NodeArrays& positions,
+                            NodeArrays& forces) const = 0;
+  /// Its energy at `positions`.
+  [[nodiscard]] virtual double energy(const membrane::Mesh& mesh,
+                                      const NodeArrays& positions) const = 0;
+  [[nodiscard]] virtual std::string describe() const = 0;
+};
+
+} // namespace cortexflow::interactions

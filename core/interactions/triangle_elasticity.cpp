@@ -1,0 +1,119 @@
+#include "interactions/triangle_elasticity.hpp"
+
+#include "interactions/neo_hookean.hpp"
+#include "interactions/skalak.hpp"
+
+#include "utils/errors.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace cortexflow::interactions {
+
+namespace {
+
+inline double minimum_image(double d, double period) {
+  return period > 0.0 ? d - period * std::round(d / period) : d;
+}
+
+/// Edge vectors of a triangle: x1 - x0 and x2 - x0, minimum images along periodic axes.
+inline TriangleEdges triangle_edges(const membrane::Mesh& mesh, const NodeArrays& p,
+                                    const membrane::Triangle& tri) {
+  const auto& period = mesh.period();
+  const auto i = static_cast<std::size_t>(tri[0]);
+  const auto j = static_cast<std::size_t>(tri[1]);
+  const auto k = static_cast<std::size_t>(tri[2]);
+  return {minimum_image(p.x[j] - p.x[i], period[0]), minimum_image(p.y[j] - p.y[i], period[1]),
+          minimum_image(p.z[j] - p.z[i], period[2]), minimum_image(p.x[k] - p.x[i], period[0]),
+          minimum_image(p.y[k] - p.y[i], period[1]), minimum_image(p.z[k] - p.z[i], period[2])};
+}
+
+} // namespace
+
+template <class Law>
+void TriangleElasticity<Law>::prepare(const membrane::Mesh& mesh, const NodeArrays& reference) {
+  reference_.resize(static_cast<std::size_t>(mesh.triangle_count()));
+  for (std::size_t t = 0; t < reference_.size(); ++t) {
+    reference_[t] = triangle_reference(triangle_edges(mesh, reference, mesh.triangles()[t]));
+    if (!(reference_[t].det0 > 0.0)) {
+      throw ParameterError(name_ + ": reference triangle " + std::to_string(t) +
+                           " has zero area; the reference shape must be a valid mesh");
+    }
+  }
+}
+
+template <class Law>
+template <bool with_forces>
+double TriangleElasticity<Law>::run(const membrane::Mesh& mesh, const NodeArrays& positions,
+                                    NodeArrays* forces) const {
+  const auto& triangles = mesh.triangles();
+  double total = 0.0;
+  std::array<double, 3> ga{};
+  std::array<double, 3> gb{};
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const TriangleEdges e = triangle_edges(mesh, positions, triangles[t]);
+    if constexpr (!with_forces) {
+      total += triangle_energy(law_, reference_[t], e);
+    } else {
+      total += triangle_energy(law_, reference_[t], e, &ga, &gb);
+      const auto i = static_cast<std::size_t>(triangles[t][0]);
+      const auto j = static_cast<std::size_t>(triangles[t][1]);
+      const auto k = static_cast<std::size_t>(triangles[t][2]);
+      forces->x[j] -= ga[0];
+      forces->y[j] -= ga[1];
+      forces->z[j] -= ga[2];
+      forces->x[k] -= gb[0];
+      forces->y[k] -= gb[1];
+      forces->z[k] -= gb[2];
+      forces->x[i] += ga[0] + gb[0];
+      forces->y[i] += ga[1] + gb[1];
+      forces->z[i] += ga[2] + gb[2];
+    }
+  }
+  return total;
+}
+
+template <class Law>
+double TriangleElasticity<Law>::add_forces(const membrane::Mesh& mesh, const NodeArrays& positions,
+                                           NodeArrays& forces) const {
+  return run<true>(mesh, positions, &forces);
+}
+
+template <class Law>
+double TriangleElasticity<Law>::energy(const membrane::Mesh& mesh,
+                                       const NodeArrays& positions) const {
+  return run<false>(mesh, positions, nullptr);
+}
+
+template <class Law> std::string TriangleElasticity<Law>::describe() const {
+  std::ostringstream out;
+  if constexpr (std::is_same_v<Law, SkalakLaw>) {
+    out << "Skalak(shear_modulus=" << law_.shear_modulus << ", area_dilation=" << law_.area_dilation
+        << ")";
+  } else {
+    out << "NeoHookean(shear_modulus=" << law_.shear_modulus << ")";
+  }
+  return out.str();
+}
+
+template class TriangleElasticity<SkalakLaw>;
+template class TriangleElasticity<NeoHookeanLaw>;
+
+std::unique_ptr<Interaction> make_skalak(double shear_modulus, double area_dilation) {
+  require_positive("Skalak", "shear_modulus", shear_modulus);
+  require_finite("Skalak", "area_dilation", area_dilation);
+  if (area_dilation < 0.0) {
+    throw_parameter_error("Skalak", "area_dilation", area_dilation,
+                          "a finite number >= 0 (Skalak's C; area modulus G_s (1 + 2C))");
+  }
+  return std::make_unique<TriangleElasticity<SkalakLaw>>("skalak",
+                                                         SkalakLaw{shear_modulus, area_dilation});
+}
+
+std::unique_ptr<Interaction> make_neo_hookean(double shear_modulus) {
+  require_positive("NeoHookean", "shear_modulus", shear_modulus);
+  return std::make_unique<TriangleElasticity<NeoHookeanLaw>>("neo_hookean",
+                                                             NeoHookeanLaw{shear_modulus});
+}
+
+} // namespace cortexflow::interactions

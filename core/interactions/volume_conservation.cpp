@@ -1,0 +1,89 @@
+#include "interactions/volume_conservation.hpp"
+
+#include "utils/errors.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace cortexflow::interactions {
+
+namespace {
+
+inline double minimum_image(double d, double period) {
+  return period > 0.0 ? d - period * std::round(d / period) : d;
+}
+
+} // namespace
+
+void add_volume_gradient(const membrane::Mesh& mesh, const NodeArrays& p, double scale,
+                         NodeArrays& out) {
+  // V = (1/(2d)) sum_t w_t . N_t with N = a x b (a = x1 - x0, b = x2 - x0), w = the centroid
+  // (x0 + x1 + x2)/3 masked to the d non-periodic axes. Per triangle
+  //   dV/dx0 = (1/(2d)) (keep N / 3 + (a - b) x w),  dV/dx1 = (1/(2d)) (keep N / 3 + b x w),
+  //   dV/dx2 = (1/(2d)) (keep N / 3 + w x a).
+  const auto& period = mesh.period();
+  const double kx = period[0] > 0.0 ? 0.0 : 1.0;
+  const double ky = period[1] > 0.0 ? 0.0 : 1.0;
+  const double kz = period[2] > 0.0 ? 0.0 : 1.0;
+  const double c = scale / (2.0 * (kx + ky + kz));
+  for (const auto& tri : mesh.triangles()) {
+    const auto i = static_cast<std::size_t>(tri[0]);
+    const auto j = static_cast<std::size_t>(tri[1]);
+    const auto k = static_cast<std::size_t>(tri[2]);
+    const double ax = minimum_image(p.x[j] - p.x[i], period[0]);
+    const double ay = minimum_image(p.y[j] - p.y[i], period[1]);
+    const double az = minimum_image(p.z[j] - p.z[i], period[2]);
+    const double bx = minimum_image(p.x[k] - p.x[i], period[0]);
+    const double by = minimum_image(p.y[k] - p.y[i], period[1]);
+    const double bz = minimum_image(p.z[k] - p.z[i], period[2]);
+    const double nx = ay * bz - az * by;
+    const double ny = az * bx - ax * bz;
+    const double nz = ax * by - ay * bx;
+    const double wx = kx * (p.x[i] + (ax + bx) / 3.0);
+    const double wy = ky * (p.y[i] + (ay + by) / 3.0);
+    const double wz = kz * (p.z[i] + (az + bz) / 3.0);
+    const double tx = kx * nx / 3.0;
+    const double ty = ky * ny / 3.0;
+    const double tz = kz * nz / 3.0;
+    const double dx = ax - bx;
+    const double dy = ay - by;
+    const double dz = az - bz;
+    out.x[i] += c * (tx + dy * wz - dz * wy);
+    out.y[i] += c * (ty + dz * wx - dx * wz);
+    out.z[i] += c * (tz + dx * wy - dy * wx);
+    out.x[j] += c * (tx + by * wz - bz * wy);
+    out.y[j] += c * (ty + bz * wx - bx * wz);
+    out.z[j] += c * (tz + bx * wy - by * wx);
+    out.x[k] += c * (tx + wy * az - wz * ay);
+    out.y[k] += c * (ty + wz * ax - wx * az);
+    out.z[k] += c * (tz + wx * ay - wy * ax);
+  }
+}
+
+VolumeConservation::VolumeConservation(double modulus) : modulus_(modulus) {
+  require_positive("VolumeConservation", "modulus", modulus_);
+}
+
+void VolumeConservation::prepare(const membrane::Mesh& mesh, const NodeArrays& reference) {
+  volume0_ = mesh.volume(reference.to_vertices());
+}
+
+double VolumeConservation::energy(const membrane::Mesh& mesh, const NodeArrays& positions) const {
+  const double dv = mesh.volume(positions.to_vertices()) - volume0_;
+  return 0.5 * modulus_ * dv * dv / volume0_;
+}
+
+double VolumeConservation::add_forces(const membrane::Mesh& mesh, const NodeArrays& positions,
+                                      NodeArrays& forces) const {
+  const double dv = mesh.volume(positions.to_vertices()) - volume0_;
+  add_volume_gradient(mesh, positions, -modulus_ * dv / volume0_, forces);
+  return 0.5 * modulus_ * dv * dv / volume0_;
+}
+
+std::string VolumeConservation::describe() const {
+  std::ostringstream out;
+  out << "VolumeConservation(modulus=" << modulus_ << ")";
+  return out.str();
+}
+
+} // namespace cortexflow::interactions

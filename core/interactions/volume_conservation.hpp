@@ -1,0 +1,36 @@
+#pragma once
+// VolumeConservation(modulus): a penalty on the enclosed volume,
+//   E = (k_V / 2) (V - V0)^2 / V0,   F_i = -k_V (V - V0) / V0 dV/dx_i,
+// with V the exact volume of the triangulated surface (the divergence theorem over flat
+// triangles, Mesh::volume) and V0 that of the reference shape. k_V has units of pressure: the
+// force is that of a pressure k_V (V0 - V)/V0 on the membrane.
+
+#include "interactions/interaction.hpp"
+
+namespace cortexflow::interactions {
+
+class VolumeConservation : public Interaction {
+public:
+  explicit VolumeConservation(double modulus);
+  [[nodiscard]] std::string name() const override { return "volume_conservation"; }
+  [[nodiscard]] std::unique_ptr<Interaction> clone() const override {
+    return std::make_unique<VolumeConservation>(modulus_);
+  }
+  void prepare(const membrane::Mesh& mesh, const NodeArrays& reference) override;
+  double add_forces(const membrane::Mesh& mesh, const NodeArrays& positions,
+                    NodeArrays& forces) const override;
+  [[nodiscard]] double energy(const membrane::Mesh& mesh,
+                              const NodeArrays& positions) const override;
+  [[nodiscard]] std::string describe() const override;
+  [[nodiscard]] double reference_volume() const { return volume0_; }
+
+private:
+  double modulus_;
+  double volume0_ = 0.0;
+};
+
+/// The gradient dV/dx_i of the enclosed volume (same conventions as Mesh::volume).
+void add_volume_gradient(const membrane::Mesh& mesh, const NodeArrays& positions, double scale,
+                         NodeArrays& out);
+
+} // namespace cortexflow::interactions

@@ -1,0 +1,98 @@
+#include "membrane/cell.hpp"
+
+#include "utils/errors.hpp"
+
+#include <cmath>
+
+namespace cortexflow::membrane {
+
+Cell::Cell(std::shared_ptr<const Mesh> mesh, NodeArrays positions, NodeArrays reference)
+    : mesh_(std::move(mesh)) {
+  if (!mesh_) {
+    throw ParameterError("Cell: needs a mesh, got None");
+  }
+  require_node_arrays(positions, "positions");
+  require_node_arrays(reference, "reference");
+  positions_ = std::move(positions);
+  reference_ = std::move(reference);
+  forces_ = NodeArrays(positions_.size());
+}
+
+void Cell::require_node_arrays(const NodeArrays& nodes, const char* what) const {
+  const auto n = static_cast<std::size_t>(mesh_->vertex_count());
+  if (nodes.size() != n || nodes.y.size() != n || nodes.z.size() != n) {
+    throw_parameter_error("Cell", std::string(what) + " count", nodes.size(),
+                          "one per mesh vertex: " + std::to_string(n));
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(nodes.x[i]) || !std::isfinite(nodes.y[i]) || !std::isfinite(nodes.z[i])) {
+      throw_parameter_error("Cell", std::string(what) + " of node " + std::to_string(i),
+                            "non-finite", "finite coordinates");
+    }
+  }
+}
+
+void Cell::set_positions(NodeArrays positions) {
+  require_node_arrays(positions, "positions");
+  positions_ = std::move(positions);
+}
+
+void Cell::add_interaction(const interactions::Interaction& prototype) {
+  auto interaction = prototype.clone();
+  interaction->prepare(*mesh_, reference_);
+  std::string name = interaction->name();
+  int same = 0;
+  for (const auto& other : names_) {
+    same += other.rfind(interaction->name(), 0) == 0 ? 1 : 0;
+  }
+  if (same > 0) {
+    name.append(1, '_').append(std::to_string(same + 1));
+  }
+  names_.push_back(name);
+  interactions_.push_back(std::move(interaction));
+}
+
+void Cell::add_external_force(const std::vector<int>& nodes, const std::array<double, 3>& force) {
+  for (std::size_t a = 0; a < 3; ++a) {
+    require_finite("Cell", "add_force force[" + std::to_string(a) + "]", force[a]);
+  }
+  for (int node : nodes) {
+    if (node < 0 || node >= mesh_->vertex_count()) {
+      throw_parameter_error("Cell", "add_force node id", node,
+                            "0 <= id < " + std::to_string(mesh_->vertex_count()));
+    }
+  }
+  for (int node : nodes) {
+    external_nodes_.push_back(node);
+    external_forces_.push_back(force);
+  }
+}
+
+void Cell::clear_external_forces() {
+  external_nodes_.clear();
+  external_forces_.clear();
+}
+
+void Cell::compute_forces() {
+  forces_.fill(0.0);
+  energies_.clear();
+  for (std::size_t k = 0; k < interactions_.size(); ++k) {
+    energies_.emplace_back(names_[k], interactions_[k]->add_forces(*mesh_, positions_, forces_));
+  }
+  for (std::size_t k = 0; k < external_nodes_.size(); ++k) {
+    const auto node = static_cast<std::size_t>(external_nodes_[k]);
+    forces_.x[node] += external_forces_[k][0];
+    forces_.y[node] += external_forces_[k][1];
+    forces_.z[node] += external_forces_[k][2];
+  }
+}
+
+double Cell::energy() const {
+  double total = 0.0;
+  for (const auto& [name, value] : energies_) {
+    total += value;
+  }
+  return total;
+}
+
+} // namespace cortexflow::membrane

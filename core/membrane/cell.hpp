@@ -1,0 +1,70 @@
+#pragma once
+// A cell: a membrane mesh with node positions, the stress-free reference shape, the bonded
+// interactions that act on it and constant external node forces. Nodes are inertialess
+// tracers (DESIGN.md section 2); forces are recomputed from the positions whenever asked.
+
+#include "interactions/interaction.hpp"
+#include "membrane/mesh.hpp"
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cortexflow::membrane {
+
+using interactions::NodeArrays;
+
+class Cell {
+public:
+  /// `positions` and `reference` have one entry per mesh vertex; the reference is the
+  /// stress-free shape (same topology), in any position and orientation.
+  Cell(std::shared_ptr<const Mesh> mesh, NodeArrays positions, NodeArrays reference);
+
+  [[nodiscard]] const Mesh& mesh() const { return *mesh_; }
+  [[nodiscard]] const std::shared_ptr<const Mesh>& mesh_pointer() const { return mesh_; }
+  [[nodiscard]] std::size_t node_count() const { return positions_.size(); }
+  [[nodiscard]] const NodeArrays& positions() const { return positions_; }
+  /// Replaces the positions (one finite entry per node, else ParameterError).
+  void set_positions(NodeArrays positions);
+  [[nodiscard]] const NodeArrays& reference() const { return reference_; }
+  [[nodiscard]] const NodeArrays& forces() const { return forces_; }
+
+  /// Adds a copy of `prototype`, prepared on this cell's reference shape.
+  void add_interaction(const interactions::Interaction& prototype);
+  [[nodiscard]] const std::vector<std::unique_ptr<interactions::Interaction>>&
+  interactions() const {
+    return interactions_;
+  }
+  /// A constant force on each listed node, added after the interactions.
+  void add_external_force(const std::vector<int>& nodes, const std::array<double, 3>& force);
+  void clear_external_forces();
+
+  /// Recomputes forces_ and the energies from the current positions.
+  void compute_forces();
+  /// Energies of the last compute_forces(), one per interaction, in the order added (names
+  /// made unique with a suffix when an interaction type appears twice).
+  [[nodiscard]] const std::vector<std::pair<std::string, double>>& energies() const {
+    return energies_;
+  }
+  [[nodiscard]] double energy() const;
+
+  [[nodiscard]] double volume() const { return mesh_->volume(positions_.to_vertices()); }
+  [[nodiscard]] double area() const { return mesh_->area(positions_.to_vertices()); }
+  [[nodiscard]] Vertex centroid() const { return mesh_->centroid(positions_.to_vertices()); }
+
+private:
+  void require_node_arrays(const NodeArrays& nodes, const char* what) const;
+
+  std::shared_ptr<const Mesh> mesh_;
+  NodeArrays positions_;
+  NodeArrays reference_;
+  NodeArrays forces_;
+  std::vector<std::unique_ptr<interactions::Interaction>> interactions_;
+  std::vector<std::string> names_;
+  std::vector<std::pair<std::string, double>> energies_;
+  std::vector<int> external_nodes_;
+  std::vector<std::array<double, 3>> external_forces_;
+};
+
+} // namespace cortexflow::membrane

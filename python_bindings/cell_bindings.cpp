@@ -1,0 +1,135 @@
+// Bindings of core/membrane/cell and core/interactions: cells of a System and the interaction
+// types (cortexflow.interactions).
+
+#include "bindings.hpp"
+
+#include "interactions/neo_hookean.hpp"
+#include "interactions/skalak.hpp"
+#include "interactions/volume_conservation.hpp"
+#include "membrane/cell.hpp"
+#include "utils/errors.hpp"
+
+#include <pybind11/stl.h>
+
+namespace py = pybind11;
+
+namespace cortexflow::bindings {
+
+namespace {
+
+using interactions::Interaction;
+using interactions::NodeArrays;
+using membrane::Cell;
+
+py::array_t<double> to_numpy(const NodeArrays& nodes) {
+  py::array_t<double> out({static_cast<py::ssize_t>(nodes.size()), py::ssize_t{3}});
+  auto* data = out.mutable_data();
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    data[3 * i] = nodes.x[i];
+    data[3 * i + 1] = nodes.y[i];
+    data[3 * i + 2] = nodes.z[i];
+  }
+  return out;
+}
+
+} // namespace
+
+NodeArrays node_arrays_from_numpy(const py::array& array, const char* owner, const char* name) {
+  if (array.ndim() != 2 || array.shape(1) != 3) {
+    throw_parameter_error(owner, std::string(name) + " shape",
+                          array.ndim() == 2 ? array.shape(1) : array.ndim(), "(N, 3)");
+  }
+  const auto values = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(array);
+  if (!values) {
+    throw_parameter_error(owner, std::string(name) + " dtype", std::string(py::str(array.dtype())),
+                          "numbers");
+  }
+  NodeArrays out(static_cast<std::size_t>(array.shape(0)));
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out.x[i] = values.data()[3 * i];
+    out.y[i] = values.data()[3 * i + 1];
+    out.z[i] = values.data()[3 * i + 2];
+  }
+  return out;
+}
+
+void bind_cells(py::module_& module) {
+  auto sub = module.def_submodule("interactions", "Bonded membrane interactions");
+  py::class_<Interaction, std::shared_ptr<Interaction>>(sub, "Interaction")
+      .def_property_readonly("name", &Interaction::name)
+      .def("__repr__", &Interaction::describe);
+  sub.def(
+      "NeoHookean",
+      [](double shear_modulus) {
+        return std::shared_ptr<Interaction>(interactions::make_neo_hookean(shear_modulus));
+      },
+      py::kw_only(), py::arg("shear_modulus"),
+      "Neo-Hookean membrane elasticity; shear_modulus is the small-strain G_s.");
+  sub.def(
+      "Skalak",
+      [](double shear_modulus, double area_dilation) {
+        return std::shared_ptr<Interaction>(
+            interactions::make_skalak(shear_modulus, area_dilation));
+      },
+      py::kw_only(), py::arg("shear_modulus"), py::arg("area_dilation"),
+      "Skalak membrane elasticity; G_s and Skalak's C (area modulus G_s (1 + 2C)).");
+  sub.def(
+      "VolumeConservation",
+      [](double modulus) {
+        return std::shared_ptr<Interaction>(
+            std::make_shared<interactions::VolumeConservation>(modulus));
+      },
+      py::kw_only(), py::arg("modulus"),
+      "Penalty (modulus / 2) (V - V0)^2 / V0 on the enclosed volume.");
+
+  py::class_<Cell, std::shared_ptr<Cell>>(module, "Cell", "A membrane in the system.")
+      .def_property_readonly("mesh", &Cell::mesh_pointer)
+      .def_property_readonly("node_count", &Cell::node_count)
+      .def_property(
+          "positions", [](const Cell& cell) { return to_numpy(cell.positions()); },
+          [](Cell& cell, const py::array& value) {
+            cell.set_positions(node_arrays_from_numpy(value, "Cell", "positions"));
+          },
+          "Node positions (N, 3); assignable.")
+      .def_property_readonly("reference_positions",
+                             [](const Cell& cell) { return to_numpy(cell.reference()); })
+      .def_property_readonly(
+          "forces", [](const Cell& cell) { return to_numpy(cell.forces()); },
+          "Node forces (N, 3) of the last force computation.")
+      .def(
+          "add",
+          [](Cell& cell, const std::shared_ptr<Interaction>& interaction) {
+            if (!interaction) {
+              throw ParameterError("Cell: add needs an interaction, got None");
+            }
+            cell.add_interaction(*interaction);
+          },
+          py::arg("interaction"), "Adds a bonded interaction, prepared on the reference shape.")
+      .def("add_force", &Cell::add_external_force, py::arg("node_ids"), py::arg("force"),
+           "A constant force on each listed node.")
+      .def("clear_forces", &Cell::clear_external_forces, "Removes the add_force forces.")
+      .def_property_readonly("interactions",
+                             [](const Cell& cell) {
+                               std::vector<std::string> out;
+                               for (const auto& i : cell.interactions()) {
+                                 out.push_back(i->describe());
+                               }
+                               return out;
+                             })
+      .def("energy", &Cell::energy, "Total energy of the last force computation.")
+      .def(
+          "energies",
+          [](const Cell& cell) {
+            py::dict out;
+            for (const auto& [name, value] : cell.energies()) {
+              out[py::str(name)] = value;
+            }
+            return out;
+          },
+          "Energy per interaction of the last force computation (dict).")
+      .def("volume", &Cell::volume)
+      .def("area", &Cell::area)
+      .def("centroid", &Cell::centroid);
+}
+
+} // namespace cortexflow::bindings

@@ -1,0 +1,18 @@
+"""Bonded membrane interactions, ``cf.interactions``, added to a cell with ``cell.add(...)``.
+
+- ``NeoHookean(shear_modulus=G_s)`` and ``Skalak(shear_modulus=G_s, area_dilation=C)``: in-plane
+  elasticity by linear finite elements on the triangles (exact energy gradient). ``G_s`` is the
+  physical small-strain shear modulus; ESPResSo's IBM_Triel ``k1`` is ``3 G_s``.
+- ``VolumeConservation(modulus=k_V)``: energy ``(k_V / 2) (V - V0)^2 / V0``.
+
+Each computes an energy; ``cell.energies()`` reports it per interaction.
+"""
+
+from ._core import interactions as _interactions
+
+Interaction = _interactions.Interaction
+NeoHookean = _interactions.NeoHookean
+Skalak = _interactions.Skalak
+VolumeConservation = _interactions.VolumeConservation
+
+__all__ = ["Interaction", "NeoHookean", "Skalak", "VolumeConservation"]

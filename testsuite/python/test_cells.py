@@ -1,0 +1,158 @@
+"""Cells and their bonded interactions: force = -dE/dx by central differences, no net force or
+torque, no energy in the reference shape or under rigid motions, periodic meshes, bad input."""
+
+import math
+
+import numpy as np
+import pytest
+
+import cortexflow as cf
+
+
+def rotation(axis, angle):
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+
+
+INTERACTIONS = {
+    "neo_hookean": lambda: cf.interactions.NeoHookean(shear_modulus=0.8),
+    "skalak": lambda: cf.interactions.Skalak(shear_modulus=0.8, area_dilation=3.0),
+    "volume_conservation": lambda: cf.interactions.VolumeConservation(modulus=2.0),
+}
+
+
+def perturbed_cell(interaction, mesh=None, box=20.0, periodic=(True, True, True), seed=1):
+    system = cf.System(box_l=[box] * 3, time_step=1.0, periodic=periodic)
+    mesh = mesh if mesh is not None else cf.meshes.icosphere(radius=3.0, subdivisions=2)
+    cell = system.cells.add(mesh, position=(box / 2,) * 3)
+    cell.add(interaction)
+    rng = np.random.default_rng(seed)
+    # A strained state: random node displacements of 10 % of the edge length, and a stretch.
+    p = cell.positions
+    p = box / 2 + (p - box / 2) * np.array([1.2, 0.9, 1.05])
+    cell.positions = p + rng.normal(scale=0.1, size=p.shape)
+    return system, cell
+
+
+def energy_at(system, cell, positions):
+    cell.positions = positions
+    system.compute_forces()
+    return cell.energy()
+
+
+@pytest.mark.parametrize("name", sorted(INTERACTIONS))
+def test_force_is_minus_the_energy_gradient(name):
+    system, cell = perturbed_cell(INTERACTIONS[name]())
+    system.compute_forces()
+    forces = cell.forces
+    x0 = cell.positions
+    h = 1e-5
+    numeric = np.zeros_like(x0)
+    for i in range(x0.shape[0]):
+        for a in range(3):
+            xp = x0.copy()
+            xp[i, a] += h
+            xm = x0.copy()
+            xm[i, a] -= h
+            numeric[i, a] = -(energy_at(system, cell, xp) - energy_at(system, cell, xm)) / (2 * h)
+    # Central differences: truncation ~ h^2 E''' ~ 1e-10, round-off ~ 1e-16 E / h ~ 1e-11,
+    # relative to the largest force; 1e-6 leaves a wide margin and still catches any wrong term.
+    scale = np.abs(forces).max()
+    assert scale > 1e-3
+    assert np.abs(numeric - forces).max() < 1e-6 * scale
+
+
+@pytest.mark.parametrize("name", sorted(INTERACTIONS))
+def test_no_net_force_or_torque_and_no_energy_under_rigid_motion(name):
+    system, cell = perturbed_cell(INTERACTIONS[name]())
+    system.compute_forces()
+    f, x = cell.forces, cell.positions
+    scale = np.abs(f).max()
+    assert np.abs(f.sum(axis=0)).max() < 1e-12 * scale * len(f)
+    assert np.abs(np.cross(x - x.mean(axis=0), f).sum(axis=0)).max() < 1e-12 * scale * len(f) * 5
+    energy = cell.energy()
+    r = rotation((1, 2, 3), 0.7)
+    moved = (x - 10) @ r.T + 10 + np.array([0.3, -1.0, 2.0])
+    assert energy_at(system, cell, moved) == pytest.approx(energy, rel=1e-12)
+    # The reference shape itself, anywhere: no energy, no force.
+    reference = cell.reference_positions @ r.T + 10
+    assert energy_at(system, cell, reference) == pytest.approx(0.0, abs=1e-12)
+    assert np.abs(cell.forces).max() < 1e-12
+
+
+def test_periodic_tube_forces_are_the_energy_gradient():
+    mesh = cf.meshes.periodic_tube(radius=2.0, length=10.0, resolution=12)
+    system = cf.System(box_l=[10, 10, 10], time_step=1.0)
+    cell = system.cells.add(mesh, position=(5, 5, 5))
+    cell.add(cf.interactions.Skalak(shear_modulus=1.0, area_dilation=1.0))
+    cell.add(cf.interactions.VolumeConservation(modulus=1.0))
+    rng = np.random.default_rng(4)
+    x0 = cell.positions + rng.normal(scale=0.05, size=cell.positions.shape)
+    cell.positions = x0
+    system.compute_forces()
+    forces = cell.forces
+    assert set(cell.energies()) == {"skalak", "volume_conservation"}
+    h = 1e-5
+    for i in rng.choice(len(x0), size=20, replace=False):
+        for a in range(3):
+            xp, xm = x0.copy(), x0.copy()
+            xp[i, a] += h
+            xm[i, a] -= h
+            numeric = -(energy_at(system, cell, xp) - energy_at(system, cell, xm)) / (2 * h)
+            assert numeric == pytest.approx(forces[i, a], abs=1e-6 * np.abs(forces).max())
+
+
+def test_volume_conservation_restores_the_reference_volume_as_a_pressure():
+    system = cf.System(box_l=[20, 20, 20], time_step=1.0)
+    cell = system.cells.add(cf.meshes.icosphere(radius=3.0, subdivisions=3), position=(10, 10, 10))
+    cell.add(cf.interactions.VolumeConservation(modulus=2.0))
+    v0 = cell.volume()
+    cell.positions = 10 + (cell.positions - 10) * 0.9  # shrink: V = 0.729 V0
+    system.compute_forces()
+    # The force is that of a pressure p = k_V (V0 - V)/V0 on the surface, F_i = p dV/dx_i. V is
+    # homogeneous of degree 3 in the positions (Euler): sum_i x_i . F_i = 3 p V, exactly.
+    pressure = 2.0 * (v0 - cell.volume()) / v0
+    virial = np.einsum("ij,ij->", cell.positions - 10, cell.forces)
+    assert virial == pytest.approx(3 * pressure * cell.volume(), rel=1e-12)
+    radial = np.einsum("ij,ij->i", cell.forces, cell.positions - 10)
+    assert np.all(radial > 0)  # outwards
+    assert cell.energies()["volume_conservation"] == pytest.approx(
+        0.5 * 2.0 * (cell.volume() - v0) ** 2 / v0, rel=1e-12)
+
+
+def test_reference_mesh_and_external_forces():
+    system = cf.System(box_l=[20, 20, 20], time_step=1.0)
+    rbc = cf.meshes.red_blood_cell(diameter=8.0, subdivisions=2)
+    sphere = cf.Mesh(rbc.vertices / np.linalg.norm(rbc.vertices, axis=1)[:, None] * 3.0, rbc.triangles)
+    cell = system.cells.add(rbc, position=(10, 10, 10), reference=sphere)
+    cell.add(cf.interactions.NeoHookean(shear_modulus=1.0))
+    system.compute_forces()
+    assert cell.energy() > 0  # the discocyte is strained against its spherical reference
+    plain = system.cells.add(rbc, position=(10, 10, 10))
+    plain.add_force([0, 1], (0.0, 0.0, 2.0))
+    system.compute_forces()
+    assert plain.forces[0, 2] == 2.0 and plain.forces[1, 2] == 2.0 and plain.energy() == 0.0
+    assert len(system.cells) == 2 and system.cells[1] is not None
+
+
+def test_bad_cells_and_interactions_are_value_errors():
+    system = cf.System(box_l=[10, 10, 10], time_step=1.0, periodic=(False, True, True))
+    mesh = cf.meshes.icosphere(radius=2.0, subdivisions=1)
+    with pytest.raises(ValueError, match="shear_modulus"):
+        cf.interactions.NeoHookean(shear_modulus=-1.0)
+    with pytest.raises(ValueError, match="area_dilation"):
+        cf.interactions.Skalak(shear_modulus=1.0, area_dilation=-0.5)
+    with pytest.raises(ValueError, match="modulus"):
+        cf.interactions.VolumeConservation(modulus=0.0)
+    with pytest.raises(ValueError, match="inside the box along the non-periodic axis"):
+        system.cells.add(mesh, position=(1.0, 5, 5))
+    with pytest.raises(ValueError, match="another topology"):
+        system.cells.add(mesh, position=(5, 5, 5), reference=cf.meshes.icosphere(2.0, 2))
+    with pytest.raises(ValueError, match="rotation"):
+        system.cells.add(mesh, position=(5, 5, 5), rotation=np.diag([1.0, 1.0, -1.0]))
+    cell = system.cells.add(mesh, position=(5, 5, 5), rotation=rotation((0, 0, 1), 0.3))
+    with pytest.raises(ValueError, match="node id"):
+        cell.add_force([1000], (0, 0, 1))
+    with pytest.raises(ValueError, match="positions"):
+        cell.positions = np.zeros((3, 3))
