@@ -7,14 +7,6 @@
 
 namespace cortexflow::interactions {
 
-namespace {
-
-inline double minimum_image(double d, double period) {
-  return period > 0.0 ? d - period * std::round(d / period) : d;
-}
-
-} // namespace
-
 void add_volume_gradient(const membrane::Mesh& mesh, const NodeArrays& p, double scale,
                          NodeArrays& out) {
   // V = (1/(2d)) sum_t w_t . N_t with N = a x b (a = x1 - x0, b = x2 - x0), w = the centroid
@@ -30,12 +22,12 @@ void add_volume_gradient(const membrane::Mesh& mesh, const NodeArrays& p, double
     const auto i = static_cast<std::size_t>(tri[0]);
     const auto j = static_cast<std::size_t>(tri[1]);
     const auto k = static_cast<std::size_t>(tri[2]);
-    const double ax = minimum_image(p.x[j] - p.x[i], period[0]);
-    const double ay = minimum_image(p.y[j] - p.y[i], period[1]);
-    const double az = minimum_image(p.z[j] - p.z[i], period[2]);
-    const double bx = minimum_image(p.x[k] - p.x[i], period[0]);
-    const double by = minimum_image(p.y[k] - p.y[i], period[1]);
-    const double bz = minimum_image(p.z[k] - p.z[i], period[2]);
+    const double ax = membrane::minimum_image(p.x[j] - p.x[i], period[0]);
+    const double ay = membrane::minimum_image(p.y[j] - p.y[i], period[1]);
+    const double az = membrane::minimum_image(p.z[j] - p.z[i], period[2]);
+    const double bx = membrane::minimum_image(p.x[k] - p.x[i], period[0]);
+    const double by = membrane::minimum_image(p.y[k] - p.y[i], period[1]);
+    const double bz = membrane::minimum_image(p.z[k] - p.z[i], period[2]);
     const double nx = ay * bz - az * by;
     const double ny = az * bx - ax * bz;
     const double nz = ax * by - ay * bx;

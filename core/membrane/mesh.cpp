@@ -86,9 +86,7 @@ Vertex Mesh::edge_vector(const std::vector<Vertex>& positions, int a, int b) con
   Vertex d =
       subtract(positions[static_cast<std::size_t>(b)], positions[static_cast<std::size_t>(a)]);
   for (std::size_t axis = 0; axis < 3; ++axis) {
-    if (period_[axis] > 0.0) {
-      d[axis] -= period_[axis] * std::round(d[axis] / period_[axis]);
-    }
+    d[axis] = minimum_image(d[axis], period_[axis]);
   }
   return d;
 }

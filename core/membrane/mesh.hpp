@@ -12,6 +12,7 @@
 // vectors are taken as minimum images along z. Geometry then uses minimum-image edges.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -20,6 +21,11 @@ namespace cortexflow::membrane {
 
 using Vertex = std::array<double, 3>;
 using Triangle = std::array<int, 3>;
+
+/// The minimum image of a coordinate difference along an axis of `period` (0: not periodic).
+inline double minimum_image(double d, double period) {
+  return period > 0.0 ? d - period * std::round(d / period) : d;
+}
 
 class Mesh {
 public:
