@@ -3,6 +3,7 @@
 
 #include "bindings.hpp"
 
+#include "interactions/helfrich_bending.hpp"
 #include "interactions/neo_hookean.hpp"
 #include "interactions/skalak.hpp"
 #include "interactions/volume_conservation.hpp"
@@ -73,6 +74,15 @@ void bind_cells(py::module_& module) {
       },
       py::kw_only(), py::arg("shear_modulus"), py::arg("area_dilation"),
       "Skalak membrane elasticity; G_s and Skalak's C (area modulus G_s (1 + 2C)).");
+  sub.def(
+      "HelfrichBending",
+      [](double bending_modulus, double spontaneous_curvature, const std::string& method) {
+        return std::shared_ptr<Interaction>(
+            interactions::make_helfrich_bending(bending_modulus, spontaneous_curvature, method));
+      },
+      py::kw_only(), py::arg("bending_modulus"), py::arg("spontaneous_curvature") = 0.0,
+      py::arg("method") = "juelicher",
+      "Helfrich bending W = 2 kappa_B (H - H0)^2; method 'juelicher' or 'dihedral'.");
   sub.def(
       "VolumeConservation",
       [](double modulus) {

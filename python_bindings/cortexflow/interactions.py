@@ -3,6 +3,9 @@
 - ``NeoHookean(shear_modulus=G_s)`` and ``Skalak(shear_modulus=G_s, area_dilation=C)``: in-plane
   elasticity by linear finite elements on the triangles (exact energy gradient). ``G_s`` is the
   physical small-strain shear modulus; ESPResSo's IBM_Triel ``k1`` is ``3 G_s``.
+- ``HelfrichBending(bending_modulus=kappa_B, spontaneous_curvature=H0, method="juelicher")``:
+  ``W = 2 kappa_B (H - H0)^2`` by Juelicher's discrete mean curvature or ("dihedral") by
+  dihedral springs ``k_d (1 - cos(theta - theta0))`` with ``k_d = 2 kappa_B / sqrt(3)``.
 - ``VolumeConservation(modulus=k_V)``: energy ``(k_V / 2) (V - V0)^2 / V0``.
 
 Each computes an energy; ``cell.energies()`` reports it per interaction.
@@ -12,7 +15,8 @@ from ._core import interactions as _interactions
 
 Interaction = _interactions.Interaction
 NeoHookean = _interactions.NeoHookean
+HelfrichBending = _interactions.HelfrichBending
 Skalak = _interactions.Skalak
 VolumeConservation = _interactions.VolumeConservation
 
-__all__ = ["Interaction", "NeoHookean", "Skalak", "VolumeConservation"]
+__all__ = ["Interaction", "HelfrichBending", "NeoHookean", "Skalak", "VolumeConservation"]

@@ -19,6 +19,12 @@ INTERACTIONS = {
     "neo_hookean": lambda: cf.interactions.NeoHookean(shear_modulus=0.8),
     "skalak": lambda: cf.interactions.Skalak(shear_modulus=0.8, area_dilation=3.0),
     "volume_conservation": lambda: cf.interactions.VolumeConservation(modulus=2.0),
+    "juelicher": lambda: cf.interactions.HelfrichBending(bending_modulus=1.5, method="juelicher"),
+    "juelicher_h0": lambda: cf.interactions.HelfrichBending(bending_modulus=1.5, spontaneous_curvature=0.2,
+                                                            method="juelicher"),
+    "dihedral": lambda: cf.interactions.HelfrichBending(bending_modulus=1.5, method="dihedral"),
+    "dihedral_h0": lambda: cf.interactions.HelfrichBending(bending_modulus=1.5, spontaneous_curvature=-0.3,
+                                                           method="dihedral"),
 }
 
 
@@ -75,6 +81,8 @@ def test_no_net_force_or_torque_and_no_energy_under_rigid_motion(name):
     r = rotation((1, 2, 3), 0.7)
     moved = (x - 10) @ r.T + 10 + np.array([0.3, -1.0, 2.0])
     assert energy_at(system, cell, moved) == pytest.approx(energy, rel=1e-12)
+    if "juelicher" in name or "dihedral" in name:
+        return  # bending: the reference sphere is curved, so it has energy (tested elsewhere)
     # The reference shape itself, anywhere: no energy, no force.
     reference = cell.reference_positions @ r.T + 10
     assert energy_at(system, cell, reference) == pytest.approx(0.0, abs=1e-12)
@@ -87,12 +95,15 @@ def test_periodic_tube_forces_are_the_energy_gradient():
     cell = system.cells.add(mesh, position=(5, 5, 5))
     cell.add(cf.interactions.Skalak(shear_modulus=1.0, area_dilation=1.0))
     cell.add(cf.interactions.VolumeConservation(modulus=1.0))
+    cell.add(cf.interactions.HelfrichBending(bending_modulus=1.0, method="juelicher"))
+    cell.add(cf.interactions.HelfrichBending(bending_modulus=1.0, method="dihedral"))
     rng = np.random.default_rng(4)
     x0 = cell.positions + rng.normal(scale=0.05, size=cell.positions.shape)
     cell.positions = x0
     system.compute_forces()
     forces = cell.forces
-    assert set(cell.energies()) == {"skalak", "volume_conservation"}
+    assert set(cell.energies()) == {"skalak", "volume_conservation", "helfrich_bending",
+                                    "helfrich_bending_2"}
     h = 1e-5
     for i in rng.choice(len(x0), size=20, replace=False):
         for a in range(3):
@@ -145,6 +156,10 @@ def test_bad_cells_and_interactions_are_value_errors():
         cf.interactions.Skalak(shear_modulus=1.0, area_dilation=-0.5)
     with pytest.raises(ValueError, match="modulus"):
         cf.interactions.VolumeConservation(modulus=0.0)
+    with pytest.raises(ValueError, match="bending_modulus"):
+        cf.interactions.HelfrichBending(bending_modulus=-1.0)
+    with pytest.raises(ValueError, match="method = gauss is not allowed; allowed: 'dihedral' or 'juelicher'"):
+        cf.interactions.HelfrichBending(bending_modulus=1.0, method="gauss")
     with pytest.raises(ValueError, match="inside the box along the non-periodic axis"):
         system.cells.add(mesh, position=(1.0, 5, 5))
     with pytest.raises(ValueError, match="another topology"):

@@ -1,0 +1,66 @@
+#pragma once
+// The dihedral angle of a mesh edge and its exact gradient, shared by the bending energies.
+//
+// Edge (a, b) with the flap (c, a, b, d): triangles (a, b, c) and (b, a, d), both
+// counter-clockwise from outside, normals N1 = (b - a) x (c - a), N2 = (a - b) x (d - b),
+// E = b - a. The angle theta = atan2((n1 x n2) . E/|E|, n1 . n2) is positive where the surface
+// is convex (the normals open up), zero where flat. Its gradient (Bridson, Marino & Fedkiw,
+// SCA 2003, eq. 3; Tamstorf & Grinspun 2013):
+//   dtheta/dc = -|E| N1 / |N1|^2,   dtheta/dd = -|E| N2 / |N2|^2,
+//   dtheta/da = -((c - b) . E/|E|) N1/|N1|^2 - ((d - b) . E/|E|) N2/|N2|^2,
+//   dtheta/db =  ((c - a) . E/|E|) N1/|N1|^2 + ((d - a) . E/|E|) N2/|N2|^2,
+// which sums to zero (translations) and is perpendicular to rotations (signs checked against
+// central differences in testsuite/unit/test_bending.cpp).
+
+#include <array>
+#include <cmath>
+
+namespace cortexflow::interactions {
+
+using Vec3 = std::array<double, 3>;
+
+inline Vec3 sub(const Vec3& a, const Vec3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+inline Vec3 cross3(const Vec3& a, const Vec3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+inline double dot3(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+struct DihedralAngle {
+  double theta;           ///< signed angle, > 0 convex
+  double edge_length;     ///< |E|
+  std::array<Vec3, 4> dc; ///< dtheta / d(c, a, b, d)
+};
+
+/// Positions of the flap relative to a (minimum images already applied by the caller).
+inline DihedralAngle dihedral_angle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  const Vec3 e = sub(b, a);
+  const Vec3 n1 = cross3(e, sub(c, a));
+  const Vec3 n2 = cross3(sub(a, b), sub(d, b));
+  const double length = std::sqrt(dot3(e, e));
+  const double q1 = dot3(n1, n1);
+  const double q2 = dot3(n2, n2);
+  const double cos_theta = dot3(n1, n2) / std::sqrt(q1 * q2);
+  const double sin_theta = dot3(cross3(n1, n2), e) / (length * std::sqrt(q1 * q2));
+  DihedralAngle result{};
+  result.theta = std::atan2(sin_theta, cos_theta);
+  result.edge_length = length;
+  const double s1 = dot3(sub(c, b), e) / length;
+  const double s2 = dot3(sub(d, b), e) / length;
+  const double t1 = dot3(sub(c, a), e) / length;
+  const double t2 = dot3(sub(d, a), e) / length;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const double u1 = n1[k] / q1;
+    const double u2 = n2[k] / q2;
+    result.dc[0][k] = -length * u1;
+    result.dc[3][k] = -length * u2;
+    result.dc[1][k] = -s1 * u1 - s2 * u2;
+    result.dc[2][k] = t1 * u1 + t2 * u2;
+  }
+  return result;
+}
+
+} // namespace cortexflow::interactions

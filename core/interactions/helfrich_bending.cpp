@@ -1,0 +1,206 @@
+#include "interactions/helfrich_bending.hpp"
+
+#include "interactions/dihedral_geometry.hpp"
+#include "utils/errors.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+namespace cortexflow::interactions {
+
+namespace {
+
+Vec3 node(const NodeArrays& p, int i) {
+  const auto k = static_cast<std::size_t>(i);
+  return {p.x[k], p.y[k], p.z[k]};
+}
+
+/// Position of vertex i as seen from `origin` (minimum image along periodic axes).
+Vec3 image_near(const membrane::Mesh& mesh, const NodeArrays& p, int i, const Vec3& origin) {
+  const Vec3 x = node(p, i);
+  const auto& period = mesh.period();
+  return {origin[0] + membrane::minimum_image(x[0] - origin[0], period[0]),
+          origin[1] + membrane::minimum_image(x[1] - origin[1], period[1]),
+          origin[2] + membrane::minimum_image(x[2] - origin[2], period[2])};
+}
+
+DihedralAngle flap_angle(const membrane::Mesh& mesh, const NodeArrays& p,
+                         const std::array<int, 4>& flap) {
+  const Vec3 a = node(p, flap[1]);
+  return dihedral_angle(a, image_near(mesh, p, flap[2], a), image_near(mesh, p, flap[0], a),
+                        image_near(mesh, p, flap[3], a));
+}
+
+void add(NodeArrays& f, int i, const Vec3& v, double scale) {
+  const auto k = static_cast<std::size_t>(i);
+  f.x[k] += scale * v[0];
+  f.y[k] += scale * v[1];
+  f.z[k] += scale * v[2];
+}
+
+class HelfrichBending : public Interaction {
+public:
+  HelfrichBending(double kappa, double h0, BendingMethod method)
+      : kappa_(kappa), h0_(h0), method_(method) {}
+  [[nodiscard]] std::string name() const override { return "helfrich_bending"; }
+  [[nodiscard]] std::unique_ptr<Interaction> clone() const override {
+    return std::make_unique<HelfrichBending>(kappa_, h0_, method_);
+  }
+  void prepare(const membrane::Mesh& mesh, const NodeArrays& reference) override {
+    theta0_.assign(static_cast<std::size_t>(mesh.edge_count()), 0.0);
+    if (method_ != BendingMethod::dihedral || h0_ == 0.0) {
+      return;
+    }
+    for (std::size_t e = 0; e < theta0_.size(); ++e) {
+      const auto [left, right] = mesh.edge_triangles()[e];
+      auto centroid = [&](int t, const Vec3& origin) {
+        Vec3 c{};
+        for (int v : mesh.triangles()[static_cast<std::size_t>(t)]) {
+          const Vec3 x = image_near(mesh, reference, v, origin);
+          for (std::size_t k = 0; k < 3; ++k) {
+            c[k] += x[k] / 3.0;
+          }
+        }
+        return c;
+      };
+      const Vec3 origin = node(reference, mesh.edges()[e][0]);
+      const Vec3 d = sub(centroid(left, origin), centroid(right, origin));
+      theta0_[e] = h0_ * std::sqrt(dot3(d, d));
+    }
+  }
+  double add_forces(const membrane::Mesh& mesh, const NodeArrays& positions,
+                    NodeArrays& forces) const override {
+    return method_ == BendingMethod::dihedral ? dihedral<true>(mesh, positions, &forces)
+                                              : juelicher<true>(mesh, positions, &forces);
+  }
+  [[nodiscard]] double energy(const membrane::Mesh& mesh,
+                              const NodeArrays& positions) const override {
+    return method_ == BendingMethod::dihedral ? dihedral<false>(mesh, positions, nullptr)
+                                              : juelicher<false>(mesh, positions, nullptr);
+  }
+  [[nodiscard]] std::string describe() const override {
+    std::ostringstream out;
+    out << "HelfrichBending(bending_modulus=" << kappa_ << ", spontaneous_curvature=" << h0_
+        << ", method='" << (method_ == BendingMethod::dihedral ? "dihedral" : "juelicher") << "')";
+    return out.str();
+  }
+
+private:
+  template <bool with_forces>
+  double dihedral(const membrane::Mesh& mesh, const NodeArrays& p, NodeArrays* f) const {
+    const double k_d = std::sqrt(3.0) * kappa_;
+    const int euler = mesh.vertex_count() - mesh.edge_count() + mesh.triangle_count();
+    double total = 2.0 * std::numbers::pi * kappa_ * euler; // Gauss-Bonnet: the Gaussian term
+    const auto& flaps = mesh.dihedrals();
+    for (std::size_t e = 0; e < flaps.size(); ++e) {
+      const DihedralAngle angle = flap_angle(mesh, p, flaps[e]);
+      const double delta = angle.theta - theta0_[e];
+      total += k_d * (1.0 - std::cos(delta));
+      if constexpr (with_forces) {
+        const double scale = -k_d * std::sin(delta);
+        for (std::size_t v = 0; v < 4; ++v) {
+          add(*f, flaps[e][v], angle.dc[v], scale);
+        }
+      }
+    }
+    return total;
+  }
+
+  template <bool with_forces>
+  double juelicher(const membrane::Mesh& mesh, const NodeArrays& p, NodeArrays* f) const {
+    const auto n = static_cast<std::size_t>(mesh.vertex_count());
+    std::vector<double> m(n, 0.0);
+    std::vector<double> area(n, 0.0);
+    const auto& flaps = mesh.dihedrals();
+    for (const auto& flap : flaps) {
+      const DihedralAngle angle = flap_angle(mesh, p, flap);
+      const double contribution = 0.25 * angle.edge_length * angle.theta;
+      m[static_cast<std::size_t>(flap[1])] += contribution;
+      m[static_cast<std::size_t>(flap[2])] += contribution;
+    }
+    for (const auto& tri : mesh.triangles()) {
+      const Vec3 a = node(p, tri[0]);
+      const Vec3 n3 =
+          cross3(sub(image_near(mesh, p, tri[1], a), a), sub(image_near(mesh, p, tri[2], a), a));
+      const double third = std::sqrt(dot3(n3, n3)) / 6.0;
+      for (int v : tri) {
+        area[static_cast<std::size_t>(v)] += third;
+      }
+    }
+    double total = 0.0;
+    std::vector<double> alpha(with_forces ? n : 0);
+    std::vector<double> beta(with_forces ? n : 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double h = m[i] / area[i];
+      total += 2.0 * kappa_ * area[i] * (h - h0_) * (h - h0_);
+      if constexpr (with_forces) {
+        // E_i = 2 kappa (M^2/A - 2 H0 M + H0^2 A): dE_i = alpha dM + beta dA.
+        alpha[i] = 4.0 * kappa_ * (h - h0_);
+        beta[i] = -2.0 * kappa_ * (h * h - h0_ * h0_);
+      }
+    }
+    if constexpr (with_forces) {
+      for (const auto& flap : flaps) {
+        const DihedralAngle angle = flap_angle(mesh, p, flap);
+        const double w = 0.25 * (alpha[static_cast<std::size_t>(flap[1])] +
+                                 alpha[static_cast<std::size_t>(flap[2])]);
+        // d(l theta) = theta dl + l dtheta, dl/db = E/|E| = -dl/da.
+        for (std::size_t v = 0; v < 4; ++v) {
+          add(*f, flap[v], angle.dc[v], -w * angle.edge_length);
+        }
+        const Vec3 a = node(p, flap[1]);
+        const Vec3 e = sub(image_near(mesh, p, flap[2], a), a);
+        const Vec3 unit = {e[0] / angle.edge_length, e[1] / angle.edge_length,
+                           e[2] / angle.edge_length};
+        add(*f, flap[2], unit, -w * angle.theta);
+        add(*f, flap[1], unit, w * angle.theta);
+      }
+      for (const auto& tri : mesh.triangles()) {
+        const double w =
+            (beta[static_cast<std::size_t>(tri[0])] + beta[static_cast<std::size_t>(tri[1])] +
+             beta[static_cast<std::size_t>(tri[2])]) /
+            3.0;
+        const Vec3 x0 = node(p, tri[0]);
+        const std::array<Vec3, 3> x = {x0, image_near(mesh, p, tri[1], x0),
+                                       image_near(mesh, p, tri[2], x0)};
+        const Vec3 normal = cross3(sub(x[1], x[0]), sub(x[2], x[0]));
+        const double length = std::sqrt(dot3(normal, normal));
+        const Vec3 unit = {normal[0] / length, normal[1] / length, normal[2] / length};
+        // dA/dx_k = (1/2) n x (x_{k+2} - x_{k+1}) (the opposite edge, counter-clockwise).
+        for (std::size_t k = 0; k < 3; ++k) {
+          const Vec3 g = cross3(unit, sub(x[(k + 2) % 3], x[(k + 1) % 3]));
+          add(*f, tri[k], g, -0.5 * w);
+        }
+      }
+    }
+    return total;
+  }
+
+  double kappa_;
+  double h0_;
+  BendingMethod method_;
+  std::vector<double> theta0_;
+};
+
+} // namespace
+
+std::unique_ptr<Interaction> make_helfrich_bending(double bending_modulus,
+                                                   double spontaneous_curvature,
+                                                   const std::string& method) {
+  require_positive("HelfrichBending", "bending_modulus", bending_modulus);
+  require_finite("HelfrichBending", "spontaneous_curvature", spontaneous_curvature);
+  BendingMethod chosen{};
+  if (method == "dihedral") {
+    chosen = BendingMethod::dihedral;
+  } else if (method == "juelicher") {
+    chosen = BendingMethod::juelicher;
+  } else {
+    throw_parameter_error("HelfrichBending", "method", method,
+                          "'dihedral' or 'juelicher' ('meyer' and 'parabolic' are not in this "
+                          "release)");
+  }
+  return std::make_unique<HelfrichBending>(bending_modulus, spontaneous_curvature, chosen);
+}
+
+} // namespace cortexflow::interactions
