@@ -3,6 +3,7 @@
 
 #include "bindings.hpp"
 
+#include "interactions/area_conservation.hpp"
 #include "interactions/helfrich_bending.hpp"
 #include "interactions/neo_hookean.hpp"
 #include "interactions/skalak.hpp"
@@ -83,6 +84,14 @@ void bind_cells(py::module_& module) {
       py::kw_only(), py::arg("bending_modulus"), py::arg("spontaneous_curvature") = 0.0,
       py::arg("method") = "juelicher",
       "Helfrich bending W = 2 kappa_B (H - H0)^2; method 'juelicher' or 'dihedral'.");
+  sub.def(
+      "AreaConservation",
+      [](double global_modulus, double local_modulus) {
+        return std::shared_ptr<Interaction>(
+            std::make_shared<interactions::AreaConservation>(global_modulus, local_modulus));
+      },
+      py::kw_only(), py::arg("global_modulus") = 0.0, py::arg("local_modulus") = 0.0,
+      "Penalties (k / 2) (A - A0)^2 / A0 on the total area and on each triangle's area.");
   sub.def(
       "VolumeConservation",
       [](double modulus) {

@@ -6,6 +6,8 @@
 - ``HelfrichBending(bending_modulus=kappa_B, spontaneous_curvature=H0, method="juelicher")``:
   ``W = 2 kappa_B (H - H0)^2`` by Juelicher's discrete mean curvature or ("dihedral") by
   dihedral springs ``k_d (1 - cos(theta - theta0))`` with ``k_d = 2 kappa_B / sqrt(3)``.
+- ``AreaConservation(global_modulus=k_A, local_modulus=k_a)``: energies
+  ``(k_A / 2) (A - A0)^2 / A0`` and ``sum_t (k_a / 2) (A_t - A0_t)^2 / A0_t``.
 - ``VolumeConservation(modulus=k_V)``: energy ``(k_V / 2) (V - V0)^2 / V0``.
 
 Each computes an energy; ``cell.energies()`` reports it per interaction.
@@ -14,9 +16,10 @@ Each computes an energy; ``cell.energies()`` reports it per interaction.
 from ._core import interactions as _interactions
 
 Interaction = _interactions.Interaction
+AreaConservation = _interactions.AreaConservation
 NeoHookean = _interactions.NeoHookean
 HelfrichBending = _interactions.HelfrichBending
 Skalak = _interactions.Skalak
 VolumeConservation = _interactions.VolumeConservation
 
-__all__ = ["Interaction", "HelfrichBending", "NeoHookean", "Skalak", "VolumeConservation"]
+__all__ = ["AreaConservation", "Interaction", "HelfrichBending", "NeoHookean", "Skalak", "VolumeConservation"]

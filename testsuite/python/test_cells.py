@@ -19,6 +19,7 @@ INTERACTIONS = {
     "neo_hookean": lambda: cf.interactions.NeoHookean(shear_modulus=0.8),
     "skalak": lambda: cf.interactions.Skalak(shear_modulus=0.8, area_dilation=3.0),
     "volume_conservation": lambda: cf.interactions.VolumeConservation(modulus=2.0),
+    "area_conservation": lambda: cf.interactions.AreaConservation(global_modulus=1.0, local_modulus=0.5),
     "juelicher": lambda: cf.interactions.HelfrichBending(bending_modulus=1.5, method="juelicher"),
     "juelicher_h0": lambda: cf.interactions.HelfrichBending(bending_modulus=1.5, spontaneous_curvature=0.2,
                                                             method="juelicher"),
@@ -156,6 +157,10 @@ def test_bad_cells_and_interactions_are_value_errors():
         cf.interactions.Skalak(shear_modulus=1.0, area_dilation=-0.5)
     with pytest.raises(ValueError, match="modulus"):
         cf.interactions.VolumeConservation(modulus=0.0)
+    with pytest.raises(ValueError, match="at least one modulus > 0"):
+        cf.interactions.AreaConservation()
+    with pytest.raises(ValueError, match="local_modulus"):
+        cf.interactions.AreaConservation(global_modulus=1.0, local_modulus=-1.0)
     with pytest.raises(ValueError, match="bending_modulus"):
         cf.interactions.HelfrichBending(bending_modulus=-1.0)
     with pytest.raises(ValueError, match="method = gauss is not allowed; allowed: 'dihedral' or 'juelicher'"):

@@ -1,0 +1,111 @@
+#include "interactions/area_conservation.hpp"
+
+#include "interactions/dihedral_geometry.hpp"
+#include "utils/errors.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace cortexflow::interactions {
+
+namespace {
+
+/// Corners of triangle t, x1 and x2 as minimum images seen from x0.
+std::array<Vec3, 3> corners(const membrane::Mesh& mesh, const NodeArrays& p,
+                            const membrane::Triangle& tri) {
+  const auto& period = mesh.period();
+  const auto i = static_cast<std::size_t>(tri[0]);
+  std::array<Vec3, 3> x{};
+  x[0] = {p.x[i], p.y[i], p.z[i]};
+  for (std::size_t k = 1; k < 3; ++k) {
+    const auto j = static_cast<std::size_t>(tri[k]);
+    x[k] = {x[0][0] + membrane::minimum_image(p.x[j] - p.x[i], period[0]),
+            x[0][1] + membrane::minimum_image(p.y[j] - p.y[i], period[1]),
+            x[0][2] + membrane::minimum_image(p.z[j] - p.z[i], period[2])};
+  }
+  return x;
+}
+
+double triangle_area(const std::array<Vec3, 3>& x) {
+  const Vec3 n = cross3(sub(x[1], x[0]), sub(x[2], x[0]));
+  return 0.5 * std::sqrt(dot3(n, n));
+}
+
+} // namespace
+
+AreaConservation::AreaConservation(double global_modulus, double local_modulus)
+    : global_(global_modulus), local_(local_modulus) {
+  require_finite("AreaConservation", "global_modulus", global_);
+  require_finite("AreaConservation", "local_modulus", local_);
+  if (global_ < 0.0) {
+    throw_parameter_error("AreaConservation", "global_modulus", global_, "a finite number >= 0");
+  }
+  if (local_ < 0.0) {
+    throw_parameter_error("AreaConservation", "local_modulus", local_, "a finite number >= 0");
+  }
+  if (global_ == 0.0 && local_ == 0.0) {
+    throw ParameterError("AreaConservation: global_modulus = local_modulus = 0 is not allowed; "
+                         "allowed: at least one modulus > 0");
+  }
+}
+
+void AreaConservation::prepare(const membrane::Mesh& mesh, const NodeArrays& reference) {
+  triangle_area0_.resize(static_cast<std::size_t>(mesh.triangle_count()));
+  area0_ = 0.0;
+  for (std::size_t t = 0; t < triangle_area0_.size(); ++t) {
+    triangle_area0_[t] = triangle_area(corners(mesh, reference, mesh.triangles()[t]));
+    area0_ += triangle_area0_[t];
+  }
+}
+
+template <bool with_forces>
+double AreaConservation::run(const membrane::Mesh& mesh, const NodeArrays& p,
+                             NodeArrays* forces) const {
+  const auto& triangles = mesh.triangles();
+  double area = 0.0;
+  double local_energy = 0.0;
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const double a = triangle_area(corners(mesh, p, triangles[t]));
+    area += a;
+    const double d = a - triangle_area0_[t];
+    local_energy += 0.5 * local_ * d * d / triangle_area0_[t];
+  }
+  const double global_difference = area - area0_;
+  if constexpr (with_forces) {
+    const double global_factor = global_ * global_difference / area0_;
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+      const auto x = corners(mesh, p, triangles[t]);
+      const Vec3 n = cross3(sub(x[1], x[0]), sub(x[2], x[0]));
+      const double length = std::sqrt(dot3(n, n));
+      const double a = 0.5 * length;
+      // dE/dA_t, then the force -dE/dA_t dA_t/dx_k on each corner.
+      const double factor = global_factor + local_ * (a - triangle_area0_[t]) / triangle_area0_[t];
+      const Vec3 unit = {n[0] / length, n[1] / length, n[2] / length};
+      for (std::size_t k = 0; k < 3; ++k) {
+        const Vec3 g = cross3(unit, sub(x[(k + 2) % 3], x[(k + 1) % 3]));
+        const auto v = static_cast<std::size_t>(triangles[t][k]);
+        forces->x[v] -= 0.5 * factor * g[0];
+        forces->y[v] -= 0.5 * factor * g[1];
+        forces->z[v] -= 0.5 * factor * g[2];
+      }
+    }
+  }
+  return 0.5 * global_ * global_difference * global_difference / area0_ + local_energy;
+}
+
+double AreaConservation::add_forces(const membrane::Mesh& mesh, const NodeArrays& positions,
+                                    NodeArrays& forces) const {
+  return run<true>(mesh, positions, &forces);
+}
+
+double AreaConservation::energy(const membrane::Mesh& mesh, const NodeArrays& positions) const {
+  return run<false>(mesh, positions, nullptr);
+}
+
+std::string AreaConservation::describe() const {
+  std::ostringstream out;
+  out << "AreaConservation(global_modulus=" << global_ << ", local_modulus=" << local_ << ")";
+  return out.str();
+}
+
+} // namespace cortexflow::interactions
