@@ -6,6 +6,7 @@
 #include "membrane/cell.hpp"
 
 #include "system/system.hpp"
+#include "utils/errors.hpp"
 
 #include <pybind11/stl.h>
 
@@ -53,6 +54,45 @@ void bind_system(py::module_& module) {
           },
           py::arg("mesh"), py::arg("positions"), py::arg("reference"))
       .def_property_readonly("cells", &system::System::cells)
+      .def_property(
+          "ibm_kernel",
+          [](const system::System& s) {
+            switch (s.ibm_kernel()) {
+            case ibm::Kernel::two_point:
+              return std::string("2-point");
+            case ibm::Kernel::three_point:
+              return std::string("3-point");
+            case ibm::Kernel::four_point:
+              return std::string("4-point");
+            }
+            return std::string();
+          },
+          [](system::System& s, const std::string& name) {
+            if (name == "2-point") {
+              s.set_ibm_kernel(ibm::Kernel::two_point);
+            } else if (name == "3-point") {
+              s.set_ibm_kernel(ibm::Kernel::three_point);
+            } else if (name == "4-point") {
+              s.set_ibm_kernel(ibm::Kernel::four_point);
+            } else {
+              throw_parameter_error("System", "ibm_kernel", name,
+                                    "'2-point' (trilinear), '3-point' or '4-point' (Peskin)");
+            }
+          },
+          "Immersed-boundary kernel: '2-point' (trilinear, default), '3-point', '4-point'.")
+      .def("_spread_cell_forces", &system::System::spread_cell_forces)
+      .def("_fluid_velocity_at",
+           [](system::System& s, const membrane::Cell& cell) {
+             const auto u = s.fluid_velocity_at(cell);
+             py::array_t<double> out({static_cast<py::ssize_t>(u.size()), py::ssize_t{3}});
+             auto* data = out.mutable_data();
+             for (std::size_t i = 0; i < u.size(); ++i) {
+               data[3 * i] = u.x[i];
+               data[3 * i + 1] = u.y[i];
+               data[3 * i + 2] = u.z[i];
+             }
+             return out;
+           })
       .def("compute_forces", &system::System::compute_forces,
            "Evaluates the forces of every cell at its current positions, moving nothing.");
 }

@@ -68,6 +68,8 @@ public:
   void add_boundary_mask(const std::vector<std::uint8_t>& mask);
   /// One entry per node of the lattice (C order), 1 where solid.
   [[nodiscard]] std::vector<std::uint8_t> boundary_mask() const;
+  /// One entry per interior node of this rank's block (C order), 1 where solid.
+  [[nodiscard]] const std::vector<std::uint8_t>& local_solid_mask() const { return solid_; }
   [[nodiscard]] const StreamingPlan& plan() const;
 
   // The parts of one LB step, each a separate pipeline effect (see system/effect.hpp).
@@ -134,6 +136,31 @@ public:
   [[nodiscard]] std::uint64_t seed() const { return seed_; }
   /// Incremented whenever the set of effects this fluid needs may have changed.
   [[nodiscard]] std::int64_t configuration_version() const { return configuration_version_; }
+
+  /// For couplings (the immersed boundary): switches the per-node force field on (zero where
+  /// nothing was set) and calls function(populations, field_x, field_y, field_z) with raw
+  /// pointers of this rank's block in the fluid's precision (lattice units, per padded node).
+  template <class Function> void visit_fields(Function&& function) {
+    require_attached("visit_fields");
+    if (!has_force_field_) {
+      std::visit(
+          [&](auto& storage) {
+            using T = typename std::decay_t<decltype(storage.populations)>::value_type;
+            for (auto& component : storage.force_field) {
+              component.assign(static_cast<std::size_t>(block_->padded_count()), T(0));
+            }
+          },
+          storage_);
+      has_force_field_ = true;
+      ++configuration_version_;
+    }
+    std::visit(
+        [&](auto& storage) {
+          function(storage.populations.data(), storage.force_field[0].data(),
+                   storage.force_field[1].data(), storage.force_field[2].data());
+        },
+        storage_);
+  }
 
   /// Direct access for tests and couplings: populations of this rank's block, slot =
   /// i * padded_count + node.

@@ -44,4 +44,12 @@ std::int64_t min_over_ranks(std::int64_t value) {
   return reduce(value, MPI_INT64_T, MPI_MIN);
 }
 
+void sum_over_ranks_in_place(std::vector<double>& values) {
+  if (world_size() == 1 || values.empty()) {
+    return;
+  }
+  MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_DOUBLE, MPI_SUM,
+                MPI_COMM_WORLD);
+}
+
 } // namespace cortexflow::parallel

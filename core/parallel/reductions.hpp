@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <vector>
 
 namespace cortexflow::parallel {
 
@@ -12,5 +13,7 @@ namespace cortexflow::parallel {
 [[nodiscard]] std::array<double, 3> sum_over_ranks(const std::array<double, 3>& value);
 [[nodiscard]] double max_over_ranks(double value);
 [[nodiscard]] std::int64_t min_over_ranks(std::int64_t value);
+/// Element-wise sum over the ranks, in place.
+void sum_over_ranks_in_place(std::vector<double>& values);
 
 } // namespace cortexflow::parallel

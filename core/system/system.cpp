@@ -54,6 +54,25 @@ std::shared_ptr<membrane::Cell> System::add_cell(std::shared_ptr<const membrane:
   return cell;
 }
 
+void System::set_ibm_kernel(ibm::Kernel kernel) {
+  coupling_ = ibm::Coupling(kernel);
+  built_for_version_ = -1;
+}
+
+void System::spread_cell_forces() {
+  if (!lb_) {
+    throw ParameterError("System: spreading cell forces needs a fluid (system.lb = ...)");
+  }
+  coupling_.spread(*lb_, cells_);
+}
+
+interactions::NodeArrays System::fluid_velocity_at(const membrane::Cell& cell) {
+  if (!lb_) {
+    throw ParameterError("System: the fluid velocity at a cell needs a fluid (system.lb = ...)");
+  }
+  return coupling_.interpolate(*lb_, cell);
+}
+
 void System::compute_forces() {
   for (const auto& cell : cells_) {
     cell->compute_forces();
@@ -61,14 +80,28 @@ void System::compute_forces() {
 }
 
 void System::rebuild_pipeline_if_needed() {
+  if (!cells_.empty() && lb_) {
+    // The coupling writes into the fluid's force field: switch it on before the snapshot of
+    // the configuration, so that switching it does not rebuild the pipeline mid-run.
+    lb_->visit_fields([](auto*, auto*, auto*, auto*) {});
+  }
   const std::int64_t version = lb_ ? lb_->configuration_version() : 0;
-  if (version == built_for_version_) {
+  if (version == built_for_version_ && cells_.size() == built_for_cells_) {
     return;
   }
   pipeline_.clear();
+  const bool coupled = !cells_.empty() && lb_;
   if (lb_) {
     lb::LBFluid* fluid = lb_.get();
     const int period = fluid->steps_per_lb_step();
+    // Cells in flow (ibm_coupling.hpp): membrane forces at the current positions, spread into
+    // the force field, the LB step, then the nodes move with the interpolated velocity.
+    if (coupled) {
+      pipeline_.push_back({"membrane_forces", [this](std::int64_t) { compute_forces(); }, period});
+      pipeline_.push_back({"ibm_spread",
+                           [this, fluid](std::int64_t) { coupling_.spread(*fluid, cells_); },
+                           period});
+    }
     pipeline_.push_back(
         {"lb_collide_stream", [fluid](std::int64_t) { fluid->collide_and_stream(); }, period});
     // Under MPI: what the kernel pushed across a block face goes to the neighbour rank before
@@ -80,6 +113,11 @@ void System::rebuild_pipeline_if_needed() {
     if (fluid->has_bounce_back()) {
       pipeline_.push_back(
           {"lb_bounce_back", [fluid](std::int64_t) { fluid->apply_bounce_back(); }, period});
+    }
+    if (coupled) {
+      pipeline_.push_back({"ibm_advect",
+                           [this, fluid](std::int64_t) { coupling_.advect(*fluid, cells_); },
+                           period});
     }
     // The stability check reads the whole lattice once, so it runs every
     // stability_check_interval steps (1 % of a step's cost), at the end of the interval.
@@ -94,11 +132,16 @@ void System::rebuild_pipeline_if_needed() {
     pipeline_timers_.push_back(&timers_[effect.name]);
   }
   built_for_version_ = version;
+  built_for_cells_ = cells_.size();
 }
 
 void System::integrate(std::int64_t steps) {
   if (steps < 0) {
     throw_parameter_error("integrator.run", "steps", steps, "an integer >= 0");
+  }
+  if (!cells_.empty() && !lb_) {
+    throw ParameterError("integrator.run: cells move with a fluid; attach one (system.lb = "
+                         "cf.LBFluid(...)) or evaluate forces with system.compute_forces()");
   }
   rebuild_pipeline_if_needed();
   for (std::int64_t n = 0; n < steps; ++n) {

@@ -4,6 +4,7 @@
 // timers behind timings().
 
 #include "geometry/box.hpp"
+#include "ibm/ibm_coupling.hpp"
 #include "lb/lb_fluid.hpp"
 #include "membrane/cell.hpp"
 #include "system/effect.hpp"
@@ -49,6 +50,13 @@ public:
   [[nodiscard]] const std::vector<std::shared_ptr<membrane::Cell>>& cells() const { return cells_; }
   /// Evaluates the forces of every cell at its current positions, moving nothing.
   void compute_forces();
+  /// The immersed-boundary kernel that couples cells to the fluid (default two_point).
+  void set_ibm_kernel(ibm::Kernel kernel);
+  [[nodiscard]] ibm::Kernel ibm_kernel() const { return coupling_.kernel(); }
+  /// The coupling's steps on their own (for tests and analysis): spread the cells' current
+  /// forces into the fluid; the fluid velocity at a cell's nodes.
+  void spread_cell_forces();
+  [[nodiscard]] interactions::NodeArrays fluid_velocity_at(const membrane::Cell& cell);
 
   /// Advances `steps` integrator steps through the pipeline. The stability check effect
   /// throws SimulationError (with the step) if the run became unstable.
@@ -72,6 +80,8 @@ private:
   std::int64_t steps_since_reset_ = 0;
   std::shared_ptr<lb::LBFluid> lb_;
   std::vector<std::shared_ptr<membrane::Cell>> cells_;
+  ibm::Coupling coupling_{ibm::Kernel::two_point};
+  std::size_t built_for_cells_ = 0;
   std::vector<Effect> pipeline_;
   std::map<std::string, AccumulatingTimer> timers_;
   std::vector<AccumulatingTimer*> pipeline_timers_; ///< timers_ entry of each pipeline effect

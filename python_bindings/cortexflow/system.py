@@ -185,6 +185,16 @@ class System:
     def time(self):
         return self._core.time
 
+    @property
+    def ibm_kernel(self):
+        """The immersed-boundary kernel: "2-point" (trilinear, default), "3-point" or "4-point"
+        (Peskin's discrete delta functions)."""
+        return self._core.ibm_kernel
+
+    @ibm_kernel.setter
+    def ibm_kernel(self, name):
+        self._core.ibm_kernel = name
+
     def compute_forces(self):
         """Evaluates the forces of every cell at its current positions, moving nothing; then
         ``cell.forces``, ``cell.energy()`` and ``cell.energies()`` hold the result."""

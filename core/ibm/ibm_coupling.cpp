@@ -1,0 +1,186 @@
+#include "ibm/ibm_coupling.hpp"
+
+#include "lb/node_moments.hpp"
+#include "parallel/reductions.hpp"
+#include "utils/errors.hpp"
+
+#include <sstream>
+
+namespace cortexflow::ibm {
+
+using lb::Index;
+
+namespace {
+
+/// The support of the kernel around one membrane node: per axis the first global node and the
+/// weights; -1 marks a node of the support that this rank does not own.
+struct PointStencil {
+  std::array<AxisStencil, 3> axes;
+  std::array<std::array<int, 4>, 3> local{}; ///< local interior coordinate, or -1
+};
+
+PointStencil point_stencil(Kernel kernel, const lb::LBFluid& fluid, const membrane::Vertex& x,
+                           std::size_t node, std::size_t cell) {
+  const auto& block = fluid.block();
+  const auto& global = block.global_shape();
+  const auto& offset = block.offset();
+  const auto& extent = block.interior();
+  const double a = fluid.units().parameters().agrid;
+  const auto& periodic = fluid.box().periodic();
+  PointStencil s;
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    // Lattice nodes sit at (i + 1/2) agrid.
+    s.axes[axis] = axis_stencil(kernel, x[axis] / a - 0.5);
+    for (int k = 0; k < support(kernel); ++k) {
+      int g = s.axes[axis].first + k;
+      if (g < 0 || g >= global[axis]) {
+        if (!periodic[axis]) {
+          std::ostringstream message;
+          message << "IBM: node " << node << " of cell " << cell << " at coordinate " << x[axis]
+                  << " along axis " << axis
+                  << " has kernel support outside the box (a non-periodic face); keep cells at "
+                     "least "
+                  << support(kernel) / 2.0 << " lattice spacings from the box faces";
+          throw SimulationError(message.str());
+        }
+        g = ((g % global[axis]) + global[axis]) % global[axis];
+      }
+      const int l = g - offset[axis];
+      s.local[axis][static_cast<std::size_t>(k)] = l >= 0 && l < extent[axis] ? l : -1;
+    }
+  }
+  return s;
+}
+
+} // namespace
+
+void Coupling::spread(lb::LBFluid& fluid,
+                      const std::vector<std::shared_ptr<membrane::Cell>>& cells) {
+  const double a = fluid.units().parameters().agrid;
+  const double to_lattice = fluid.units().force_density_to_lattice() / (a * a * a);
+  const int width = support(kernel_);
+  const auto& block = fluid.block();
+  fluid.visit_fields([&](auto* /*populations*/, auto* fx, auto* fy, auto* fz) {
+    using T = std::remove_pointer_t<decltype(fx)>;
+    for (std::size_t k = touched_.size(); k-- > 0;) {
+      const auto slot = static_cast<std::size_t>(touched_[k]);
+      fx[slot] = static_cast<T>(previous_[k][0]);
+      fy[slot] = static_cast<T>(previous_[k][1]);
+      fz[slot] = static_cast<T>(previous_[k][2]);
+    }
+    touched_.clear();
+    previous_.clear();
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      const auto& cell = *cells[c];
+      const auto& p = cell.positions();
+      const auto& f = cell.forces();
+      for (std::size_t n = 0; n < cell.node_count(); ++n) {
+        const PointStencil s = point_stencil(kernel_, fluid, p.at(n), n, c);
+        for (int i = 0; i < width; ++i) {
+          const int lx = s.local[0][static_cast<std::size_t>(i)];
+          if (lx < 0) {
+            continue;
+          }
+          for (int j = 0; j < width; ++j) {
+            const int ly = s.local[1][static_cast<std::size_t>(j)];
+            if (ly < 0) {
+              continue;
+            }
+            const double wxy = s.axes[0].weight[static_cast<std::size_t>(i)] *
+                               s.axes[1].weight[static_cast<std::size_t>(j)];
+            for (int k = 0; k < width; ++k) {
+              const int lz = s.local[2][static_cast<std::size_t>(k)];
+              const double w = wxy * s.axes[2].weight[static_cast<std::size_t>(k)] * to_lattice;
+              const auto slot = static_cast<std::size_t>(block.index(lx, ly, lz));
+              touched_.push_back(static_cast<std::int64_t>(slot));
+              previous_.push_back({static_cast<double>(fx[slot]), static_cast<double>(fy[slot]),
+                                   static_cast<double>(fz[slot])});
+              fx[slot] += static_cast<T>(w * f.x[n]);
+              fy[slot] += static_cast<T>(w * f.y[n]);
+              fz[slot] += static_cast<T>(w * f.z[n]);
+            }
+          }
+        }
+      }
+    }
+  });
+}
+
+interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid,
+                                               const membrane::Cell& cell) const {
+  const int width = support(kernel_);
+  const auto& block = fluid.block();
+  const Index count = block.padded_count();
+  const auto& solid = fluid.local_solid_mask();
+  const auto& n = block.interior();
+  const double to_physical = 1.0 / fluid.units().velocity_to_lattice();
+  const double force_to_lattice = fluid.units().force_density_to_lattice();
+  const auto& ext = fluid.units().parameters().ext_force_density;
+  const std::array<double, 3> uniform = {ext[0] * force_to_lattice, ext[1] * force_to_lattice,
+                                         ext[2] * force_to_lattice};
+  const auto& p = cell.positions();
+  std::vector<double> sums(3 * cell.node_count(), 0.0);
+  fluid.visit_fields([&](auto* populations, auto* fx, auto* fy, auto* fz) {
+    for (std::size_t node = 0; node < cell.node_count(); ++node) {
+      const PointStencil s = point_stencil(kernel_, fluid, p.at(node), node, 0);
+      for (int i = 0; i < width; ++i) {
+        const int lx = s.local[0][static_cast<std::size_t>(i)];
+        if (lx < 0) {
+          continue;
+        }
+        for (int j = 0; j < width; ++j) {
+          const int ly = s.local[1][static_cast<std::size_t>(j)];
+          if (ly < 0) {
+            continue;
+          }
+          for (int k = 0; k < width; ++k) {
+            const int lz = s.local[2][static_cast<std::size_t>(k)];
+            const auto interior = static_cast<std::size_t>((Index{lx} * n[1] + ly) * n[2] + lz);
+            if (solid[interior] != 0) {
+              continue; // solid nodes are at rest
+            }
+            const double w = s.axes[0].weight[static_cast<std::size_t>(i)] *
+                             s.axes[1].weight[static_cast<std::size_t>(j)] *
+                             s.axes[2].weight[static_cast<std::size_t>(k)];
+            const Index slot = block.index(lx, ly, lz);
+            const auto m = lb::node_moments(populations, count, slot);
+            const auto q = static_cast<std::size_t>(slot);
+            // Half-force corrected velocity (j + F/2) / rho.
+            const std::array<double, 3> force = {uniform[0] + static_cast<double>(fx[q]),
+                                                 uniform[1] + static_cast<double>(fy[q]),
+                                                 uniform[2] + static_cast<double>(fz[q])};
+            for (std::size_t axis = 0; axis < 3; ++axis) {
+              sums[3 * node + axis] +=
+                  w * (m.momentum[axis] + 0.5 * force[axis]) / m.density * to_physical;
+            }
+          }
+        }
+      }
+    }
+  });
+  parallel::sum_over_ranks_in_place(sums);
+  interactions::NodeArrays u(cell.node_count());
+  for (std::size_t node = 0; node < cell.node_count(); ++node) {
+    u.x[node] = sums[3 * node];
+    u.y[node] = sums[3 * node + 1];
+    u.z[node] = sums[3 * node + 2];
+  }
+  return u;
+}
+
+void Coupling::advect(lb::LBFluid& fluid,
+                      const std::vector<std::shared_ptr<membrane::Cell>>& cells) {
+  const double tau = fluid.units().parameters().tau;
+  for (const auto& cell : cells) {
+    const auto u = interpolate(fluid, *cell);
+    auto p = cell->positions();
+    for (std::size_t node = 0; node < p.size(); ++node) {
+      p.x[node] += u.x[node] * tau;
+      p.y[node] += u.y[node] * tau;
+      p.z[node] += u.z[node] * tau;
+    }
+    cell->set_positions(std::move(p));
+  }
+}
+
+} // namespace cortexflow::ibm

@@ -1,0 +1,46 @@
+#pragma once
+// Immersed-boundary coupling of cells to the LB fluid (Peskin 2002; DESIGN.md section 2):
+//  1. spread: every membrane node's force F goes to the lattice nodes of the kernel's support
+//     as the force density F phi(dx) phi(dy) phi(dz) / a^3, added to the fluid's force field for
+//     this LB step (the previous step's contributions are removed exactly first: the values
+//     they overwrote are restored, so a force field set by the user stays untouched);
+//  2. the LB step runs with that force (Guo forcing);
+//  3. interpolate: every node moves with u(X) = sum u_node phi phi phi, the half-force corrected
+//     fluid velocity after the step, X <- X + u tau (inertialess tracers, explicit Euler).
+// Periodic axes wrap; along non-periodic axes the support must stay inside the box (cells may
+// not touch walls). Under MPI every rank holds every cell (replicated mechanics, the same
+// arithmetic on every rank), spreads only into the lattice nodes it owns and contributes the
+// part of each interpolation sum that its nodes carry; the parts are summed over the ranks, so
+// a cell that straddles a block boundary moves as on one rank up to the order of that sum.
+
+#include "ibm/kernels.hpp"
+#include "lb/lb_fluid.hpp"
+#include "membrane/cell.hpp"
+
+#include <memory>
+#include <vector>
+
+namespace cortexflow::ibm {
+
+class Coupling {
+public:
+  explicit Coupling(Kernel kernel) : kernel_(kernel) {}
+  [[nodiscard]] Kernel kernel() const { return kernel_; }
+
+  /// Removes the previous spread and spreads the current forces of `cells`.
+  void spread(lb::LBFluid& fluid, const std::vector<std::shared_ptr<membrane::Cell>>& cells);
+  /// Velocities at the node positions of `cell` (physical units), one per node.
+  [[nodiscard]] interactions::NodeArrays interpolate(lb::LBFluid& fluid,
+                                                     const membrane::Cell& cell) const;
+  /// Interpolates and moves every node by u * tau.
+  void advect(lb::LBFluid& fluid, const std::vector<std::shared_ptr<membrane::Cell>>& cells);
+
+private:
+  Kernel kernel_;
+  /// Slots of the force field changed by the last spread and the values they held before, in
+  /// order; restored in reverse order.
+  std::vector<std::int64_t> touched_;
+  std::vector<std::array<double, 3>> previous_;
+};
+
+} // namespace cortexflow::ibm
