@@ -53,6 +53,21 @@ def build(case):
         mask = rng.random((12, 12, 9)) < 0.08
         lb.add_boundary_mask(mask)
         lb.velocity = rng.uniform(-0.01, 0.01, size=(12, 12, 9, 3))
+    elif case in ("capsule-2-point", "capsule-4-point"):
+        # A capsule that straddles the block boundaries (x = 8 for 2 ranks, x = 5, 10 for 3) in
+        # a sheared periodic flow, with elasticity, bending and volume conservation.
+        system = cf.System(box_l=[16, 12, 12], time_step=1.0)
+        lb = cf.LBFluid(kinematic_viscosity=1 / 6)
+        system.lb = lb
+        system.ibm_kernel = case.split("-", 1)[1]
+        y = (np.arange(12) + 0.5)[None, :, None]
+        force = np.zeros((16, 12, 12, 3))
+        force[..., 0] = 1e-4 * np.sin(2 * np.pi * y / 12) + 0 * force[..., 0]
+        lb.force_density = force
+        cell = system.cells.add(cf.meshes.icosphere(3.0, 2), position=(8.1, 6.2, 5.9))
+        cell.add(cf.interactions.NeoHookean(shear_modulus=2e-3))
+        cell.add(cf.interactions.HelfrichBending(bending_modulus=1e-3))
+        cell.add(cf.interactions.VolumeConservation(modulus=0.1))
     elif case == "unsplittable":
         # 2 x 1 nodes across x and y cannot be split into 3 blocks (z is never split).
         system = cf.System(box_l=[2, 1, 8], time_step=1.0)
@@ -83,11 +98,14 @@ def main():
                 file.write(f"{type(error).__name__}: {error}")
         return
     system, lb = build(case)
+    start = np.array([c.positions for c in system.cells]) if len(system.cells) else np.zeros(0)
     system.integrator.run(steps, progress=False)
     density, velocity, mask = lb.density, lb.velocity, lb.boundary_mask
     mass, momentum = lb.total_mass(), np.asarray(lb.total_momentum())
     if cf.mpi_rank() == 0:
-        np.savez(out, density=density, velocity=velocity, mask=mask, mass=mass,
+        cells = np.array([c.positions for c in system.cells]) if len(system.cells) else np.zeros(0)
+        np.savez(out, density=density, velocity=velocity, mask=mask, mass=mass, cells=cells,
+                 cells_start=start,
                  momentum=momentum, grid=np.asarray(lb.decomposition["grid"]),
                  fluid_nodes=lb.fluid_node_count, random_numbers=lb.random_numbers_drawn,
                  effects=np.asarray(system.effects()))

@@ -80,6 +80,22 @@ def test_ranks_give_the_populations_of_one_rank(single_rank, tmp_path, case, ran
     assert "lb_halo_exchange" not in list(reference["effects"])
 
 
+@pytest.mark.parametrize("case", ["capsule-2-point", "capsule-4-point"])
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_a_capsule_across_block_boundaries_moves_as_on_one_rank(single_rank, tmp_path, case, ranks):
+    reference = single_rank(case)
+    out = tmp_path / "parallel.npz"
+    run_scene(case, ranks, out)
+    parallel = np.load(out)
+    # Every rank holds the capsule; the interpolation sums are added over the ranks, in another
+    # order than on one rank: equal to round-off. Tolerance: 1e-12 of the displacement scale
+    # (the nodes move by 1e-2 .. 1e-1 in 60 steps; round-off in the sums is ~1e-16 per step).
+    moved = np.abs(reference["cells"] - reference["cells_start"]).max()
+    assert moved > 5e-2  # the capsule is carried and deformed by the flow
+    assert np.abs(reference["cells"] - parallel["cells"]).max() < 1e-12 * max(1.0, moved)
+    np.testing.assert_allclose(parallel["velocity"], reference["velocity"], rtol=0, atol=1e-14)
+
+
 def test_thermal_noise_draws_only_with_kT(single_rank):
     assert int(single_rank("periodic-thermal")["random_numbers"]) == 16 * STEPS * int(
         single_rank("periodic-thermal")["fluid_nodes"])
