@@ -55,3 +55,53 @@ class CellList:
 
     def __iter__(self):
         return iter(self._system._core.cells)
+
+
+def _second_moments(cell):
+    """Volume and second-moment tensor int (x - c)(x - c)^T dV of the enclosed volume, from
+    the tetrahedra joining the volume centroid c to each triangle (exact for the polyhedron)."""
+    mesh = cell.mesh
+    x = cell.positions - np.asarray(cell.centroid())
+    t = mesh.triangles
+    a, b, d = x[t[:, 0]], x[t[:, 1]], x[t[:, 2]]
+    v = np.einsum("ij,ij->i", a, np.cross(b, d)) / 6.0
+    # Tetrahedron (0, a, b, d): int x x^T dV = v/20 (sum_k x_k x_k^T + s s^T), s = a + b + d.
+    s = a + b + d
+    m = (np.einsum("i,ij,ik->jk", v, a, a) + np.einsum("i,ij,ik->jk", v, b, b)
+         + np.einsum("i,ij,ik->jk", v, d, d) + np.einsum("i,ij,ik->jk", v, s, s)) / 20.0
+    return v.sum(), m
+
+
+def taylor_deformation(cell, plane=None):
+    """Taylor deformation D = (L - B)/(L + B) of the inertia-equivalent ellipsoid (an
+    ellipsoid of semi-axes a_k has second moments V a_k^2 / 5): L and B its longest and shortest
+    semi-axes, or with ``plane=(i, j)`` those of its section in the coordinate plane (i, j), as
+    in shear-flow papers (plane=(0, 1) for flow along x, gradient along y). Also returns the
+    inclination angle of the longest axis in that plane (radians, from axis i) when a plane is
+    given: ``(D, angle)``."""
+    volume, m = _second_moments(cell)
+    if plane is None:
+        axes = np.sqrt(5.0 * np.linalg.eigvalsh(m) / volume)
+        return float((axes[-1] - axes[0]) / (axes[-1] + axes[0]))
+    i, j = plane
+    if {i, j} - {0, 1, 2} or i == j:
+        raise ValueError(f"Cell: taylor_deformation plane = {plane!r} is not allowed; allowed: two "
+                         "different axes out of 0, 1, 2")
+    sub = m[np.ix_([i, j], [i, j])]
+    values, vectors = np.linalg.eigh(sub)
+    axes = np.sqrt(5.0 * values / volume)
+    longest = vectors[:, 1]
+    angle = float(np.arctan2(longest[1], longest[0]))
+    angle = (angle + np.pi / 2) % np.pi - np.pi / 2
+    return float((axes[1] - axes[0]) / (axes[1] + axes[0])), angle
+
+
+def inertia_axes(cell):
+    """Semi-axes (ascending) and directions (columns) of the inertia-equivalent ellipsoid."""
+    volume, m = _second_moments(cell)
+    values, vectors = np.linalg.eigh(m)
+    return np.sqrt(5.0 * values / volume), vectors
+
+
+_core.Cell.taylor_deformation = taylor_deformation
+_core.Cell.inertia_axes = inertia_axes

@@ -36,3 +36,16 @@ def test_cell_meshes_sample(tmp_path):
         row = next(line for line in out.splitlines() if line.startswith(name))
         volume, exact = (float(v) for v in row.split()[2:4])
         assert abs(volume / exact - 1) < 0.02  # inscribed meshes at 642 vertices: < 1 %
+
+
+def test_capsule_in_shear_sample_runs_and_tank_treads_inclined(tmp_path):
+    # Smoke run at a small size (radius 3, strain 2). Qualitative physics only: a capsule in
+    # shear elongates (D > 0) with its long axis inclined between 0 and 45 degrees to the flow.
+    out = run_sample("capsule_in_shear.py", "--ca", "0.05", "--radius", "3", "--subdivisions", "2",
+                     "--strain", "2", "--plot", "D.png", cwd=tmp_path)
+    line = next(line for line in out.splitlines() if line.startswith("Ca = "))
+    d = float(re.search(r"steady D = ([0-9.]+)", line).group(1))
+    angle = float(re.search(r"inclination ([0-9.-]+) deg", line).group(1))
+    assert 0.02 < d < 0.5
+    assert 0 < angle < 45
+    assert (tmp_path / "D.png").exists()
