@@ -3,11 +3,16 @@
 Run with:  build/pycortexflow samples/capsule_in_shear.py [--ca 0.05] [--radius 5] [--plot D.png]
 
 A spherical capsule of radius a (lattice units) sits between two walls moving in opposite
-directions along x (shear rate g = 2 u_wall / H, gradient along y). Its membrane is neo-Hookean
-with G_s from the capillary number Ca = mu g a / G_s, with a little bending and volume
-conservation for robustness. Prints D(t) = (L - B)/(L + B) in the shear plane and its steady
-value; Ramanujan & Pozrikidis (JFM 361, 117 (1998)) give 0.150, 0.262, 0.385, 0.50 at
-Ca = 0.025, 0.05, 0.1, 0.2 (small-Ca limit 25/4 Ca).
+directions along x (shear rate g = 2 u_wall / H, gradient along y). Its membrane is neo-Hookean,
+optionally with a little bending and volume conservation. Prints D(t) = (L - B)/(L + B) in the
+shear plane and its steady value against Ramanujan & Pozrikidis (JFM 361, 117 (1998)): 0.150,
+0.262, 0.385, 0.50 at Ca = 0.025, 0.05, 0.1, 0.2.
+
+The capillary number here is that of Pozrikidis' neo-Hookean law, whose tensions are written
+with the modulus E_s = 3 G_s (tau = (E_s / 3)(...)): Ca = mu g a / E_s = mu g a / (3 G_s), and
+the small-deformation limit D = (25/4) Ca holds in that form. The simulations support this
+reading (doc/membranes.md: D depends on Ca alone, not on viscosity, radius, kernel or area
+modulus, and matches the table within the IBM resolution error only with E_s = 3 G_s).
 """
 
 import argparse
@@ -21,11 +26,13 @@ import cortexflow as cf
 REFERENCE = {0.025: 0.150, 0.05: 0.262, 0.1: 0.385, 0.2: 0.50}
 
 
-def run(ca=0.05, radius=5.0, box=None, subdivisions=3, wall_velocity=0.02, strain=10.0,
+def run(ca=0.05, radius=5.0, box=None, height=None, subdivisions=3, wall_velocity=0.02, strain=10.0,
         kernel="2-point", progress=False, samples=40, bending=True, volume=True, nu=1 / 6):
-    """Runs to the shear strain `strain` (g t) and returns (times, D values, angles)."""
+    """Runs to the shear strain `strain` (g t) and returns (times, D values, angles). `box`:
+    the periodic length along x and z (default 6 a); `height`: the wall distance along y
+    (default the same)."""
     size = box or int(round(6 * radius))
-    height = size  # walls at y = 1 and y = size - 1
+    height = height or size  # walls at y = 1 and y = height - 1
     system = cf.System(box_l=[size, height, size], time_step=1.0)
     # nu: lattice kinematic viscosity (relaxation time 3 nu + 1/2)
     lb = cf.LBFluid(kinematic_viscosity=nu, density=1.0)
@@ -40,8 +47,9 @@ def run(ca=0.05, radius=5.0, box=None, subdivisions=3, wall_velocity=0.02, strai
     lb.velocity = velocity
     system.ibm_kernel = kernel
     mu = nu * 1.0
-    shear_modulus = mu * shear_rate * radius / ca
-    cell = system.cells.add(cf.meshes.icosphere(radius, subdivisions), position=(size / 2, height / 2, size / 2))
+    shear_modulus = mu * shear_rate * radius / (3.0 * ca)  # Ca = mu g a / E_s, E_s = 3 G_s
+    cell = system.cells.add(cf.meshes.icosphere(radius, subdivisions),
+                            position=(size / 2, height / 2, size / 2))
     cell.add(cf.interactions.NeoHookean(shear_modulus=shear_modulus))
     # Bending small against shear (kappa / (G_s a^2) = 1e-3) and volume conservation.
     if bending:
