@@ -110,11 +110,19 @@ private:
   template <bool with_forces>
   double juelicher(const membrane::Mesh& mesh, const NodeArrays& p, NodeArrays* f) const {
     const auto n = static_cast<std::size_t>(mesh.vertex_count());
-    std::vector<double> m(n, 0.0);
-    std::vector<double> area(n, 0.0);
+    // Scratch buffers kept between calls (no allocation per step); the angles of the first
+    // pass are reused by the force pass.
+    auto& m = scratch_m_;
+    auto& area = scratch_area_;
+    auto& angles = scratch_angles_;
+    m.assign(n, 0.0);
+    area.assign(n, 0.0);
     const auto& flaps = mesh.dihedrals();
-    for (const auto& flap : flaps) {
-      const DihedralAngle angle = flap_angle(mesh, p, flap);
+    angles.resize(flaps.size());
+    for (std::size_t e = 0; e < flaps.size(); ++e) {
+      const auto& flap = flaps[e];
+      angles[e] = flap_angle(mesh, p, flap);
+      const DihedralAngle& angle = angles[e];
       const double contribution = 0.25 * angle.edge_length * angle.theta;
       m[static_cast<std::size_t>(flap[1])] += contribution;
       m[static_cast<std::size_t>(flap[2])] += contribution;
@@ -129,8 +137,10 @@ private:
       }
     }
     double total = 0.0;
-    std::vector<double> alpha(with_forces ? n : 0);
-    std::vector<double> beta(with_forces ? n : 0);
+    auto& alpha = scratch_alpha_;
+    auto& beta = scratch_beta_;
+    alpha.resize(with_forces ? n : 0);
+    beta.resize(with_forces ? n : 0);
     for (std::size_t i = 0; i < n; ++i) {
       const double h = m[i] / area[i];
       total += 2.0 * kappa_ * area[i] * (h - h0_) * (h - h0_);
@@ -141,8 +151,9 @@ private:
       }
     }
     if constexpr (with_forces) {
-      for (const auto& flap : flaps) {
-        const DihedralAngle angle = flap_angle(mesh, p, flap);
+      for (std::size_t e = 0; e < flaps.size(); ++e) {
+        const auto& flap = flaps[e];
+        const DihedralAngle& angle = angles[e];
         const double w = 0.25 * (alpha[static_cast<std::size_t>(flap[1])] +
                                  alpha[static_cast<std::size_t>(flap[2])]);
         // d(l theta) = theta dl + l dtheta, dl/db = E/|E| = -dl/da.
@@ -150,9 +161,9 @@ private:
           add(*f, flap[v], angle.dc[v], -w * angle.edge_length);
         }
         const Vec3 a = node(p, flap[1]);
-        const Vec3 e = sub(image_near(mesh, p, flap[2], a), a);
-        const Vec3 unit = {e[0] / angle.edge_length, e[1] / angle.edge_length,
-                           e[2] / angle.edge_length};
+        const Vec3 edge = sub(image_near(mesh, p, flap[2], a), a);
+        const Vec3 unit = {edge[0] / angle.edge_length, edge[1] / angle.edge_length,
+                           edge[2] / angle.edge_length};
         add(*f, flap[2], unit, -w * angle.theta);
         add(*f, flap[1], unit, w * angle.theta);
       }
@@ -181,6 +192,10 @@ private:
   double h0_;
   BendingMethod method_;
   std::vector<double> theta0_;
+  // Per-call scratch of the Juelicher energy (an interaction belongs to one cell, and a cell's
+  // forces are computed by one thread).
+  mutable std::vector<double> scratch_m_, scratch_area_, scratch_alpha_, scratch_beta_;
+  mutable std::vector<DihedralAngle> scratch_angles_;
 };
 
 } // namespace

@@ -60,14 +60,38 @@ void VolumeConservation::prepare(const membrane::Mesh& mesh, const NodeArrays& r
   volume0_ = mesh.volume(reference.to_vertices());
 }
 
+double enclosed_volume(const membrane::Mesh& mesh, const NodeArrays& p) {
+  // Mesh::volume's formula on the node arrays directly (no copy into vertices).
+  const auto& period = mesh.period();
+  const double kx = period[0] > 0.0 ? 0.0 : 1.0;
+  const double ky = period[1] > 0.0 ? 0.0 : 1.0;
+  const double kz = period[2] > 0.0 ? 0.0 : 1.0;
+  double sum = 0.0;
+  for (const auto& tri : mesh.triangles()) {
+    const auto i = static_cast<std::size_t>(tri[0]);
+    const auto j = static_cast<std::size_t>(tri[1]);
+    const auto k = static_cast<std::size_t>(tri[2]);
+    const double ax = membrane::minimum_image(p.x[j] - p.x[i], period[0]);
+    const double ay = membrane::minimum_image(p.y[j] - p.y[i], period[1]);
+    const double az = membrane::minimum_image(p.z[j] - p.z[i], period[2]);
+    const double bx = membrane::minimum_image(p.x[k] - p.x[i], period[0]);
+    const double by = membrane::minimum_image(p.y[k] - p.y[i], period[1]);
+    const double bz = membrane::minimum_image(p.z[k] - p.z[i], period[2]);
+    sum += kx * (p.x[i] + (ax + bx) / 3.0) * (ay * bz - az * by) +
+           ky * (p.y[i] + (ay + by) / 3.0) * (az * bx - ax * bz) +
+           kz * (p.z[i] + (az + bz) / 3.0) * (ax * by - ay * bx);
+  }
+  return sum / (2.0 * (kx + ky + kz));
+}
+
 double VolumeConservation::energy(const membrane::Mesh& mesh, const NodeArrays& positions) const {
-  const double dv = mesh.volume(positions.to_vertices()) - volume0_;
+  const double dv = enclosed_volume(mesh, positions) - volume0_;
   return 0.5 * modulus_ * dv * dv / volume0_;
 }
 
 double VolumeConservation::add_forces(const membrane::Mesh& mesh, const NodeArrays& positions,
                                       NodeArrays& forces) const {
-  const double dv = mesh.volume(positions.to_vertices()) - volume0_;
+  const double dv = enclosed_volume(mesh, positions) - volume0_;
   add_volume_gradient(mesh, positions, -modulus_ * dv / volume0_, forces);
   return 0.5 * modulus_ * dv * dv / volume0_;
 }

@@ -29,6 +29,9 @@ private:
   double volume0_ = 0.0;
 };
 
+/// The enclosed volume of `positions` (Mesh::volume on node arrays).
+[[nodiscard]] double enclosed_volume(const membrane::Mesh& mesh, const NodeArrays& positions);
+
 /// The gradient dV/dx_i of the enclosed volume (same conventions as Mesh::volume).
 void add_volume_gradient(const membrane::Mesh& mesh, const NodeArrays& positions, double scale,
                          NodeArrays& out);
