@@ -12,13 +12,6 @@ using lb::Index;
 
 namespace {
 
-/// The support of the kernel around one membrane node: per axis the first global node and the
-/// weights; -1 marks a node of the support that this rank does not own.
-struct PointStencil {
-  std::array<AxisStencil, 3> axes;
-  std::array<std::array<int, 4>, 3> local{}; ///< local interior coordinate, or -1
-};
-
 PointStencil point_stencil(Kernel kernel, const lb::LBFluid& fluid, const membrane::Vertex& x,
                            std::size_t node, std::size_t cell) {
   const auto& block = fluid.block();
@@ -60,6 +53,7 @@ void Coupling::spread(lb::LBFluid& fluid,
   const double to_lattice = fluid.units().force_density_to_lattice() / (a * a * a);
   const int width = support(kernel_);
   const auto& block = fluid.block();
+  stencils_valid_ = true;
   fluid.visit_fields([&](auto* /*populations*/, auto* fx, auto* fy, auto* fz) {
     using T = std::remove_pointer_t<decltype(fx)>;
     for (std::size_t k = touched_.size(); k-- > 0;) {
@@ -70,12 +64,15 @@ void Coupling::spread(lb::LBFluid& fluid,
     }
     touched_.clear();
     previous_.clear();
+    stencils_.resize(cells.size());
     for (std::size_t c = 0; c < cells.size(); ++c) {
       const auto& cell = *cells[c];
       const auto& p = cell.positions();
       const auto& f = cell.forces();
+      stencils_[c].resize(cell.node_count());
       for (std::size_t n = 0; n < cell.node_count(); ++n) {
-        const PointStencil s = point_stencil(kernel_, fluid, p.at(n), n, c);
+        stencils_[c][n] = point_stencil(kernel_, fluid, p.at(n), n, c);
+        const PointStencil& s = stencils_[c][n];
         for (int i = 0; i < width; ++i) {
           const int lx = s.local[0][static_cast<std::size_t>(i)];
           if (lx < 0) {
@@ -108,6 +105,16 @@ void Coupling::spread(lb::LBFluid& fluid,
 
 interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid,
                                                const membrane::Cell& cell) const {
+  std::vector<PointStencil> stencils(cell.node_count());
+  const auto& p = cell.positions();
+  for (std::size_t node = 0; node < cell.node_count(); ++node) {
+    stencils[node] = point_stencil(kernel_, fluid, p.at(node), node, 0);
+  }
+  return interpolate(fluid, cell, stencils);
+}
+
+interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid, const membrane::Cell& cell,
+                                               const std::vector<PointStencil>& stencils) const {
   const int width = support(kernel_);
   const auto& block = fluid.block();
   const Index count = block.padded_count();
@@ -118,11 +125,10 @@ interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid,
   const auto& ext = fluid.units().parameters().ext_force_density;
   const std::array<double, 3> uniform = {ext[0] * force_to_lattice, ext[1] * force_to_lattice,
                                          ext[2] * force_to_lattice};
-  const auto& p = cell.positions();
   std::vector<double> sums(3 * cell.node_count(), 0.0);
   fluid.visit_fields([&](auto* populations, auto* fx, auto* fy, auto* fz) {
     for (std::size_t node = 0; node < cell.node_count(); ++node) {
-      const PointStencil s = point_stencil(kernel_, fluid, p.at(node), node, 0);
+      const PointStencil& s = stencils[node];
       for (int i = 0; i < width; ++i) {
         const int lx = s.local[0][static_cast<std::size_t>(i)];
         if (lx < 0) {
@@ -171,8 +177,12 @@ interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid,
 void Coupling::advect(lb::LBFluid& fluid,
                       const std::vector<std::shared_ptr<membrane::Cell>>& cells) {
   const double tau = fluid.units().parameters().tau;
-  for (const auto& cell : cells) {
-    const auto u = interpolate(fluid, *cell);
+  const bool cached = stencils_valid_ && stencils_.size() == cells.size();
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const auto& cell = cells[c];
+    const auto u = cached && stencils_[c].size() == cell->node_count()
+                       ? interpolate(fluid, *cell, stencils_[c])
+                       : interpolate(fluid, *cell);
     auto p = cell->positions();
     for (std::size_t node = 0; node < p.size(); ++node) {
       p.x[node] += u.x[node] * tau;
@@ -181,6 +191,7 @@ void Coupling::advect(lb::LBFluid& fluid,
     }
     cell->set_positions(std::move(p));
   }
+  stencils_valid_ = false;
 }
 
 } // namespace cortexflow::ibm

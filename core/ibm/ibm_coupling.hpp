@@ -22,6 +22,14 @@
 
 namespace cortexflow::ibm {
 
+/// The support of the kernel around one membrane node: per axis the first global node and the
+/// weights; local[a][k] is the node's local interior coordinate, or -1 where this rank does not
+/// own it.
+struct PointStencil {
+  std::array<AxisStencil, 3> axes;
+  std::array<std::array<int, 4>, 3> local{};
+};
+
 class Coupling {
 public:
   explicit Coupling(Kernel kernel) : kernel_(kernel) {}
@@ -36,7 +44,15 @@ public:
   void advect(lb::LBFluid& fluid, const std::vector<std::shared_ptr<membrane::Cell>>& cells);
 
 private:
+  [[nodiscard]] interactions::NodeArrays
+  interpolate(lb::LBFluid& fluid, const membrane::Cell& cell,
+              const std::vector<PointStencil>& stencils) const;
+
   Kernel kernel_;
+  /// Stencils of every node of every cell at the last spread: the nodes do not move between
+  /// spreading and interpolation within a step, so advect reuses them.
+  std::vector<std::vector<PointStencil>> stencils_;
+  bool stencils_valid_ = false;
   /// Slots of the force field changed by the last spread and the values they held before, in
   /// order; restored in reverse order.
   std::vector<std::int64_t> touched_;
