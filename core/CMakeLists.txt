@@ -4,6 +4,7 @@ add_library(cortexflow_core STATIC
   geometry/box.cpp
   geometry/shapes.cpp
   ibm/ibm_coupling.cpp
+  integrators/fire_relaxation.cpp
   interactions/area_conservation.cpp
   interactions/helfrich_bending.cpp
   interactions/triangle_elasticity.cpp

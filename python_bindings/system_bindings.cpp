@@ -2,6 +2,7 @@
 
 #include "bindings.hpp"
 
+#include "integrators/fire_relaxation.hpp"
 #include "interactions/interaction.hpp"
 #include "membrane/cell.hpp"
 
@@ -80,6 +81,13 @@ void bind_system(py::module_& module) {
             }
           },
           "Immersed-boundary kernel: '2-point' (trilinear, default), '3-point', '4-point'.")
+      .def(
+          "_relax",
+          [](system::System& s, std::int64_t max_steps, double force_tolerance) {
+            const auto r = integrators::fire_relax(s.cells(), max_steps, force_tolerance);
+            return py::make_tuple(r.converged, r.steps, r.max_force);
+          },
+          py::arg("max_steps"), py::arg("force_tolerance"))
       .def("_spread_cell_forces", &system::System::spread_cell_forces)
       .def("_fluid_velocity_at",
            [](system::System& s, const membrane::Cell& cell) {

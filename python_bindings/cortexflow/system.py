@@ -76,6 +76,17 @@ class Integrator:
             if message and _core.mpi_rank() == 0:
                 warnings.warn(message, RuntimeWarning, stacklevel=3)
 
+    def relax(self, max_steps=100000, force_tolerance=1e-6):
+        """Minimises the energy of the cells without a fluid (FIRE, Bitzek et al. 2006) until
+        the largest node force is below ``force_tolerance``; external forces from
+        ``cell.add_force`` stay on, so this finds stretched equilibria too. Returns whether it
+        converged within ``max_steps``; ``last_relaxation`` holds (converged, steps, max force)."""
+        if isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral) or max_steps < 1:
+            raise ValueError(f"integrator.relax: max_steps = {max_steps!r} is not allowed; allowed: an integer >= 1")
+        converged, steps, max_force = self._system._core._relax(int(max_steps), float(force_tolerance))
+        self.last_relaxation = (converged, steps, max_force)
+        return converged
+
     def run_until_steady(self, tolerance=1e-10, check_every=100, max_steps=1_000_000, progress=None):
         """Runs until the LB velocity changes by less than ``tolerance`` (relative to its
         largest magnitude) over ``check_every`` steps; returns the steps taken. ``progress``

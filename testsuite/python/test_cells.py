@@ -176,3 +176,46 @@ def test_bad_cells_and_interactions_are_value_errors():
         cell.add_force([1000], (0, 0, 1))
     with pytest.raises(ValueError, match="positions"):
         cell.positions = np.zeros((3, 3))
+
+
+def test_relax_returns_a_perturbed_capsule_to_its_reference_shape():
+    system = cf.System(box_l=[30, 30, 30], time_step=1.0)
+    cell = system.cells.add(cf.meshes.icosphere(5.0, 2), position=(15, 15, 15))
+    cell.add(cf.interactions.NeoHookean(shear_modulus=1.0))
+    cell.add(cf.interactions.VolumeConservation(modulus=1.0))
+    rng = np.random.default_rng(0)
+    # Displacements of 5 % of the edge length: no vertex is pushed through the surface (an
+    # in-plane law alone has other minima then, e.g. an inverted vertex).
+    cell.positions = cell.positions + rng.normal(scale=0.08, size=cell.positions.shape)
+    assert system.integrator.relax(max_steps=50000, force_tolerance=1e-9)
+    converged, steps, max_force = system.integrator.last_relaxation
+    assert converged and max_force < 1e-9 and steps > 10
+    # The stress-free shape is the minimum: zero energy, and the reference up to a rigid motion
+    # (same edge lengths). Force tolerance 1e-9 against G_s = 1: residual strain ~ 1e-9.
+    assert cell.energy() < 1e-12
+    mesh = cell.mesh
+    p, r = cell.positions, cell.reference_positions
+    e = mesh.edges
+    np.testing.assert_allclose(np.linalg.norm(p[e[:, 0]] - p[e[:, 1]], axis=1),
+                               np.linalg.norm(r[e[:, 0]] - r[e[:, 1]], axis=1), rtol=1e-6)
+
+
+def test_relax_finds_a_stretched_equilibrium_and_reports_failure():
+    system = cf.System(box_l=[30, 30, 30], time_step=1.0)
+    cell = system.cells.add(cf.meshes.icosphere(5.0, 2), position=(15, 15, 15))
+    cell.add(cf.interactions.Skalak(shear_modulus=1.0, area_dilation=1.0))
+    cell.add(cf.interactions.HelfrichBending(bending_modulus=0.05))
+    x = cell.positions[:, 0]
+    right = np.flatnonzero(x > x.max() - 0.5)
+    left = np.flatnonzero(x < x.min() + 0.5)
+    cell.add_force(right.tolist(), (0.5 / len(right), 0.0, 0.0))
+    cell.add_force(left.tolist(), (-0.5 / len(left), 0.0, 0.0))
+    assert not system.integrator.relax(max_steps=5, force_tolerance=1e-9)  # too few steps
+    assert system.integrator.relax(max_steps=100000, force_tolerance=1e-8)
+    axes, directions = cell.inertia_axes()
+    assert abs(directions[0, 2]) > 0.99  # the longest axis lies along the pull
+    assert axes[2] > 5.0 > axes[0]
+    with pytest.raises(ValueError, match="max_steps"):
+        system.integrator.relax(max_steps=0)
+    with pytest.raises(ValueError, match="force_tolerance"):
+        system.integrator.relax(force_tolerance=-1.0)
