@@ -4,6 +4,7 @@
 #include "parallel/reductions.hpp"
 #include "utils/errors.hpp"
 
+#include <cmath>
 #include <sstream>
 
 namespace cortexflow::ibm {
@@ -174,15 +175,31 @@ interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid, const membran
   return u;
 }
 
-void Coupling::advect(lb::LBFluid& fluid,
-                      const std::vector<std::shared_ptr<membrane::Cell>>& cells) {
+void Coupling::advect(lb::LBFluid& fluid, const std::vector<std::shared_ptr<membrane::Cell>>& cells,
+                      std::int64_t step) {
   const double tau = fluid.units().parameters().tau;
+  const double agrid = fluid.units().parameters().agrid;
   const bool cached = stencils_valid_ && stencils_.size() == cells.size();
   for (std::size_t c = 0; c < cells.size(); ++c) {
     const auto& cell = cells[c];
     const auto u = cached && stencils_[c].size() == cell->node_count()
                        ? interpolate(fluid, *cell, stencils_[c])
                        : interpolate(fluid, *cell);
+    // A node that would move by half a lattice spacing or more in one step (or by a non-finite
+    // amount) leaves the regime in which the kernel's interpolation means anything: stop with
+    // the cell, the node and the step, before the positions change (the last state is kept).
+    for (std::size_t node = 0; node < u.size(); ++node) {
+      const double move =
+          tau * std::sqrt(u.x[node] * u.x[node] + u.y[node] * u.y[node] + u.z[node] * u.z[node]);
+      if (!(move < 0.5 * agrid)) {
+        std::ostringstream message;
+        message << "IBM: node " << node << " of cell " << c << " would move by " << move
+                << " (>= half a lattice spacing, " << 0.5 * agrid << ") in step " << step
+                << "; the membrane is too stiff or the flow too fast for the time step: lower "
+                   "the moduli or the velocity, or refine tau";
+        throw SimulationError(message.str());
+      }
+    }
     auto p = cell->positions();
     for (std::size_t node = 0; node < p.size(); ++node) {
       p.x[node] += u.x[node] * tau;

@@ -40,8 +40,10 @@ public:
   /// Velocities at the node positions of `cell` (physical units), one per node.
   [[nodiscard]] interactions::NodeArrays interpolate(lb::LBFluid& fluid,
                                                      const membrane::Cell& cell) const;
-  /// Interpolates and moves every node by u * tau.
-  void advect(lb::LBFluid& fluid, const std::vector<std::shared_ptr<membrane::Cell>>& cells);
+  /// Interpolates and moves every node by u * tau; SimulationError (cell, node, step) if a
+  /// node would move by half a lattice spacing or more.
+  void advect(lb::LBFluid& fluid, const std::vector<std::shared_ptr<membrane::Cell>>& cells,
+              std::int64_t step);
 
 private:
   [[nodiscard]] interactions::NodeArrays

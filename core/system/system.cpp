@@ -115,9 +115,10 @@ void System::rebuild_pipeline_if_needed() {
           {"lb_bounce_back", [fluid](std::int64_t) { fluid->apply_bounce_back(); }, period});
     }
     if (coupled) {
-      pipeline_.push_back({"ibm_advect",
-                           [this, fluid](std::int64_t) { coupling_.advect(*fluid, cells_); },
-                           period});
+      pipeline_.push_back(
+          {"ibm_advect",
+           [this, fluid](std::int64_t step) { coupling_.advect(*fluid, cells_, step + 1); },
+           period});
     }
     // The stability check reads the whole lattice once, so it runs every
     // stability_check_interval steps (1 % of a step's cost), at the end of the interval.

@@ -74,3 +74,32 @@ def test_nan_in_the_fluid_stops_at_the_next_check_with_the_location():
     lb.force_density = field
     with pytest.raises(RuntimeError, match=r"by step 100: non-finite or non-positive density at node"):
         system.integrator.run(100)
+
+
+def test_a_membrane_node_that_moves_half_a_lattice_spacing_stops_the_run_with_cell_node_and_step():
+    # A very stiff capsule squeezed to 80 % of its size: the restoring force drives the nodes
+    # faster than half a lattice spacing per step. The run must stop before moving them, naming
+    # the cell, the node and the step, and leave the last positions in place.
+    system = cf.System(box_l=[24, 24, 24], time_step=1.0)
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6)
+    cell = system.cells.add(cf.meshes.icosphere(6.0, 2), position=(12, 12, 12))
+    cell.add(cf.interactions.NeoHookean(shear_modulus=50.0))
+    cell.positions = 12 + (cell.positions - 12) * 0.8
+    before = cell.positions
+    with pytest.raises(RuntimeError, match=r"IBM: node \d+ of cell 0 would move by .* in step 1"):
+        system.integrator.run(10)
+    np.testing.assert_array_equal(cell.positions, before)
+
+
+def test_a_soft_capsule_in_the_same_setting_runs():
+    # The same squeeze with a modulus 1000 times smaller relaxes smoothly (the error above is
+    # the time-step limit of the explicit coupling, not a false alarm).
+    system = cf.System(box_l=[24, 24, 24], time_step=1.0)
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6)
+    cell = system.cells.add(cf.meshes.icosphere(6.0, 2), position=(12, 12, 12))
+    cell.add(cf.interactions.NeoHookean(shear_modulus=0.05))
+    cell.positions = 12 + (cell.positions - 12) * 0.8
+    squeezed = cell.volume()
+    system.integrator.run(200)
+    assert np.all(np.isfinite(cell.positions))
+    assert cell.volume() > 1.1 * squeezed  # it re-expands (measured: by 13 % in 200 steps)
