@@ -49,3 +49,14 @@ def test_capsule_in_shear_sample_runs_and_tank_treads_inclined(tmp_path):
     assert 0.02 < d < 0.5
     assert 0 < angle < 45
     assert (tmp_path / "D.png").exists()
+
+
+def test_rbc_stretching_sample_prints_the_table_and_plots(tmp_path):
+    out = run_sample("rbc_stretching.py", "--subdivisions", "2", "--forces", "0", "38.4",
+                     "--plot", "stretch.png", cwd=tmp_path)
+    rows = [line for line in out.splitlines() if line.startswith("| 0.0") or line.startswith("| 38.4")]
+    assert len(rows) == 2
+    axial_0 = float(rows[0].split("|")[2])
+    axial_38 = float(rows[1].split("|")[2])
+    assert axial_38 > axial_0 + 1.0  # pulling lengthens the cell
+    assert (tmp_path / "stretch.png").exists()
