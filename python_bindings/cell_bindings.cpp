@@ -146,6 +146,9 @@ void bind_cells(py::module_& module) {
             return out;
           },
           "Energy per interaction of the last force computation (dict).")
+      .def("sharpest_fold", &Cell::sharpest_fold,
+           "(edge, angle): the edge whose triangles fold furthest and the angle between their "
+           "normals (radians, 0 flat).")
       .def("volume", &Cell::volume)
       .def("area", &Cell::area)
       .def("centroid", &Cell::centroid);

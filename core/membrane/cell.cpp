@@ -2,6 +2,7 @@
 
 #include "utils/errors.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace cortexflow::membrane {
@@ -85,6 +86,36 @@ void Cell::compute_forces() {
     forces_.y[node] += external_forces_[k][1];
     forces_.z[node] += external_forces_[k][2];
   }
+}
+
+std::pair<int, double> Cell::sharpest_fold() const {
+  const auto positions = positions_.to_vertices();
+  const auto& triangles = mesh_->triangles();
+  std::vector<Vertex> normals(triangles.size());
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const auto& tri = triangles[t];
+    const Vertex a = mesh_->edge_vector(positions, tri[0], tri[1]);
+    const Vertex b = mesh_->edge_vector(positions, tri[0], tri[2]);
+    Vertex n = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+    const double length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (double& c : n) {
+      c /= length;
+    }
+    normals[t] = n;
+  }
+  int worst = -1;
+  double smallest_cos = 2.0;
+  const auto& sides = mesh_->edge_triangles();
+  for (std::size_t e = 0; e < sides.size(); ++e) {
+    const Vertex& n1 = normals[static_cast<std::size_t>(sides[e][0])];
+    const Vertex& n2 = normals[static_cast<std::size_t>(sides[e][1])];
+    const double c = n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2];
+    if (!(c >= smallest_cos)) { // also catches NaN
+      smallest_cos = c;
+      worst = static_cast<int>(e);
+    }
+  }
+  return {worst, std::acos(std::clamp(smallest_cos, -1.0, 1.0))};
 }
 
 double Cell::energy() const {

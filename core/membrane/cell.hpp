@@ -49,6 +49,10 @@ public:
   }
   [[nodiscard]] double energy() const;
 
+  /// The edge whose two triangles fold furthest against each other, and the angle between
+  /// their normals (radians, 0 flat, pi folded flat onto each other).
+  [[nodiscard]] std::pair<int, double> sharpest_fold() const;
+
   [[nodiscard]] double volume() const { return mesh_->volume(positions_.to_vertices()); }
   [[nodiscard]] double area() const { return mesh_->area(positions_.to_vertices()); }
   [[nodiscard]] Vertex centroid() const { return mesh_->centroid(positions_.to_vertices()); }

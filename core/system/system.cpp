@@ -3,6 +3,9 @@
 #include "parallel/communicator.hpp"
 #include "utils/errors.hpp"
 
+#include <numbers>
+#include <sstream>
+
 namespace cortexflow::system {
 
 namespace {
@@ -73,6 +76,25 @@ interactions::NodeArrays System::fluid_velocity_at(const membrane::Cell& cell) {
   return coupling_.interpolate(*lb_, cell);
 }
 
+void System::check_membranes(std::int64_t step) const {
+  constexpr double fold_limit = 5.0 * std::numbers::pi / 6.0;
+  for (std::size_t c = 0; c < cells_.size(); ++c) {
+    const auto [edge, angle] = cells_[c]->sharpest_fold();
+    if (edge >= 0 && !(angle < fold_limit)) {
+      const auto& mesh = cells_[c]->mesh();
+      const auto [a, b] = mesh.edges()[static_cast<std::size_t>(edge)];
+      const auto [left, right] = mesh.edge_triangles()[static_cast<std::size_t>(edge)];
+      std::ostringstream message;
+      message << "membrane: cell " << c << " folds by " << angle * 180.0 / std::numbers::pi
+              << " degrees (> 150) across the edge of nodes " << a << " and " << b << " (triangles "
+              << left << " and " << right << ") by step " << step
+              << ": a triangle is about to invert; stiffen the membrane (bending) or slow the "
+                 "flow";
+      throw SimulationError(message.str());
+    }
+  }
+}
+
 void System::compute_forces() {
   for (const auto& cell : cells_) {
     cell->compute_forces();
@@ -119,6 +141,13 @@ void System::rebuild_pipeline_if_needed() {
           {"ibm_advect",
            [this, fluid](std::int64_t step) { coupling_.advect(*fluid, cells_, step + 1); },
            period});
+    }
+    if (coupled) {
+      // Membranes: a fold sharper than 150 degrees between two triangles means the mesh is
+      // about to invert (a node pushed through the surface); stop before it does.
+      pipeline_.push_back({"membrane_check",
+                           [this](std::int64_t step) { check_membranes(step + 1); },
+                           stability_check_interval, stability_check_interval - 1});
     }
     // The stability check reads the whole lattice once, so it runs every
     // stability_check_interval steps (1 % of a step's cost), at the end of the interval.

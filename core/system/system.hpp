@@ -50,6 +50,8 @@ public:
   [[nodiscard]] const std::vector<std::shared_ptr<membrane::Cell>>& cells() const { return cells_; }
   /// Evaluates the forces of every cell at its current positions, moving nothing.
   void compute_forces();
+  /// SimulationError (cell, edge, step) if a membrane folds by more than 150 degrees.
+  void check_membranes(std::int64_t step) const;
   /// The immersed-boundary kernel that couples cells to the fluid (default two_point).
   void set_ibm_kernel(ibm::Kernel kernel);
   [[nodiscard]] ibm::Kernel ibm_kernel() const { return coupling_.kernel(); }

@@ -103,3 +103,23 @@ def test_a_soft_capsule_in_the_same_setting_runs():
     system.integrator.run(200)
     assert np.all(np.isfinite(cell.positions))
     assert cell.volume() > 1.1 * squeezed  # it re-expands (measured: by 13 % in 200 steps)
+
+
+def test_a_membrane_about_to_invert_stops_the_run_with_cell_edge_and_step():
+    # One node moved past its neighbour along the surface: the triangles between them flip
+    # over (173 degrees against their neighbours). The check (every 100 steps) stops the run
+    # and names the fold; the intact mesh folds by 11 degrees at most.
+    system = cf.System(box_l=[24, 24, 24], time_step=1.0)
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6)
+    mesh = cf.meshes.icosphere(6.0, 2)
+    cell = system.cells.add(mesh, position=(12, 12, 12))
+    cell.add(cf.interactions.NeoHookean(shear_modulus=1e-4))
+    assert np.degrees(cell.sharpest_fold()[1]) < 15
+    p = cell.positions
+    neighbour = mesh.one_ring(0)[0]
+    p[0] = p[0] + 2.0 * (p[neighbour] - p[0])
+    cell.positions = p
+    with pytest.raises(RuntimeError, match=r"membrane: cell 0 folds by [0-9.]+ degrees \(> 150\) "
+                                           r"across the edge of nodes \d+ and \d+ .* by step 100"):
+        system.integrator.run(300)
+    assert "membrane_check" in system.effects()
