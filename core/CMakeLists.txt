@@ -7,6 +7,7 @@ add_library(cortexflow_core STATIC
   integrators/fire_relaxation.cpp
   interactions/area_conservation.cpp
   interactions/helfrich_bending.cpp
+  interactions/soft_repulsion.cpp
   interactions/triangle_elasticity.cpp
   interactions/volume_conservation.cpp
   lb/halo_exchange.cpp

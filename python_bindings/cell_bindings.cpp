@@ -7,6 +7,7 @@
 #include "interactions/helfrich_bending.hpp"
 #include "interactions/neo_hookean.hpp"
 #include "interactions/skalak.hpp"
+#include "interactions/soft_repulsion.hpp"
 #include "interactions/volume_conservation.hpp"
 #include "membrane/cell.hpp"
 #include "utils/errors.hpp"
@@ -100,6 +101,19 @@ void bind_cells(py::module_& module) {
       },
       py::kw_only(), py::arg("modulus"),
       "Penalty (modulus / 2) (V - V0)^2 / V0 on the enclosed volume.");
+
+  py::class_<interactions::SoftRepulsion, std::shared_ptr<interactions::SoftRepulsion>>(
+      sub, "SoftRepulsion",
+      "U = strength (1 - r / cutoff)^2 for r < cutoff between nodes of different cells and "
+      "between nodes and boundary shapes (system.repulsion = ...).")
+      .def(py::init<double, double>(), py::kw_only(), py::arg("strength"), py::arg("cutoff"))
+      .def_property_readonly("strength", &interactions::SoftRepulsion::strength)
+      .def_property_readonly("cutoff", &interactions::SoftRepulsion::cutoff)
+      .def_property_readonly("pairs_examined", &interactions::SoftRepulsion::pairs_examined)
+      .def("__repr__", [](const interactions::SoftRepulsion& r) {
+        return "SoftRepulsion(strength=" + std::to_string(r.strength()) +
+               ", cutoff=" + std::to_string(r.cutoff()) + ")";
+      });
 
   py::class_<Cell, std::shared_ptr<Cell>>(module, "Cell", "A membrane in the system.")
       .def_property_readonly("mesh", &Cell::mesh_pointer)

@@ -88,6 +88,11 @@ void bind_system(py::module_& module) {
             return py::make_tuple(r.converged, r.steps, r.max_force);
           },
           py::arg("max_steps"), py::arg("force_tolerance"))
+      .def_property("repulsion", &system::System::repulsion,
+                    [](system::System& s, std::shared_ptr<const interactions::SoftRepulsion> r) {
+                      s.set_repulsion(std::move(r));
+                    })
+      .def("repulsion_energy", &system::System::repulsion_energy)
       .def("_spread_cell_forces", &system::System::spread_cell_forces)
       .def("_fluid_velocity_at",
            [](system::System& s, const membrane::Cell& cell) {

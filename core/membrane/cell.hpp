@@ -29,6 +29,8 @@ public:
   void set_positions(NodeArrays positions);
   [[nodiscard]] const NodeArrays& reference() const { return reference_; }
   [[nodiscard]] const NodeArrays& forces() const { return forces_; }
+  /// For system-level interactions (repulsion) that add to the forces after compute_forces().
+  NodeArrays& mutable_forces() { return forces_; }
 
   /// Adds a copy of `prototype`, prepared on this cell's reference shape.
   void add_interaction(const interactions::Interaction& prototype);

@@ -95,10 +95,26 @@ void System::check_membranes(std::int64_t step) const {
   }
 }
 
+namespace {
+
+std::vector<std::shared_ptr<const geometry::Shape>>
+boundary_shapes(const std::shared_ptr<lb::LBFluid>& fluid) {
+  return fluid ? fluid->boundaries() : std::vector<std::shared_ptr<const geometry::Shape>>{};
+}
+
+} // namespace
+
 void System::compute_forces() {
   for (const auto& cell : cells_) {
     cell->compute_forces();
   }
+  if (repulsion_ && !cells_.empty()) {
+    static_cast<void>(repulsion_->add_forces(box_, cells_, boundary_shapes(lb_)));
+  }
+}
+
+double System::repulsion_energy() const {
+  return repulsion_ ? repulsion_->energy(box_, cells_, boundary_shapes(lb_)) : 0.0;
 }
 
 void System::rebuild_pipeline_if_needed() {

@@ -5,6 +5,7 @@
 
 #include "geometry/box.hpp"
 #include "ibm/ibm_coupling.hpp"
+#include "interactions/soft_repulsion.hpp"
 #include "lb/lb_fluid.hpp"
 #include "membrane/cell.hpp"
 #include "system/effect.hpp"
@@ -50,6 +51,15 @@ public:
   [[nodiscard]] const std::vector<std::shared_ptr<membrane::Cell>>& cells() const { return cells_; }
   /// Evaluates the forces of every cell at its current positions, moving nothing.
   void compute_forces();
+  /// Repulsion between cells and between cells and the fluid's boundary shapes (nullptr: off).
+  void set_repulsion(std::shared_ptr<const interactions::SoftRepulsion> repulsion) {
+    repulsion_ = std::move(repulsion);
+  }
+  [[nodiscard]] const std::shared_ptr<const interactions::SoftRepulsion>& repulsion() const {
+    return repulsion_;
+  }
+  /// Energy of the repulsion at the current positions (0 when off).
+  [[nodiscard]] double repulsion_energy() const;
   /// SimulationError (cell, edge, step) if a membrane folds by more than 150 degrees.
   void check_membranes(std::int64_t step) const;
   /// The immersed-boundary kernel that couples cells to the fluid (default two_point).
@@ -82,6 +92,7 @@ private:
   std::int64_t steps_since_reset_ = 0;
   std::shared_ptr<lb::LBFluid> lb_;
   std::vector<std::shared_ptr<membrane::Cell>> cells_;
+  std::shared_ptr<const interactions::SoftRepulsion> repulsion_;
   ibm::Coupling coupling_{ibm::Kernel::two_point};
   std::size_t built_for_cells_ = 0;
   std::vector<Effect> pipeline_;

@@ -8,6 +8,9 @@
   dihedral springs ``k_d (1 - cos(theta - theta0))`` with ``k_d = 2 kappa_B / sqrt(3)``.
 - ``AreaConservation(global_modulus=k_A, local_modulus=k_a)``: energies
   ``(k_A / 2) (A - A0)^2 / A0`` and ``sum_t (k_a / 2) (A_t - A0_t)^2 / A0_t``.
+- ``SoftRepulsion(strength=e, cutoff=r_c)``: ``U = e (1 - r / r_c)^2`` for ``r < r_c`` between
+  nodes of different cells and between nodes and the fluid's boundary shapes; a system-level
+  interaction: ``system.repulsion = cf.interactions.SoftRepulsion(...)``.
 - ``VolumeConservation(modulus=k_V)``: energy ``(k_V / 2) (V - V0)^2 / V0``.
 
 Each computes an energy; ``cell.energies()`` reports it per interaction.
@@ -20,6 +23,7 @@ AreaConservation = _interactions.AreaConservation
 NeoHookean = _interactions.NeoHookean
 HelfrichBending = _interactions.HelfrichBending
 Skalak = _interactions.Skalak
+SoftRepulsion = _interactions.SoftRepulsion
 VolumeConservation = _interactions.VolumeConservation
 
-__all__ = ["AreaConservation", "Interaction", "HelfrichBending", "NeoHookean", "Skalak", "VolumeConservation"]
+__all__ = ["AreaConservation", "Interaction", "HelfrichBending", "NeoHookean", "Skalak", "SoftRepulsion", "VolumeConservation"]

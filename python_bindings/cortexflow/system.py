@@ -206,6 +206,22 @@ class System:
     def ibm_kernel(self, name):
         self._core.ibm_kernel = name
 
+    @property
+    def repulsion(self):
+        """The soft repulsion between cells and walls (cf.interactions.SoftRepulsion), or None."""
+        return self._core.repulsion
+
+    @repulsion.setter
+    def repulsion(self, value):
+        if value is not None and not isinstance(value, _core.interactions.SoftRepulsion):
+            raise ValueError(f"System: repulsion = {value!r} is not allowed; allowed: None or a "
+                             "cortexflow.interactions.SoftRepulsion")
+        self._core.repulsion = value
+
+    def repulsion_energy(self):
+        """Energy of the soft repulsion at the current positions (0 when off)."""
+        return self._core.repulsion_energy()
+
     def compute_forces(self):
         """Evaluates the forces of every cell at its current positions, moving nothing; then
         ``cell.forces``, ``cell.energy()`` and ``cell.energies()`` hold the result."""

@@ -1,0 +1,47 @@
+#pragma once
+// SoftRepulsion(strength, cutoff): a short-range repulsion that keeps cells apart and off the
+// walls, U(r) = strength (1 - r / cutoff)^2 for r < cutoff (zero beyond, with zero force at the
+// cutoff), between nodes of different cells (r their distance, minimum image along periodic
+// axes) and between a node and a boundary shape (r its signed distance to the shape's surface,
+// also negative inside the solid; force along the surface normal from central differences of
+// the distance). Pairs come from a
+// cell list of bins no smaller than the cutoff: the cost is linear in the node count.
+
+#include "geometry/box.hpp"
+#include "geometry/shapes.hpp"
+#include "membrane/cell.hpp"
+
+#include <memory>
+#include <vector>
+
+namespace cortexflow::interactions {
+
+class SoftRepulsion {
+public:
+  /// ParameterError unless strength > 0 and cutoff > 0.
+  SoftRepulsion(double strength, double cutoff);
+  [[nodiscard]] double strength() const { return strength_; }
+  [[nodiscard]] double cutoff() const { return cutoff_; }
+
+  /// Adds the repulsion forces to the cells' forces; returns the repulsion energy.
+  double add_forces(const geometry::Box& box,
+                    const std::vector<std::shared_ptr<membrane::Cell>>& cells,
+                    const std::vector<std::shared_ptr<const geometry::Shape>>& shapes) const;
+  /// The energy alone.
+  [[nodiscard]] double
+  energy(const geometry::Box& box, const std::vector<std::shared_ptr<membrane::Cell>>& cells,
+         const std::vector<std::shared_ptr<const geometry::Shape>>& shapes) const;
+  /// Node pairs examined by the last call (for the linear-cost test and the benchmark).
+  [[nodiscard]] std::int64_t pairs_examined() const { return pairs_examined_; }
+
+private:
+  template <bool with_forces>
+  double run(const geometry::Box& box, const std::vector<std::shared_ptr<membrane::Cell>>& cells,
+             const std::vector<std::shared_ptr<const geometry::Shape>>& shapes) const;
+
+  double strength_;
+  double cutoff_;
+  mutable std::int64_t pairs_examined_ = 0;
+};
+
+} // namespace cortexflow::interactions
