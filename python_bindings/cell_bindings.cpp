@@ -84,7 +84,7 @@ void bind_cells(py::module_& module) {
       },
       py::kw_only(), py::arg("bending_modulus"), py::arg("spontaneous_curvature") = 0.0,
       py::arg("method") = "juelicher",
-      "Helfrich bending W = 2 kappa_B (H - H0)^2; method 'juelicher' or 'dihedral'.");
+      "Helfrich bending W = 2 kappa_B (H - H0)^2; method 'juelicher', 'dihedral' or 'meyer'.");
   sub.def(
       "AreaConservation",
       [](double global_modulus, double local_modulus) {

@@ -71,18 +71,28 @@ public:
   }
   double add_forces(const membrane::Mesh& mesh, const NodeArrays& positions,
                     NodeArrays& forces) const override {
+    if (method_ == BendingMethod::meyer) {
+      return meyer(mesh, positions, &forces);
+    }
     return method_ == BendingMethod::dihedral ? dihedral<true>(mesh, positions, &forces)
                                               : juelicher<true>(mesh, positions, &forces);
   }
   [[nodiscard]] double energy(const membrane::Mesh& mesh,
                               const NodeArrays& positions) const override {
+    if (method_ == BendingMethod::meyer) {
+      return meyer(mesh, positions, nullptr);
+    }
     return method_ == BendingMethod::dihedral ? dihedral<false>(mesh, positions, nullptr)
                                               : juelicher<false>(mesh, positions, nullptr);
   }
   [[nodiscard]] std::string describe() const override {
     std::ostringstream out;
     out << "HelfrichBending(bending_modulus=" << kappa_ << ", spontaneous_curvature=" << h0_
-        << ", method='" << (method_ == BendingMethod::dihedral ? "dihedral" : "juelicher") << "')";
+        << ", method='"
+        << (method_ == BendingMethod::dihedral
+                ? "dihedral"
+                : (method_ == BendingMethod::juelicher ? "juelicher" : "meyer"))
+        << "')";
     return out.str();
   }
 
@@ -188,6 +198,99 @@ private:
     return total;
   }
 
+  double meyer(const membrane::Mesh& mesh, const NodeArrays& p, NodeArrays* f) const {
+    const auto n = static_cast<std::size_t>(mesh.vertex_count());
+    // Per vertex: mixed area, Laplace-Beltrami of the position, normal, angle sum; then H,
+    // K and the Laplace-Beltrami of H with the same cotangent weights (stored per edge).
+    std::vector<double> area(n, 0.0);
+    std::vector<double> angle_sum(n, 0.0);
+    std::vector<Vec3> laplace(n, Vec3{});
+    std::vector<Vec3> normal(n, Vec3{});
+    const auto& edges = mesh.edges();
+    std::vector<double> weight(edges.size(), 0.0); // cot alpha + cot beta per edge
+    // Edge index of each (a, b) pair through the flaps: the weight of edge e comes from the
+    // angles opposite to it in its two triangles (at c and at d).
+    const auto& flaps = mesh.dihedrals();
+    for (std::size_t e = 0; e < flaps.size(); ++e) {
+      const auto& [c, a, b, d] = flaps[e];
+      const Vec3 xa = node(p, a);
+      const Vec3 xb = image_near(mesh, p, b, xa);
+      const Vec3 xc = image_near(mesh, p, c, xa);
+      const Vec3 xd = image_near(mesh, p, d, xa);
+      auto cotangent = [](const Vec3& u, const Vec3& v) {
+        const Vec3 w = cross3(u, v);
+        return dot3(u, v) / std::sqrt(dot3(w, w));
+      };
+      weight[e] = cotangent(sub(xa, xc), sub(xb, xc)) + cotangent(sub(xa, xd), sub(xb, xd));
+      const Vec3 ab = sub(xb, xa);
+      for (std::size_t k = 0; k < 3; ++k) {
+        laplace[static_cast<std::size_t>(a)][k] += weight[e] * ab[k];
+        laplace[static_cast<std::size_t>(b)][k] -= weight[e] * ab[k];
+      }
+    }
+    for (const auto& tri : mesh.triangles()) {
+      const Vec3 x0 = node(p, tri[0]);
+      const std::array<Vec3, 3> x = {x0, image_near(mesh, p, tri[1], x0),
+                                     image_near(mesh, p, tri[2], x0)};
+      const Vec3 nt = cross3(sub(x[1], x[0]), sub(x[2], x[0]));
+      const double twice_area = std::sqrt(dot3(nt, nt));
+      std::array<double, 3> angle{};
+      for (std::size_t k = 0; k < 3; ++k) {
+        const Vec3 u = sub(x[(k + 1) % 3], x[k]);
+        const Vec3 v = sub(x[(k + 2) % 3], x[k]);
+        angle[k] = std::atan2(std::sqrt(dot3(cross3(u, v), cross3(u, v))), dot3(u, v));
+      }
+      for (std::size_t k = 0; k < 3; ++k) {
+        const auto i = static_cast<std::size_t>(tri[k]);
+        angle_sum[i] += angle[k];
+        for (std::size_t m = 0; m < 3; ++m) {
+          normal[i][m] += nt[m];
+        }
+        // Mixed area (Meyer et al. 2003, fig. 4): Voronoi part for non-obtuse triangles,
+        // half / quarter of the triangle otherwise.
+        const bool obtuse = angle[0] > std::numbers::pi / 2 || angle[1] > std::numbers::pi / 2 ||
+                            angle[2] > std::numbers::pi / 2;
+        if (!obtuse) {
+          const Vec3 next = sub(x[(k + 1) % 3], x[k]);
+          const Vec3 previous = sub(x[(k + 2) % 3], x[k]);
+          const double cot_previous = 1.0 / std::tan(angle[(k + 1) % 3]); // opposite x_{k+2}
+          const double cot_next = 1.0 / std::tan(angle[(k + 2) % 3]);     // opposite x_{k+1}
+          area[i] += (dot3(previous, previous) * cot_previous + dot3(next, next) * cot_next) / 8.0;
+        } else {
+          area[i] += angle[k] > std::numbers::pi / 2 ? twice_area / 4.0 : twice_area / 8.0;
+        }
+      }
+    }
+    std::vector<double> h(n);
+    std::vector<double> gauss(n);
+    std::vector<Vec3> unit(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double length = std::sqrt(dot3(normal[i], normal[i]));
+      unit[i] = {normal[i][0] / length, normal[i][1] / length, normal[i][2] / length};
+      // Delta x = (1/(2A)) sum w (x_j - x_i) = -2 H n.
+      h[i] = -dot3(laplace[i], unit[i]) / (4.0 * area[i]);
+      gauss[i] = (2.0 * std::numbers::pi - angle_sum[i]) / area[i]; // angle deficit
+    }
+    std::vector<double> laplace_h(n, 0.0);
+    for (std::size_t e = 0; e < edges.size(); ++e) {
+      const auto a = static_cast<std::size_t>(edges[e][0]);
+      const auto b = static_cast<std::size_t>(edges[e][1]);
+      laplace_h[a] += weight[e] * (h[b] - h[a]);
+      laplace_h[b] += weight[e] * (h[a] - h[b]);
+    }
+    double total = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      total += 2.0 * kappa_ * area[i] * (h[i] - h0_) * (h[i] - h0_);
+      if (f != nullptr) {
+        const double delta_h = laplace_h[i] / (2.0 * area[i]);
+        const double density =
+            2.0 * kappa_ * (delta_h + 2.0 * (h[i] - h0_) * (h[i] * h[i] + h[i] * h0_ - gauss[i]));
+        add(*f, static_cast<int>(i), unit[i], density * area[i]);
+      }
+    }
+    return total;
+  }
+
   double kappa_;
   double h0_;
   BendingMethod method_;
@@ -210,10 +313,12 @@ std::unique_ptr<Interaction> make_helfrich_bending(double bending_modulus,
     chosen = BendingMethod::dihedral;
   } else if (method == "juelicher") {
     chosen = BendingMethod::juelicher;
+  } else if (method == "meyer") {
+    chosen = BendingMethod::meyer;
   } else {
     throw_parameter_error("HelfrichBending", "method", method,
-                          "'dihedral' or 'juelicher' ('meyer' and 'parabolic' are not in this "
-                          "release)");
+                          "'dihedral', 'juelicher' or 'meyer' ('parabolic' comes with the "
+                          "thin-shell geometry)");
   }
   return std::make_unique<HelfrichBending>(bending_modulus, spontaneous_curvature, chosen);
 }

@@ -16,13 +16,21 @@
 //  - "juelicher": Juelicher's discrete mean curvature (J. Phys. I France 6, 1797 (1996)):
 //    M_i = (1/4) sum_{edges at i} l_e theta_e, A_i = one third of the area of the triangles at i,
 //    E = 2 kappa_B sum_i A_i (M_i / A_i - H0)^2.
-// Both are energies with exact gradients (the forces are -dE/dx, tested by central differences).
+//  - "meyer": a force-based scheme (Meyer, Desbrun, Schroeder & Barr 2003, discrete operators):
+//    per vertex the mixed Voronoi area A_i, the mean curvature H_i = -(Delta x_i . n_i)/2 from
+//    the cotangent Laplace-Beltrami operator, the Gaussian curvature from the angle deficit and
+//    Delta_s H with the same operator; the normal force density of physics-reference.md 2.1,
+//    f_n = 2 kappa_B [Delta_s H + 2 (H - H0)(H^2 + H H0 - K)], times A_i along n_i. Its
+//    "energy" is the diagnostic 2 kappa_B sum_i A_i (H_i - H0)^2; the forces are not its
+//    gradient and are tested against analytic force densities instead.
+// The first two are energies with exact gradients (the forces are -dE/dx, tested by central
+// differences).
 
 #include "interactions/interaction.hpp"
 
 namespace cortexflow::interactions {
 
-enum class BendingMethod { dihedral, juelicher };
+enum class BendingMethod { dihedral, juelicher, meyer };
 
 /// ParameterError for bending_modulus <= 0, a non-finite spontaneous curvature or an unknown
 /// method (the message lists the methods).

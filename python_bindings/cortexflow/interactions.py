@@ -4,8 +4,9 @@
   elasticity by linear finite elements on the triangles (exact energy gradient). ``G_s`` is the
   physical small-strain shear modulus; ESPResSo's IBM_Triel ``k1`` is ``3 G_s``.
 - ``HelfrichBending(bending_modulus=kappa_B, spontaneous_curvature=H0, method="juelicher")``:
-  ``W = 2 kappa_B (H - H0)^2`` by Juelicher's discrete mean curvature or ("dihedral") by
-  dihedral springs ``k_d (1 - cos(theta - theta0))`` with ``k_d = 2 kappa_B / sqrt(3)``.
+  ``W = 2 kappa_B (H - H0)^2`` by Juelicher's discrete mean curvature, ("dihedral") by
+  dihedral springs ``k_d (1 - cos(theta - theta0))`` with ``k_d = sqrt(3) kappa_B``, or
+  ("meyer") by the force density from Meyer et al.'s cotangent operators.
 - ``AreaConservation(global_modulus=k_A, local_modulus=k_a)``: energies
   ``(k_A / 2) (A - A0)^2 / A0`` and ``sum_t (k_a / 2) (A_t - A0_t)^2 / A0_t``.
 - ``SoftRepulsion(strength=e, cutoff=r_c)``: ``U = e (1 - r / r_c)^2`` for ``r < r_c`` between

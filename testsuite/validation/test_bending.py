@@ -71,3 +71,19 @@ def test_dihedral_cylinder_force_has_the_documented_error():
     energy_error, force_error, _ = tube("dihedral", 48)
     assert energy_error == pytest.approx(0.49, abs=0.02)
     assert force_error == pytest.approx(-1.99, abs=0.02)
+
+
+def test_meyer_cylinder_force_converges_at_second_order_and_sphere_is_nearly_force_free():
+    # Force-based scheme: no energy gradient to test, only the analytic force densities.
+    # Measured on the tube: 2.0e-2, 4.3e-3, 1.1e-3, 2.7e-4 (order 2.0); on the sphere the largest
+    # nodal force density falls from 9 % to 0.8 % of kappa / R^3 between 162 and 10242 vertices.
+    force = [abs(tube("meyer", n)[1]) for n in (12, 24, 48, 96)]
+    orders = [math.log2(a / b) for a, b in zip(force, force[1:])]
+    assert all(1.9 < p < 2.3 for p in orders), orders
+    assert force[-1] < 5e-4
+    largest = []
+    for s in (3, 5):
+        cell = bending_cell(cf.meshes.icosphere(3.0, s), [20] * 3, (10, 10, 10), "meyer")
+        density = np.linalg.norm(cell.forces, axis=1) / (4 * math.pi * 9 / cell.node_count)
+        largest.append(density.max() * 27)  # relative to kappa / R^3
+    assert largest[1] < largest[0] and largest[1] < 0.01
