@@ -105,3 +105,17 @@ def inertia_axes(cell):
 
 _core.Cell.taylor_deformation = taylor_deformation
 _core.Cell.inertia_axes = inertia_axes
+
+
+def stresslet(cell):
+    """The membrane's force dipole S = -sum_i (x_i - c) F_i^T over the nodes (c the centroid,
+    F_i the forces of the last force computation), symmetrised: the membrane stress of the cell
+    integrated over its surface (Batchelor's stresslet of a suspended particle; divide by the
+    volume for the particle stress). For a sphere of radius R under isotropic tension tau it is
+    (8 pi / 3) tau R^2 times the identity."""
+    x = cell.positions - np.asarray(cell.centroid())
+    s = -x.T @ cell.forces
+    return 0.5 * (s + s.T)
+
+
+_core.Cell.stresslet = stresslet

@@ -219,3 +219,19 @@ def test_relax_finds_a_stretched_equilibrium_and_reports_failure():
         system.integrator.relax(max_steps=0)
     with pytest.raises(ValueError, match="force_tolerance"):
         system.integrator.relax(force_tolerance=-1.0)
+
+
+def test_stresslet_of_an_inflated_sphere_is_its_isotropic_tension():
+    # Neo-Hookean sphere inflated by lambda: isotropic tension tau = G (1 - lambda^-6)
+    # (physics-reference.md 2.1), stresslet (8 pi / 3) tau R^2 I; the inscribed mesh of 2562
+    # vertices is 0.1 % off in area, the tolerance 0.5 %.
+    system = cf.System(box_l=[30, 30, 30], time_step=1.0)
+    cell = system.cells.add(cf.meshes.icosphere(5.0, 4), position=(15, 15, 15))
+    g, lam = 0.3, 1.1
+    cell.add(cf.interactions.NeoHookean(shear_modulus=g))
+    cell.positions = 15 + (cell.positions - 15) * lam
+    system.compute_forces()
+    s = cell.stresslet()
+    expected = 8 * math.pi / 3 * g * (1 - lam**-6) * (5 * lam) ** 2
+    np.testing.assert_allclose(np.diag(s), expected, rtol=5e-3)
+    assert np.abs(s - np.diag(np.diag(s))).max() < 1e-3 * expected
