@@ -34,4 +34,6 @@ namespace cortexflow::bindings {
 /// (N, 3) array to node arrays (ParameterError naming `owner` and `name` on a bad shape).
 interactions::NodeArrays node_arrays_from_numpy(const pybind11::array& array, const char* owner,
                                                 const char* name);
+/// Node arrays to an (N, 3) NumPy array (a copy).
+pybind11::array_t<double> node_arrays_to_numpy(const interactions::NodeArrays& nodes);
 } // namespace cortexflow::bindings

@@ -24,7 +24,9 @@ using interactions::Interaction;
 using interactions::NodeArrays;
 using membrane::Cell;
 
-py::array_t<double> to_numpy(const NodeArrays& nodes) {
+} // namespace
+
+py::array_t<double> node_arrays_to_numpy(const NodeArrays& nodes) {
   py::array_t<double> out({static_cast<py::ssize_t>(nodes.size()), py::ssize_t{3}});
   auto* data = out.mutable_data();
   for (std::size_t i = 0; i < nodes.size(); ++i) {
@@ -34,8 +36,6 @@ py::array_t<double> to_numpy(const NodeArrays& nodes) {
   }
   return out;
 }
-
-} // namespace
 
 NodeArrays node_arrays_from_numpy(const py::array& array, const char* owner, const char* name) {
   if (array.ndim() != 2 || array.shape(1) != 3) {
@@ -119,15 +119,16 @@ void bind_cells(py::module_& module) {
       .def_property_readonly("mesh", &Cell::mesh_pointer)
       .def_property_readonly("node_count", &Cell::node_count)
       .def_property(
-          "positions", [](const Cell& cell) { return to_numpy(cell.positions()); },
+          "positions", [](const Cell& cell) { return node_arrays_to_numpy(cell.positions()); },
           [](Cell& cell, const py::array& value) {
             cell.set_positions(node_arrays_from_numpy(value, "Cell", "positions"));
           },
           "Node positions (N, 3); assignable.")
-      .def_property_readonly("reference_positions",
-                             [](const Cell& cell) { return to_numpy(cell.reference()); })
       .def_property_readonly(
-          "forces", [](const Cell& cell) { return to_numpy(cell.forces()); },
+          "reference_positions",
+          [](const Cell& cell) { return node_arrays_to_numpy(cell.reference()); })
+      .def_property_readonly(
+          "forces", [](const Cell& cell) { return node_arrays_to_numpy(cell.forces()); },
           "Node forces (N, 3) of the last force computation.")
       .def(
           "add",

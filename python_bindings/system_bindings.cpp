@@ -96,15 +96,7 @@ void bind_system(py::module_& module) {
       .def("_spread_cell_forces", &system::System::spread_cell_forces)
       .def("_fluid_velocity_at",
            [](system::System& s, const membrane::Cell& cell) {
-             const auto u = s.fluid_velocity_at(cell);
-             py::array_t<double> out({static_cast<py::ssize_t>(u.size()), py::ssize_t{3}});
-             auto* data = out.mutable_data();
-             for (std::size_t i = 0; i < u.size(); ++i) {
-               data[3 * i] = u.x[i];
-               data[3 * i + 1] = u.y[i];
-               data[3 * i + 2] = u.z[i];
-             }
-             return out;
+             return node_arrays_to_numpy(s.fluid_velocity_at(cell));
            })
       .def("compute_forces", &system::System::compute_forces,
            "Evaluates the forces of every cell at its current positions, moving nothing.");

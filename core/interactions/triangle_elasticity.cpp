@@ -10,25 +10,6 @@
 
 namespace cortexflow::interactions {
 
-namespace {
-
-/// Edge vectors of a triangle: x1 - x0 and x2 - x0, minimum images along periodic axes.
-inline TriangleEdges triangle_edges(const membrane::Mesh& mesh, const NodeArrays& p,
-                                    const membrane::Triangle& tri) {
-  const auto& period = mesh.period();
-  const auto i = static_cast<std::size_t>(tri[0]);
-  const auto j = static_cast<std::size_t>(tri[1]);
-  const auto k = static_cast<std::size_t>(tri[2]);
-  return {membrane::minimum_image(p.x[j] - p.x[i], period[0]),
-          membrane::minimum_image(p.y[j] - p.y[i], period[1]),
-          membrane::minimum_image(p.z[j] - p.z[i], period[2]),
-          membrane::minimum_image(p.x[k] - p.x[i], period[0]),
-          membrane::minimum_image(p.y[k] - p.y[i], period[1]),
-          membrane::minimum_image(p.z[k] - p.z[i], period[2])};
-}
-
-} // namespace
-
 template <class Law>
 void TriangleElasticity<Law>::prepare(const membrane::Mesh& mesh, const NodeArrays& reference) {
   reference_.resize(static_cast<std::size_t>(mesh.triangle_count()));

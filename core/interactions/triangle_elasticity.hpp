@@ -11,17 +11,13 @@
 
 #include "interactions/interaction.hpp"
 #include "interactions/strain_energy.hpp"
+#include "interactions/triangle_edges.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 
 namespace cortexflow::interactions {
-
-/// The two edge vectors a = x1 - x0 and b = x2 - x0 of a triangle.
-struct TriangleEdges {
-  double ax, ay, az, bx, by, bz;
-};
 
 /// What one triangle keeps from its reference shape: the inverse reference metric G0^-1,
 /// det G0 and the reference area A0.

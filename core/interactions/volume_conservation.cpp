@@ -1,5 +1,7 @@
 #include "interactions/volume_conservation.hpp"
 
+#include "interactions/triangle_edges.hpp"
+
 #include "utils/errors.hpp"
 
 #include <cmath>
@@ -22,12 +24,7 @@ void add_volume_gradient(const membrane::Mesh& mesh, const NodeArrays& p, double
     const auto i = static_cast<std::size_t>(tri[0]);
     const auto j = static_cast<std::size_t>(tri[1]);
     const auto k = static_cast<std::size_t>(tri[2]);
-    const double ax = membrane::minimum_image(p.x[j] - p.x[i], period[0]);
-    const double ay = membrane::minimum_image(p.y[j] - p.y[i], period[1]);
-    const double az = membrane::minimum_image(p.z[j] - p.z[i], period[2]);
-    const double bx = membrane::minimum_image(p.x[k] - p.x[i], period[0]);
-    const double by = membrane::minimum_image(p.y[k] - p.y[i], period[1]);
-    const double bz = membrane::minimum_image(p.z[k] - p.z[i], period[2]);
+    const auto [ax, ay, az, bx, by, bz] = triangle_edges(mesh, p, tri);
     const double nx = ay * bz - az * by;
     const double ny = az * bx - ax * bz;
     const double nz = ax * by - ay * bx;
@@ -69,14 +66,7 @@ double enclosed_volume(const membrane::Mesh& mesh, const NodeArrays& p) {
   double sum = 0.0;
   for (const auto& tri : mesh.triangles()) {
     const auto i = static_cast<std::size_t>(tri[0]);
-    const auto j = static_cast<std::size_t>(tri[1]);
-    const auto k = static_cast<std::size_t>(tri[2]);
-    const double ax = membrane::minimum_image(p.x[j] - p.x[i], period[0]);
-    const double ay = membrane::minimum_image(p.y[j] - p.y[i], period[1]);
-    const double az = membrane::minimum_image(p.z[j] - p.z[i], period[2]);
-    const double bx = membrane::minimum_image(p.x[k] - p.x[i], period[0]);
-    const double by = membrane::minimum_image(p.y[k] - p.y[i], period[1]);
-    const double bz = membrane::minimum_image(p.z[k] - p.z[i], period[2]);
+    const auto [ax, ay, az, bx, by, bz] = triangle_edges(mesh, p, tri);
     sum += kx * (p.x[i] + (ax + bx) / 3.0) * (ay * bz - az * by) +
            ky * (p.y[i] + (ay + by) / 3.0) * (az * bx - ax * bz) +
            kz * (p.z[i] + (az + bz) / 3.0) * (ax * by - ay * bx);

@@ -1,0 +1,28 @@
+#pragma once
+// The two edge vectors of a mesh triangle from a cell's node arrays, as minimum images along
+// the periodic axes of the mesh: shared by every interaction that works per triangle.
+
+#include "interactions/interaction.hpp"
+
+namespace cortexflow::interactions {
+
+/// The two edge vectors a = x1 - x0 and b = x2 - x0 of a triangle.
+struct TriangleEdges {
+  double ax, ay, az, bx, by, bz;
+};
+
+inline TriangleEdges triangle_edges(const membrane::Mesh& mesh, const NodeArrays& p,
+                                    const membrane::Triangle& tri) {
+  const auto& period = mesh.period();
+  const auto i = static_cast<std::size_t>(tri[0]);
+  const auto j = static_cast<std::size_t>(tri[1]);
+  const auto k = static_cast<std::size_t>(tri[2]);
+  return {membrane::minimum_image(p.x[j] - p.x[i], period[0]),
+          membrane::minimum_image(p.y[j] - p.y[i], period[1]),
+          membrane::minimum_image(p.z[j] - p.z[i], period[2]),
+          membrane::minimum_image(p.x[k] - p.x[i], period[0]),
+          membrane::minimum_image(p.y[k] - p.y[i], period[1]),
+          membrane::minimum_image(p.z[k] - p.z[i], period[2])};
+}
+
+} // namespace cortexflow::interactions
