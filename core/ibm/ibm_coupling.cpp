@@ -46,6 +46,32 @@ PointStencil point_stencil(Kernel kernel, const lb::LBFluid& fluid, const membra
   return s;
 }
 
+/// Calls function(lx, ly, lz, weight) for every lattice node of the stencil that this rank
+/// owns, with the 3D kernel weight phi(dx) phi(dy) phi(dz).
+template <class Function>
+inline void for_each_owned_node(const PointStencil& s, int width, Function&& function) {
+  for (int i = 0; i < width; ++i) {
+    const int lx = s.local[0][static_cast<std::size_t>(i)];
+    if (lx < 0) {
+      continue;
+    }
+    for (int j = 0; j < width; ++j) {
+      const int ly = s.local[1][static_cast<std::size_t>(j)];
+      if (ly < 0) {
+        continue;
+      }
+      const double wxy = s.axes[0].weight[static_cast<std::size_t>(i)] *
+                         s.axes[1].weight[static_cast<std::size_t>(j)];
+      for (int k = 0; k < width; ++k) {
+        const int lz = s.local[2][static_cast<std::size_t>(k)];
+        if (lz >= 0) {
+          function(lx, ly, lz, wxy * s.axes[2].weight[static_cast<std::size_t>(k)]);
+        }
+      }
+    }
+  }
+}
+
 } // namespace
 
 void Coupling::spread(lb::LBFluid& fluid,
@@ -73,32 +99,15 @@ void Coupling::spread(lb::LBFluid& fluid,
       stencils_[c].resize(cell.node_count());
       for (std::size_t n = 0; n < cell.node_count(); ++n) {
         stencils_[c][n] = point_stencil(kernel_, fluid, p.at(n), n, c);
-        const PointStencil& s = stencils_[c][n];
-        for (int i = 0; i < width; ++i) {
-          const int lx = s.local[0][static_cast<std::size_t>(i)];
-          if (lx < 0) {
-            continue;
-          }
-          for (int j = 0; j < width; ++j) {
-            const int ly = s.local[1][static_cast<std::size_t>(j)];
-            if (ly < 0) {
-              continue;
-            }
-            const double wxy = s.axes[0].weight[static_cast<std::size_t>(i)] *
-                               s.axes[1].weight[static_cast<std::size_t>(j)];
-            for (int k = 0; k < width; ++k) {
-              const int lz = s.local[2][static_cast<std::size_t>(k)];
-              const double w = wxy * s.axes[2].weight[static_cast<std::size_t>(k)] * to_lattice;
-              const auto slot = static_cast<std::size_t>(block.index(lx, ly, lz));
-              touched_.push_back(static_cast<std::int64_t>(slot));
-              previous_.push_back({static_cast<double>(fx[slot]), static_cast<double>(fy[slot]),
-                                   static_cast<double>(fz[slot])});
-              fx[slot] += static_cast<T>(w * f.x[n]);
-              fy[slot] += static_cast<T>(w * f.y[n]);
-              fz[slot] += static_cast<T>(w * f.z[n]);
-            }
-          }
-        }
+        for_each_owned_node(stencils_[c][n], width, [&](int lx, int ly, int lz, double w) {
+          const auto slot = static_cast<std::size_t>(block.index(lx, ly, lz));
+          touched_.push_back(static_cast<std::int64_t>(slot));
+          previous_.push_back({static_cast<double>(fx[slot]), static_cast<double>(fy[slot]),
+                               static_cast<double>(fz[slot])});
+          fx[slot] += static_cast<T>(w * to_lattice * f.x[n]);
+          fy[slot] += static_cast<T>(w * to_lattice * f.y[n]);
+          fz[slot] += static_cast<T>(w * to_lattice * f.z[n]);
+        });
       }
     }
   });
@@ -129,40 +138,23 @@ interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid, const membran
   std::vector<double> sums(3 * cell.node_count(), 0.0);
   fluid.visit_fields([&](auto* populations, auto* fx, auto* fy, auto* fz) {
     for (std::size_t node = 0; node < cell.node_count(); ++node) {
-      const PointStencil& s = stencils[node];
-      for (int i = 0; i < width; ++i) {
-        const int lx = s.local[0][static_cast<std::size_t>(i)];
-        if (lx < 0) {
-          continue;
+      for_each_owned_node(stencils[node], width, [&](int lx, int ly, int lz, double w) {
+        const auto interior = static_cast<std::size_t>((Index{lx} * n[1] + ly) * n[2] + lz);
+        if (solid[interior] != 0) {
+          return; // solid nodes are at rest
         }
-        for (int j = 0; j < width; ++j) {
-          const int ly = s.local[1][static_cast<std::size_t>(j)];
-          if (ly < 0) {
-            continue;
-          }
-          for (int k = 0; k < width; ++k) {
-            const int lz = s.local[2][static_cast<std::size_t>(k)];
-            const auto interior = static_cast<std::size_t>((Index{lx} * n[1] + ly) * n[2] + lz);
-            if (solid[interior] != 0) {
-              continue; // solid nodes are at rest
-            }
-            const double w = s.axes[0].weight[static_cast<std::size_t>(i)] *
-                             s.axes[1].weight[static_cast<std::size_t>(j)] *
-                             s.axes[2].weight[static_cast<std::size_t>(k)];
-            const Index slot = block.index(lx, ly, lz);
-            const auto m = lb::node_moments(populations, count, slot);
-            const auto q = static_cast<std::size_t>(slot);
-            // Half-force corrected velocity (j + F/2) / rho.
-            const std::array<double, 3> force = {uniform[0] + static_cast<double>(fx[q]),
-                                                 uniform[1] + static_cast<double>(fy[q]),
-                                                 uniform[2] + static_cast<double>(fz[q])};
-            for (std::size_t axis = 0; axis < 3; ++axis) {
-              sums[3 * node + axis] +=
-                  w * (m.momentum[axis] + 0.5 * force[axis]) / m.density * to_physical;
-            }
-          }
+        const Index slot = block.index(lx, ly, lz);
+        const auto m = lb::node_moments(populations, count, slot);
+        const auto q = static_cast<std::size_t>(slot);
+        // Half-force corrected velocity (j + F/2) / rho.
+        const std::array<double, 3> force = {uniform[0] + static_cast<double>(fx[q]),
+                                             uniform[1] + static_cast<double>(fy[q]),
+                                             uniform[2] + static_cast<double>(fz[q])};
+        for (std::size_t axis = 0; axis < 3; ++axis) {
+          sums[3 * node + axis] +=
+              w * (m.momentum[axis] + 0.5 * force[axis]) / m.density * to_physical;
         }
-      }
+      });
     }
   });
   parallel::sum_over_ranks_in_place(sums);
@@ -200,13 +192,7 @@ void Coupling::advect(lb::LBFluid& fluid, const std::vector<std::shared_ptr<memb
         throw SimulationError(message.str());
       }
     }
-    auto p = cell->positions();
-    for (std::size_t node = 0; node < p.size(); ++node) {
-      p.x[node] += u.x[node] * tau;
-      p.y[node] += u.y[node] * tau;
-      p.z[node] += u.z[node] * tau;
-    }
-    cell->set_positions(std::move(p));
+    cell->advance(u, tau);
   }
   stencils_valid_ = false;
 }

@@ -1,6 +1,7 @@
 #include "interactions/area_conservation.hpp"
 
 #include "interactions/dihedral_geometry.hpp"
+#include "interactions/triangle_edges.hpp"
 #include "utils/errors.hpp"
 
 #include <cmath>
@@ -10,20 +11,14 @@ namespace cortexflow::interactions {
 
 namespace {
 
-/// Corners of triangle t, x1 and x2 as minimum images seen from x0.
+/// Corners of a triangle: x0 and x1, x2 as minimum images seen from x0.
 std::array<Vec3, 3> corners(const membrane::Mesh& mesh, const NodeArrays& p,
                             const membrane::Triangle& tri) {
-  const auto& period = mesh.period();
   const auto i = static_cast<std::size_t>(tri[0]);
-  std::array<Vec3, 3> x{};
-  x[0] = {p.x[i], p.y[i], p.z[i]};
-  for (std::size_t k = 1; k < 3; ++k) {
-    const auto j = static_cast<std::size_t>(tri[k]);
-    x[k] = {x[0][0] + membrane::minimum_image(p.x[j] - p.x[i], period[0]),
-            x[0][1] + membrane::minimum_image(p.y[j] - p.y[i], period[1]),
-            x[0][2] + membrane::minimum_image(p.z[j] - p.z[i], period[2])};
-  }
-  return x;
+  const Vec3 x0 = {p.x[i], p.y[i], p.z[i]};
+  const TriangleEdges e = triangle_edges(mesh, p, tri);
+  return {x0, Vec3{x0[0] + e.ax, x0[1] + e.ay, x0[2] + e.az},
+          Vec3{x0[0] + e.bx, x0[1] + e.by, x0[2] + e.bz}};
 }
 
 double triangle_area(const std::array<Vec3, 3>& x) {

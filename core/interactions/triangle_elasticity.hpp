@@ -76,7 +76,6 @@ public:
   [[nodiscard]] double energy(const membrane::Mesh& mesh,
                               const NodeArrays& positions) const override;
   [[nodiscard]] std::string describe() const override;
-  [[nodiscard]] const Law& law() const { return law_; }
 
 private:
   template <bool with_forces>

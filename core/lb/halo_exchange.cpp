@@ -50,19 +50,6 @@ HaloExchange::HaloExchange(const LatticeBlock& block,
   }
 }
 
-std::int64_t HaloExchange::bytes_per_exchange(std::size_t value_size) const {
-  std::int64_t bytes = 0;
-  for (const auto& axis : axes_) {
-    for (const auto& side : axis.sides) {
-      if (side.neighbour >= 0) {
-        bytes += static_cast<std::int64_t>(side.send_rows.size()) * nz_ *
-                 static_cast<std::int64_t>(value_size);
-      }
-    }
-  }
-  return bytes;
-}
-
 template <class T> void HaloExchange::exchange(T* populations) {
   const auto row_bytes = static_cast<std::size_t>(nz_) * sizeof(T);
   for (const auto& axis : axes_) {

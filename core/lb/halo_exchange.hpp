@@ -34,8 +34,6 @@ public:
   /// Exchanges the halo of `populations` (slot = i * padded_count + node) with the neighbour
   /// blocks; collective over the ranks of the decomposition.
   template <class T> void exchange(T* populations);
-  /// Bytes sent per exchange by this rank (for the docs and the benchmark).
-  [[nodiscard]] std::int64_t bytes_per_exchange(std::size_t value_size) const;
 
 private:
   /// One side of one split axis: the slots sent (from this block's halo plane) and received

@@ -32,9 +32,7 @@ LatticeBlock::LatticeBlock(const std::array<int, 3>& interior, int halo,
   z_front_ = (halo_ + alignment_nodes - 1) / alignment_nodes * alignment_nodes;
   padded_[2] =
       (z_front_ + interior_[2] + halo_ + alignment_nodes - 1) / alignment_nodes * alignment_nodes;
-  stride_y_ = padded_[2];
-  stride_x_ = Index{padded_[1]} * padded_[2];
-  padded_count_ = Index{padded_[0]} * stride_x_;
+  padded_count_ = Index{padded_[0]} * padded_[1] * padded_[2];
 }
 
 } // namespace cortexflow::lb

@@ -32,15 +32,11 @@ public:
   [[nodiscard]] const std::array<int, 3>& interior() const { return interior_; }
   [[nodiscard]] const std::array<int, 3>& offset() const { return offset_; }
   [[nodiscard]] const std::array<int, 3>& global_shape() const { return global_shape_; }
-  [[nodiscard]] int halo() const { return halo_; }
   /// Global C-order index of the node (x, y, 0) of this block (interior coordinates): the key
   /// of the thermal noise, the same for every decomposition.
   [[nodiscard]] Index global_row_start(int x, int y) const {
     return (Index{x + offset_[0]} * global_shape_[1] + (y + offset_[1])) * global_shape_[2];
   }
-  /// Distance in slots between neighbouring nodes along y and x.
-  [[nodiscard]] Index stride_y() const { return stride_y_; }
-  [[nodiscard]] Index stride_x() const { return stride_x_; }
   /// Number of padded nodes (a multiple of the row alignment): the length of one population
   /// array.
   [[nodiscard]] Index padded_count() const { return padded_count_; }
@@ -60,8 +56,6 @@ private:
   std::array<int, 3> padded_{};
   int halo_;
   int z_front_ = 0; ///< storage slots before interior z = 0 in a row (>= halo, aligned)
-  Index stride_x_ = 0;
-  Index stride_y_ = 0;
   Index padded_count_ = 0;
 };
 

@@ -456,6 +456,23 @@ void LBFluid::set_force_density_field(const std::vector<double>& values) {
   ++configuration_version_;
 }
 
+void LBFluid::enable_force_field() {
+  require_attached("enable_force_field");
+  if (has_force_field_) {
+    return;
+  }
+  std::visit(
+      [&](auto& storage) {
+        using T = typename std::decay_t<decltype(storage.populations)>::value_type;
+        for (auto& component : storage.force_field) {
+          component.assign(static_cast<std::size_t>(block_->padded_count()), T(0));
+        }
+      },
+      storage_);
+  has_force_field_ = true;
+  ++configuration_version_;
+}
+
 void LBFluid::clear_force_density_field() {
   std::visit(
       [](auto& storage) {

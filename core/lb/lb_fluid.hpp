@@ -95,6 +95,9 @@ public:
   /// in every step until cleared; the immersed-boundary coupling spreads into it.
   void set_force_density_field(const std::vector<double>& values);
   void clear_force_density_field();
+  /// Switches the per-node force field on (zero everywhere) if it is off; a coupling that will
+  /// write into it calls this when the pipeline is built.
+  void enable_force_field();
   [[nodiscard]] bool has_force_density_field() const { return has_force_field_; }
   [[nodiscard]] std::vector<double> force_density_field() const;
 
@@ -141,19 +144,7 @@ public:
   /// nothing was set) and calls function(populations, field_x, field_y, field_z) with raw
   /// pointers of this rank's block in the fluid's precision (lattice units, per padded node).
   template <class Function> void visit_fields(Function&& function) {
-    require_attached("visit_fields");
-    if (!has_force_field_) {
-      std::visit(
-          [&](auto& storage) {
-            using T = typename std::decay_t<decltype(storage.populations)>::value_type;
-            for (auto& component : storage.force_field) {
-              component.assign(static_cast<std::size_t>(block_->padded_count()), T(0));
-            }
-          },
-          storage_);
-      has_force_field_ = true;
-      ++configuration_version_;
-    }
+    enable_force_field();
     std::visit(
         [&](auto& storage) {
           function(storage.populations.data(), storage.force_field[0].data(),

@@ -38,6 +38,15 @@ void Cell::set_positions(NodeArrays positions) {
   positions_ = std::move(positions);
 }
 
+void Cell::advance(const NodeArrays& velocity, double dt) {
+  require_node_arrays(velocity, "velocity");
+  for (std::size_t i = 0; i < positions_.size(); ++i) {
+    positions_.x[i] += velocity.x[i] * dt;
+    positions_.y[i] += velocity.y[i] * dt;
+    positions_.z[i] += velocity.z[i] * dt;
+  }
+}
+
 void Cell::add_interaction(const interactions::Interaction& prototype) {
   auto interaction = prototype.clone();
   interaction->prepare(*mesh_, reference_);

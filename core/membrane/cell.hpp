@@ -27,6 +27,9 @@ public:
   [[nodiscard]] const NodeArrays& positions() const { return positions_; }
   /// Replaces the positions (one finite entry per node, else ParameterError).
   void set_positions(NodeArrays positions);
+  /// Moves every node by velocity * dt in place (one entry per node; the caller checked that
+  /// the displacements are finite).
+  void advance(const NodeArrays& velocity, double dt);
   [[nodiscard]] const NodeArrays& reference() const { return reference_; }
   [[nodiscard]] const NodeArrays& forces() const { return forces_; }
   /// For system-level interactions (repulsion) that add to the forces after compute_forces().

@@ -37,12 +37,6 @@ std::array<int, 3> CartesianDecomposition::extent_of(const std::array<int, 3>& b
   return result;
 }
 
-std::string CartesianDecomposition::describe() const {
-  std::ostringstream out;
-  out << grid[0] << " x " << grid[1] << " x " << grid[2] << " blocks";
-  return out.str();
-}
-
 CartesianDecomposition decompose(const std::array<int, 3>& global_shape,
                                  const std::array<bool, 3>& periodic, int ranks, int rank) {
   if (ranks < 1 || rank < 0 || rank >= ranks) {

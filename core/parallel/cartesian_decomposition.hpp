@@ -5,7 +5,6 @@
 // arithmetic: it needs no MPI, so one rank and every rank count can be tested alone.
 
 #include <array>
-#include <string>
 
 namespace cortexflow::parallel {
 
@@ -32,7 +31,6 @@ struct CartesianDecomposition {
   [[nodiscard]] std::array<int, 3> coords_of(int rank) const {
     return {rank / grid[1], rank % grid[1], 0};
   }
-  [[nodiscard]] std::string describe() const;
 };
 
 /// Splits `global_shape` over `ranks` blocks and returns the block of `rank`. Among the grids

@@ -121,7 +121,7 @@ void System::rebuild_pipeline_if_needed() {
   if (!cells_.empty() && lb_) {
     // The coupling writes into the fluid's force field: switch it on before the snapshot of
     // the configuration, so that switching it does not rebuild the pipeline mid-run.
-    lb_->visit_fields([](auto*, auto*, auto*, auto*) {});
+    lb_->enable_force_field();
   }
   const std::int64_t version = lb_ ? lb_->configuration_version() : 0;
   if (version == built_for_version_ && cells_.size() == built_for_cells_) {

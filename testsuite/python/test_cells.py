@@ -235,3 +235,21 @@ def test_stresslet_of_an_inflated_sphere_is_its_isotropic_tension():
     expected = 8 * math.pi / 3 * g * (1 - lam**-6) * (5 * lam) ** 2
     np.testing.assert_allclose(np.diag(s), expected, rtol=5e-3)
     assert np.abs(s - np.diag(np.diag(s))).max() < 1e-3 * expected
+
+
+def test_more_bad_cell_input_is_a_value_error():
+    system = cf.System(box_l=[10, 10, 10], time_step=1.0)
+    mesh = cf.meshes.icosphere(radius=2.0, subdivisions=1)
+    with pytest.raises(ValueError, match="mesh = .* is not allowed"):
+        system.cells.add("sphere")
+    with pytest.raises(ValueError, match="position = .* is not allowed"):
+        system.cells.add(mesh, position=(1.0, float("nan"), 2.0))
+    with pytest.raises(ValueError, match="reference = .* is not allowed"):
+        system.cells.add(mesh, position=(5, 5, 5), reference="sphere")
+    cell = system.cells.add(mesh, position=(5, 5, 5))
+    bad = cell.positions
+    bad[3, 1] = float("inf")
+    with pytest.raises(ValueError, match="positions of node 3"):
+        cell.positions = bad
+    with pytest.raises(ValueError, match="plane"):
+        cell.taylor_deformation(plane=(0, 0))

@@ -127,3 +127,17 @@ def test_bad_meshes_are_value_errors_that_say_what_is_wrong():
         cf.meshes.capped_tube(radius=2.0, length=3.0)
     with pytest.raises(ValueError, match="resolution"):
         cf.meshes.periodic_tube(resolution=3)
+
+
+def test_bad_periods_and_files_are_value_errors(tmp_path):
+    mesh = cf.meshes.icosphere(1.0, 1)
+    with pytest.raises(ValueError, match=r"period\[2\] = -1"):
+        cf.Mesh(mesh.vertices, mesh.triangles, period=(0.0, 0.0, -1.0))
+    with pytest.raises(ValueError, match="at most two periodic axes"):
+        cf.Mesh(mesh.vertices, mesh.triangles, period=(1.0, 1.0, 1.0))
+    import meshio
+
+    points = tmp_path / "points.vtk"
+    meshio.write_points_cells(str(points), mesh.vertices, [("vertex", np.arange(12).reshape(-1, 1))])
+    with pytest.raises(ValueError, match="has no triangles"):
+        cf.meshes.read(points)
