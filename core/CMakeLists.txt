@@ -5,6 +5,7 @@ add_library(cortexflow_core STATIC
   geometry/shapes.cpp
   ibm/ibm_coupling.cpp
   integrators/fire_relaxation.cpp
+  interactions/active_stress.cpp
   interactions/area_conservation.cpp
   interactions/helfrich_bending.cpp
   interactions/soft_repulsion.cpp
@@ -17,12 +18,14 @@ add_library(cortexflow_core STATIC
   lb/streaming_plan.cpp
   membrane/cell.cpp
   membrane/mesh.cpp
+  membrane/node_areas.cpp
   parallel/block_gather.cpp
   parallel/cartesian_decomposition.cpp
   parallel/communicator.cpp
   parallel/reductions.cpp
   system/build_info.cpp
   system/system.cpp
+  thinshell/parabolic_fit.cpp
 )
 target_include_directories(cortexflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(cortexflow_core SYSTEM PUBLIC ${RANDOM123_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})

@@ -9,6 +9,7 @@ pybind11_add_module(_core MODULE NO_EXTRAS
   lb_bindings.cpp
   membrane_bindings.cpp
   system_bindings.cpp
+  thinshell_bindings.cpp
 )
 target_link_libraries(_core PRIVATE cortexflow_core cortexflow_options)
 set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CORTEXFLOW_PYTHON_DIR}/cortexflow)

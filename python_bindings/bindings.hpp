@@ -14,6 +14,7 @@ void bind_geometry(pybind11::module_& module);
 void bind_lb(pybind11::module_& module);
 void bind_membrane(pybind11::module_& module);
 void bind_system(pybind11::module_& module);
+void bind_thinshell(pybind11::module_& module);
 
 /// A NumPy array of `shape` holding a copy of `values` (C order).
 template <std::size_t rank>

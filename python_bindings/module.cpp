@@ -44,5 +44,6 @@ PYBIND11_MODULE(_core, module) {
   cortexflow::bindings::bind_lb(module);
   cortexflow::bindings::bind_membrane(module);
   cortexflow::bindings::bind_cells(module);
+  cortexflow::bindings::bind_thinshell(module);
   cortexflow::bindings::bind_system(module);
 }

@@ -1,6 +1,8 @@
 #include "interactions/helfrich_bending.hpp"
 
 #include "interactions/dihedral_geometry.hpp"
+#include "membrane/node_areas.hpp"
+#include "thinshell/parabolic_fit.hpp"
 #include "utils/errors.hpp"
 
 #include <cmath>
@@ -48,6 +50,9 @@ public:
     return std::make_unique<HelfrichBending>(kappa_, h0_, method_);
   }
   void prepare(const membrane::Mesh& mesh, const NodeArrays& reference) override {
+    if (method_ == BendingMethod::parabolic) {
+      stencils_ = thinshell::FitStencils(mesh, thinshell::Stencil::automatic, "HelfrichBending");
+    }
     theta0_.assign(static_cast<std::size_t>(mesh.edge_count()), 0.0);
     if (method_ != BendingMethod::dihedral || h0_ == 0.0) {
       return;
@@ -74,6 +79,9 @@ public:
     if (method_ == BendingMethod::meyer) {
       return meyer(mesh, positions, &forces);
     }
+    if (method_ == BendingMethod::parabolic) {
+      return parabolic(mesh, positions, &forces);
+    }
     return method_ == BendingMethod::dihedral ? dihedral<true>(mesh, positions, &forces)
                                               : juelicher<true>(mesh, positions, &forces);
   }
@@ -82,17 +90,16 @@ public:
     if (method_ == BendingMethod::meyer) {
       return meyer(mesh, positions, nullptr);
     }
+    if (method_ == BendingMethod::parabolic) {
+      return parabolic(mesh, positions, nullptr);
+    }
     return method_ == BendingMethod::dihedral ? dihedral<false>(mesh, positions, nullptr)
                                               : juelicher<false>(mesh, positions, nullptr);
   }
   [[nodiscard]] std::string describe() const override {
     std::ostringstream out;
     out << "HelfrichBending(bending_modulus=" << kappa_ << ", spontaneous_curvature=" << h0_
-        << ", method='"
-        << (method_ == BendingMethod::dihedral
-                ? "dihedral"
-                : (method_ == BendingMethod::juelicher ? "juelicher" : "meyer"))
-        << "')";
+        << ", method='" << method_name(method_) << "')";
     return out.str();
   }
 
@@ -202,7 +209,8 @@ private:
     const auto n = static_cast<std::size_t>(mesh.vertex_count());
     // Per vertex: mixed area, Laplace-Beltrami of the position, normal, angle sum; then H,
     // K and the Laplace-Beltrami of H with the same cotangent weights (stored per edge).
-    std::vector<double> area(n, 0.0);
+    std::vector<double> area;
+    membrane::mixed_voronoi_areas(mesh, p, area);
     std::vector<double> angle_sum(n, 0.0);
     std::vector<Vec3> laplace(n, Vec3{});
     std::vector<Vec3> normal(n, Vec3{});
@@ -233,7 +241,6 @@ private:
       const std::array<Vec3, 3> x = {x0, image_near(mesh, p, tri[1], x0),
                                      image_near(mesh, p, tri[2], x0)};
       const Vec3 nt = cross3(sub(x[1], x[0]), sub(x[2], x[0]));
-      const double twice_area = std::sqrt(dot3(nt, nt));
       std::array<double, 3> angle{};
       for (std::size_t k = 0; k < 3; ++k) {
         const Vec3 u = sub(x[(k + 1) % 3], x[k]);
@@ -245,19 +252,6 @@ private:
         angle_sum[i] += angle[k];
         for (std::size_t m = 0; m < 3; ++m) {
           normal[i][m] += nt[m];
-        }
-        // Mixed area (Meyer et al. 2003, fig. 4): Voronoi part for non-obtuse triangles,
-        // half / quarter of the triangle otherwise.
-        const bool obtuse = angle[0] > std::numbers::pi / 2 || angle[1] > std::numbers::pi / 2 ||
-                            angle[2] > std::numbers::pi / 2;
-        if (!obtuse) {
-          const Vec3 next = sub(x[(k + 1) % 3], x[k]);
-          const Vec3 previous = sub(x[(k + 2) % 3], x[k]);
-          const double cot_previous = 1.0 / std::tan(angle[(k + 1) % 3]); // opposite x_{k+2}
-          const double cot_next = 1.0 / std::tan(angle[(k + 2) % 3]);     // opposite x_{k+1}
-          area[i] += (dot3(previous, previous) * cot_previous + dot3(next, next) * cot_next) / 8.0;
-        } else {
-          area[i] += angle[k] > std::numbers::pi / 2 ? twice_area / 4.0 : twice_area / 8.0;
         }
       }
     }
@@ -291,9 +285,45 @@ private:
     return total;
   }
 
+  /// Force-based, on the thin-shell geometry of the parabolic fit (thinshell/parabolic_fit.hpp):
+  /// the normal force density of physics-reference.md 2.1 with H, K and Delta_s H from the fit
+  /// (Delta_s H by fitting the nodal H like any field), times the mixed Voronoi area.
+  double parabolic(const membrane::Mesh& mesh, const NodeArrays& p, NodeArrays* f) const {
+    thinshell::fit_geometry(mesh, p, stencils_, thinshell::FitOptions{}, geometry_);
+    const auto& g = geometry_;
+    double total = 0.0;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      const double h = g.mean_curvature[i];
+      total += 2.0 * kappa_ * g.area[i] * (h - h0_) * (h - h0_);
+      if (f != nullptr) {
+        const double density = 2.0 * kappa_ *
+                               (g.laplacian(i, g.mean_curvature) +
+                                2.0 * (h - h0_) * (h * h + h * h0_ - g.gaussian_curvature[i]));
+        add(*f, static_cast<int>(i), g.normal[i], density * g.area[i]);
+      }
+    }
+    return total;
+  }
+
+  static const char* method_name(BendingMethod method) {
+    switch (method) {
+    case BendingMethod::dihedral:
+      return "dihedral";
+    case BendingMethod::juelicher:
+      return "juelicher";
+    case BendingMethod::meyer:
+      return "meyer";
+    case BendingMethod::parabolic:
+      break;
+    }
+    return "parabolic";
+  }
+
   double kappa_;
   double h0_;
   BendingMethod method_;
+  thinshell::FitStencils stencils_;
+  mutable thinshell::SurfaceGeometry geometry_;
   std::vector<double> theta0_;
   // Per-call scratch of the Juelicher energy (an interaction belongs to one cell, and a cell's
   // forces are computed by one thread).
@@ -315,10 +345,11 @@ std::unique_ptr<Interaction> make_helfrich_bending(double bending_modulus,
     chosen = BendingMethod::juelicher;
   } else if (method == "meyer") {
     chosen = BendingMethod::meyer;
+  } else if (method == "parabolic") {
+    chosen = BendingMethod::parabolic;
   } else {
     throw_parameter_error("HelfrichBending", "method", method,
-                          "'dihedral', 'juelicher' or 'meyer' ('parabolic' comes with the "
-                          "thin-shell geometry)");
+                          "'dihedral', 'juelicher', 'meyer' or 'parabolic'");
   }
   return std::make_unique<HelfrichBending>(bending_modulus, spontaneous_curvature, chosen);
 }

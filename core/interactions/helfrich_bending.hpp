@@ -23,6 +23,9 @@
 //    f_n = 2 kappa_B [Delta_s H + 2 (H - H0)(H^2 + H H0 - K)], times A_i along n_i. Its
 //    "energy" is the diagnostic 2 kappa_B sum_i A_i (H_i - H0)^2; the forces are not its
 //    gradient and are tested against analytic force densities instead.
+//  - "parabolic": the same force density with H, K and Delta_s H from the thin-shell geometry
+//    of the local parabolic fit (thinshell/parabolic_fit.hpp; Bächer & Gekle 2019), so that
+//    bending and active stress share one geometry; force-based like "meyer".
 // The first two are energies with exact gradients (the forces are -dE/dx, tested by central
 // differences).
 
@@ -30,7 +33,7 @@
 
 namespace cortexflow::interactions {
 
-enum class BendingMethod { dihedral, juelicher, meyer };
+enum class BendingMethod { dihedral, juelicher, meyer, parabolic };
 
 /// ParameterError for bending_modulus <= 0, a non-finite spontaneous curvature or an unknown
 /// method (the message lists the methods).

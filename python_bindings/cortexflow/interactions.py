@@ -7,6 +7,11 @@
   ``W = 2 kappa_B (H - H0)^2`` by Juelicher's discrete mean curvature, ("dihedral") by
   dihedral springs ``k_d (1 - cos(theta - theta0))`` with ``k_d = sqrt(3) kappa_B``, or
   ("meyer") by the force density from Meyer et al.'s cotangent operators.
+- ``ActiveStress(tension=zeta)`` or ``ActiveStress(axial=zeta_1, azimuthal=zeta_2, axis=(0, 0, 1))``
+  (or ``director=`` one tangent per node): the force of an active cortical stress from the
+  thin-shell balance on the parabolic-fit geometry, ``f = div_s tau``; tensions are numbers,
+  per-node arrays or callables of the reference positions; ``set_tension(...)`` between runs.
+  Positive (contractile) tension pulls a convex membrane inwards.
 - ``AreaConservation(global_modulus=k_A, local_modulus=k_a)``: energies
   ``(k_A / 2) (A - A0)^2 / A0`` and ``sum_t (k_a / 2) (A_t - A0_t)^2 / A0_t``.
 - ``SoftRepulsion(strength=e, cutoff=r_c)``: ``U = e (1 - r / r_c)^2`` for ``r < r_c`` between
@@ -20,6 +25,7 @@ Each computes an energy; ``cell.energies()`` reports it per interaction.
 from ._core import interactions as _interactions
 
 Interaction = _interactions.Interaction
+ActiveStress = _interactions.ActiveStress
 AreaConservation = _interactions.AreaConservation
 NeoHookean = _interactions.NeoHookean
 HelfrichBending = _interactions.HelfrichBending
@@ -27,4 +33,4 @@ Skalak = _interactions.Skalak
 SoftRepulsion = _interactions.SoftRepulsion
 VolumeConservation = _interactions.VolumeConservation
 
-__all__ = ["AreaConservation", "Interaction", "HelfrichBending", "NeoHookean", "Skalak", "SoftRepulsion", "VolumeConservation"]
+__all__ = ["ActiveStress", "AreaConservation", "Interaction", "HelfrichBending", "NeoHookean", "Skalak", "SoftRepulsion", "VolumeConservation"]
