@@ -104,9 +104,9 @@ py::array_t<double> vectors_to_numpy(const std::vector<Vec3>& v) {
   return out;
 }
 
-py::dict cell_geometry(const membrane::Cell& cell, const std::string& stencil) {
+py::dict cell_geometry(const membrane::Cell& cell, const std::string& stencil, int fit_order) {
   const thinshell::FitStencils stencils(cell.mesh(), thinshell::parse_stencil("Cell", stencil),
-                                        "Cell.geometry");
+                                        fit_order, "Cell.geometry");
   thinshell::SurfaceGeometry g;
   thinshell::fit_geometry(cell.mesh(), cell.positions(), stencils, thinshell::FitOptions{}, g);
   const std::size_t n = g.size();
@@ -154,7 +154,7 @@ void bind_thinshell(py::module_& module) {
       "thin-shell balance on the parabolic-fit geometry.")
       .def(py::init([](const py::object& tension, const py::object& axial,
                        const py::object& azimuthal, const py::object& axis,
-                       const py::object& director, const std::string& stencil) {
+                       const py::object& director, const std::string& stencil, int fit_order) {
              const bool isotropic = !tension.is_none();
              const bool anisotropic = !axial.is_none() || !azimuthal.is_none();
              if (isotropic == anisotropic) {
@@ -168,15 +168,15 @@ void bind_thinshell(py::module_& module) {
              if (isotropic) {
                return std::make_shared<ActiveStress>(to_spec(tension, "tension"), TensionSpec{},
                                                      false, to_axis(axis), to_director(director),
-                                                     stencil);
+                                                     stencil, fit_order);
              }
-             return std::make_shared<ActiveStress>(to_spec(axial, "axial"),
-                                                   to_spec(azimuthal, "azimuthal"), true,
-                                                   to_axis(axis), to_director(director), stencil);
+             return std::make_shared<ActiveStress>(
+                 to_spec(axial, "axial"), to_spec(azimuthal, "azimuthal"), true, to_axis(axis),
+                 to_director(director), stencil, fit_order);
            }),
            py::kw_only(), py::arg("tension") = py::none(), py::arg("axial") = py::none(),
            py::arg("azimuthal") = py::none(), py::arg("axis") = py::none(),
-           py::arg("director") = py::none(), py::arg("stencil") = "auto")
+           py::arg("director") = py::none(), py::arg("stencil") = "auto", py::arg("fit_order") = 2)
       .def_property_readonly("anisotropic", &ActiveStress::anisotropic)
       .def(
           "set_tension",
@@ -202,6 +202,7 @@ void bind_thinshell(py::module_& module) {
 
   module.attr("Cell").cast<py::class_<membrane::Cell, std::shared_ptr<membrane::Cell>>>().def(
       "geometry", &cell_geometry, py::kw_only(), py::arg("stencil") = "auto",
+      py::arg("fit_order") = 2,
       "Per-node thin-shell geometry by parabolic fitting (dict of arrays): normal (outward), "
       "mean_curvature (H > 0 on a sphere), gaussian_curvature, principal_curvatures (c1 >= c2), "
       "principal_directions (N, 2, 3), node_area (mixed Voronoi, sums to the area), "

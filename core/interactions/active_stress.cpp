@@ -75,6 +75,7 @@ struct ActiveStress::State {
   std::optional<Vec3> axis;
   std::vector<Vec3> director;
   thinshell::Stencil stencil = thinshell::Stencil::automatic;
+  int order = 2;
   thinshell::FitOptions options;
   /// Per prepared cell: its reference shape and the tensions resolved on it.
   struct Target {
@@ -92,7 +93,7 @@ struct ActiveStress::State {
 
 ActiveStress::ActiveStress(TensionSpec axial, TensionSpec azimuthal, bool anisotropic,
                            std::optional<Vec3> axis, std::vector<Vec3> director,
-                           const std::string& stencil)
+                           const std::string& stencil, int fit_order)
     : state_(std::make_shared<State>()) {
   validate(axial, anisotropic ? "axial" : "tension");
   if (anisotropic) {
@@ -123,6 +124,15 @@ ActiveStress::ActiveStress(TensionSpec axial, TensionSpec azimuthal, bool anisot
                          "(axial=, azimuthal=); an isotropic tension= has no direction");
   }
   state_->stencil = thinshell::parse_stencil(owner, stencil);
+  if (fit_order != 2 && fit_order != 4) {
+    throw_parameter_error(owner, "fit_order", fit_order,
+                          "2 (quadric on the one-ring) or 4 (quartic on the two-ring)");
+  }
+  if (fit_order == 4 && state_->stencil == thinshell::Stencil::one_ring) {
+    throw ParameterError("ActiveStress: fit_order = 4 needs the two-ring; allowed: "
+                         "stencil='auto' or 'two_ring'");
+  }
+  state_->order = fit_order;
   state_->axial = std::move(axial);
   state_->azimuthal = anisotropic ? std::move(azimuthal) : state_->axial;
   state_->anisotropic = anisotropic;
@@ -147,7 +157,7 @@ void ActiveStress::prepare(const membrane::Mesh& mesh, const NodeArrays& referen
     throw_parameter_error(owner, "director length", state_->director.size(),
                           "one vector per node of the cell: " + std::to_string(reference.size()));
   }
-  stencils_ = thinshell::FitStencils(mesh, state_->stencil, owner);
+  stencils_ = thinshell::FitStencils(mesh, state_->stencil, state_->order, owner);
   State::Target target{reference, {}, {}};
   state_->resolve_target(target);
   state_->targets.push_back(std::move(target));

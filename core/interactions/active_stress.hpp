@@ -55,10 +55,11 @@ class ActiveStress : public Interaction {
 public:
   /// Isotropic: `axial` and `azimuthal` the same spec. Anisotropic: the first direction from
   /// `axis` (non-zero) or from `director` (one non-zero vector per node). ParameterError for a
-  /// non-finite constant or array entry, a zero axis or director, or a bad stencil name.
+  /// non-finite constant or array entry, a zero axis or director, a bad stencil name or a
+  /// fit order other than 2 (quadric) and 4 (quartic on the two-ring).
   ActiveStress(TensionSpec axial, TensionSpec azimuthal, bool anisotropic,
                std::optional<thinshell::Vec3> axis, std::vector<thinshell::Vec3> director,
-               const std::string& stencil);
+               const std::string& stencil, int fit_order);
 
   [[nodiscard]] std::string name() const override { return "active_stress"; }
   [[nodiscard]] std::unique_ptr<Interaction> clone() const override;

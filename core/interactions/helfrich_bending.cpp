@@ -51,7 +51,7 @@ public:
   }
   void prepare(const membrane::Mesh& mesh, const NodeArrays& reference) override {
     if (method_ == BendingMethod::parabolic) {
-      stencils_ = thinshell::FitStencils(mesh, thinshell::Stencil::automatic, "HelfrichBending");
+      stencils_ = thinshell::FitStencils(mesh, thinshell::Stencil::automatic, 4, "HelfrichBending");
     }
     theta0_.assign(static_cast<std::size_t>(mesh.edge_count()), 0.0);
     if (method_ != BendingMethod::dihedral || h0_ == 0.0) {

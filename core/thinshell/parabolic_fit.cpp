@@ -13,7 +13,42 @@ namespace cortexflow::thinshell {
 
 namespace {
 
-constexpr int fit_unknowns = 5; // A, B, C, D, E of h = A xi^2 + B xi eta + C eta^2 + D xi + E eta
+/// Unknowns of the quadric h = A xi^2 + B xi eta + C eta^2 + D xi + E eta, and of the quartic
+/// that adds the four cubic and five quartic monomials.
+constexpr std::size_t quadric_unknowns = 5;
+constexpr std::size_t quartic_unknowns = 14;
+template <std::size_t M> using Matrix = std::array<double, M * M>;
+template <std::size_t M> using Vector = std::array<double, M>;
+
+std::size_t unknowns_of(int order) {
+  return order == 4 ? quartic_unknowns : quadric_unknowns;
+}
+
+/// The monomials at (xi, eta): A..E first (xi^2, xi eta, eta^2, xi, eta), then xi^3, xi^2 eta,
+/// xi eta^2, eta^3, xi^4, xi^3 eta, xi^2 eta^2, xi eta^3, eta^4; and the power of the length
+/// scale each carries.
+template <std::size_t M> Vector<M> monomials(double xi, double eta) {
+  Vector<M> row{};
+  row[0] = xi * xi;
+  row[1] = xi * eta;
+  row[2] = eta * eta;
+  row[3] = xi;
+  row[4] = eta;
+  if constexpr (M == quartic_unknowns) {
+    row[5] = row[0] * xi;
+    row[6] = row[0] * eta;
+    row[7] = row[2] * xi;
+    row[8] = row[2] * eta;
+    row[9] = row[0] * row[0];
+    row[10] = row[0] * row[1];
+    row[11] = row[0] * row[2];
+    row[12] = row[1] * row[2];
+    row[13] = row[2] * row[2];
+  }
+  return row;
+}
+constexpr std::array<int, quartic_unknowns> monomial_degree = {2, 2, 2, 1, 1, 3, 3,
+                                                               3, 3, 4, 4, 4, 4, 4};
 
 double dot(const Vec3& a, const Vec3& b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -34,125 +69,174 @@ Vec3 any_tangent(const Vec3& n) {
   return normalized(cross(n, axis));
 }
 
-using Matrix5 = std::array<std::array<double, fit_unknowns>, fit_unknowns>;
-using Vector5 = std::array<double, fit_unknowns>;
-
-/// The inverse of a symmetric positive definite 5x5 matrix by Cholesky factorisation (written
-/// out: the fit is small and runs once per node and iteration). False if not positive definite.
-bool invert_spd(const Matrix5& a, Matrix5& inverse) {
-  Matrix5 l{};
-  for (std::size_t j = 0; j < fit_unknowns; ++j) {
-    double diagonal = a[j][j];
+/// Cholesky factor L (L L^T = a) of a symmetric positive definite matrix of size m <= 14,
+/// written out: the fit is small and runs once per node and iteration. False if not positive
+/// definite.
+template <std::size_t M> bool cholesky(const Matrix<M>& a, Matrix<M>& l) {
+  constexpr std::size_t m = M;
+  auto at = [](std::size_t i, std::size_t j) { return i * m + j; };
+  for (std::size_t j = 0; j < m; ++j) {
+    double diagonal = a[at(j, j)];
     for (std::size_t k = 0; k < j; ++k) {
-      diagonal -= l[j][k] * l[j][k];
+      diagonal -= l[at(j, k)] * l[at(j, k)];
     }
     if (!(diagonal > 0.0)) {
       return false;
     }
-    l[j][j] = std::sqrt(diagonal);
-    for (std::size_t i = j + 1; i < fit_unknowns; ++i) {
-      double value = a[i][j];
+    l[at(j, j)] = std::sqrt(diagonal);
+    for (std::size_t i = j + 1; i < m; ++i) {
+      double value = a[at(i, j)];
       for (std::size_t k = 0; k < j; ++k) {
-        value -= l[i][k] * l[j][k];
+        value -= l[at(i, k)] * l[at(j, k)];
       }
-      l[i][j] = value / l[j][j];
-    }
-  }
-  for (std::size_t column = 0; column < fit_unknowns; ++column) {
-    Vector5 y{};
-    for (std::size_t i = 0; i < fit_unknowns; ++i) { // L y = e_column
-      double value = i == column ? 1.0 : 0.0;
-      for (std::size_t k = 0; k < i; ++k) {
-        value -= l[i][k] * y[k];
-      }
-      y[i] = value / l[i][i];
-    }
-    for (std::size_t ii = fit_unknowns; ii-- > 0;) { // L^T x = y
-      double value = y[ii];
-      for (std::size_t k = ii + 1; k < fit_unknowns; ++k) {
-        value -= l[k][ii] * inverse[k][column];
-      }
-      inverse[ii][column] = value / l[ii][ii];
+      l[at(i, j)] = value / l[at(j, j)];
     }
   }
   return true;
 }
 
-double one_norm(const Matrix5& a) {
+/// Solves L L^T x = b in place.
+template <std::size_t M> void cholesky_solve(const Matrix<M>& l, Vector<M>& b) {
+  constexpr std::size_t m = M;
+  for (std::size_t i = 0; i < m; ++i) {
+    double value = b[i];
+    for (std::size_t k = 0; k < i; ++k) {
+      value -= l[i * m + k] * b[k];
+    }
+    b[i] = value / l[i * m + i];
+  }
+  for (std::size_t ii = m; ii-- > 0;) {
+    double value = b[ii];
+    for (std::size_t k = ii + 1; k < m; ++k) {
+      value -= l[k * m + ii] * b[k];
+    }
+    b[ii] = value / l[ii * m + ii];
+  }
+}
+
+template <std::size_t M> double one_norm(const Matrix<M>& a) {
+  constexpr std::size_t m = M;
   double largest = 0.0;
-  for (std::size_t j = 0; j < fit_unknowns; ++j) {
+  for (std::size_t j = 0; j < m; ++j) {
     double sum = 0.0;
-    for (std::size_t i = 0; i < fit_unknowns; ++i) {
-      sum += std::abs(a[i][j]);
+    for (std::size_t i = 0; i < m; ++i) {
+      sum += std::abs(a[i * m + j]);
     }
     largest = std::max(largest, sum);
   }
   return largest;
 }
 
-/// One least-squares fit of a stencil in the frame (t1, t2, n).
-struct Fit {
-  Vector5 coefficients{}; // A, B, C, D, E (unscaled)
-  double condition = std::numeric_limits<double>::infinity();
-  bool solvable = false;
-};
-
-/// Fits h over the stencil; with `operator_out`, also the fit operator (row X: the weights of
-/// coefficient X, one per neighbour) for nodal fields.
-Fit fit_stencil(const std::vector<Vec3>& relative, const Vec3& t1, const Vec3& t2, const Vec3& n,
-                double scale, std::array<std::vector<double>, fit_unknowns>* operator_out) {
-  Matrix5 normal_matrix{};
-  Vector5 rhs{};
-  auto row_of = [&](const Vec3& d) {
+/// The least-squares fit of a node's stencil in a frame (t1, t2, n): the normal equations of
+/// the monomials and their Cholesky factor; on request the inverse, for the condition number and
+/// the fit operator of nodal fields. Reused for every node (no allocation once warm).
+template <std::size_t M> class LocalFit {
+public:
+  /// Fits h = sum coefficient_a monomial_a over the neighbours `relative` (positions relative to
+  /// the node). False if the normal equations are not positive definite.
+  bool fit(const std::vector<Vec3>& relative, const Vec3& t1, const Vec3& t2, const Vec3& n,
+           double scale) {
     // Coordinates scaled by the mean neighbour distance, so that the condition number measures
-    // the stencil's shape, not its size.
-    const double xi = dot(d, t1) / scale;
-    const double eta = dot(d, t2) / scale;
-    return Vector5{xi * xi, xi * eta, eta * eta, xi, eta};
-  };
-  for (const Vec3& d : relative) {
-    const Vector5 row = row_of(d);
-    const double h = dot(d, n);
-    for (std::size_t a = 0; a < fit_unknowns; ++a) {
-      for (std::size_t b = 0; b < fit_unknowns; ++b) {
-        normal_matrix[a][b] += row[a] * row[b];
-      }
-      rhs[a] += row[a] * h;
-    }
-  }
-  Fit fit;
-  Matrix5 inverse{};
-  if (!invert_spd(normal_matrix, inverse)) {
-    return fit;
-  }
-  fit.condition = one_norm(normal_matrix) * one_norm(inverse);
-  fit.solvable = std::isfinite(fit.condition);
-  // Undo the scaling: quadratic coefficients / scale^2, slopes / scale.
-  const Vector5 unscale = {1.0 / (scale * scale), 1.0 / (scale * scale), 1.0 / (scale * scale),
-                           1.0 / scale, 1.0 / scale};
-  for (std::size_t a = 0; a < fit_unknowns; ++a) {
-    double value = 0.0;
-    for (std::size_t b = 0; b < fit_unknowns; ++b) {
-      value += inverse[a][b] * rhs[b];
-    }
-    fit.coefficients[a] = value * unscale[a];
-  }
-  if (operator_out != nullptr) {
-    for (std::size_t a = 0; a < fit_unknowns; ++a) {
-      auto& weights = (*operator_out)[a];
-      weights.resize(relative.size());
-      for (std::size_t j = 0; j < relative.size(); ++j) {
-        const Vector5 row = row_of(relative[j]);
-        double value = 0.0;
-        for (std::size_t b = 0; b < fit_unknowns; ++b) {
-          value += inverse[a][b] * row[b];
+    // the stencil's shape, not its size; a monomial of degree p then carries 1 / scale^p.
+    power_ = {1.0, 1.0 / scale, 1.0 / (scale * scale), 1.0 / (scale * scale * scale),
+              1.0 / (scale * scale * scale * scale)};
+    rows_.resize(relative.size());
+    normal_matrix_.fill(0.0);
+    Vector<M> rhs{};
+    for (std::size_t j = 0; j < relative.size(); ++j) {
+      const Vec3& d = relative[j];
+      rows_[j] = monomials<M>(dot(d, t1) / scale, dot(d, t2) / scale);
+      const Vector<M>& row = rows_[j];
+      const double h = dot(d, n);
+      for (std::size_t a = 0; a < m_; ++a) {
+        for (std::size_t b = 0; b <= a; ++b) {
+          normal_matrix_[a * m_ + b] += row[a] * row[b];
         }
-        weights[j] = value * unscale[a];
+        rhs[a] += row[a] * h;
+      }
+    }
+    for (std::size_t a = 0; a < m_; ++a) {
+      for (std::size_t b = a + 1; b < m_; ++b) {
+        normal_matrix_[a * m_ + b] = normal_matrix_[b * m_ + a];
+      }
+    }
+    if (!cholesky<M>(normal_matrix_, factor_)) {
+      return false;
+    }
+    coefficients = rhs;
+    cholesky_solve<M>(factor_, coefficients);
+    for (std::size_t a = 0; a < m_; ++a) {
+      coefficients[a] *= power_[static_cast<std::size_t>(monomial_degree[a])];
+    }
+    return true;
+  }
+
+  /// The 1-norm condition number of the last fit's normal equations (computes the inverse).
+  double condition() {
+    inverse_columns(M);
+    return one_norm<M>(normal_matrix_) * one_norm<M>(inverse_);
+  }
+
+  /// Appends the rows A..E of the fit operator of the last fit: the weight of each neighbour in
+  /// each coefficient (rows A..E of the inverse, which is symmetric: its first five columns).
+  void append_operator(std::array<std::vector<double>*, quadric_unknowns> weights) {
+    inverse_columns(quadric_unknowns);
+    for (const Vector<M>& row : rows_) {
+      for (std::size_t a = 0; a < quadric_unknowns; ++a) {
+        double value = 0.0;
+        for (std::size_t b = 0; b < m_; ++b) {
+          value += inverse_[b * m_ + a] * row[b];
+        }
+        weights[a]->push_back(value * power_[static_cast<std::size_t>(monomial_degree[a])]);
       }
     }
   }
-  return fit;
-}
+
+  Vector<M> coefficients{}; ///< A, B, C, D, E, ... (unscaled)
+
+private:
+  /// The first `count` columns of the inverse, L^-T L^-1 e_c, substituting all columns at once
+  /// (the inner loops run over the columns and vectorise; one column at a time would be a
+  /// chain of dependent operations).
+  void inverse_columns(std::size_t count) {
+    Matrix<M> y{}; // L^-1 e_c, row-major like the factor
+    for (std::size_t i = 0; i < M; ++i) {
+      for (std::size_t c = 0; c < count; ++c) {
+        y[i * M + c] = i == c ? 1.0 : 0.0;
+      }
+      for (std::size_t k = 0; k < i; ++k) {
+        const double l = factor_[i * M + k];
+        for (std::size_t c = 0; c < count; ++c) {
+          y[i * M + c] -= l * y[k * M + c];
+        }
+      }
+      const double diagonal = 1.0 / factor_[i * M + i];
+      for (std::size_t c = 0; c < count; ++c) {
+        y[i * M + c] *= diagonal;
+      }
+    }
+    for (std::size_t i = M; i-- > 0;) {
+      for (std::size_t c = 0; c < count; ++c) {
+        inverse_[i * M + c] = y[i * M + c];
+      }
+      for (std::size_t k = i + 1; k < M; ++k) {
+        const double l = factor_[k * M + i];
+        for (std::size_t c = 0; c < count; ++c) {
+          inverse_[i * M + c] -= l * inverse_[k * M + c];
+        }
+      }
+      const double diagonal = 1.0 / factor_[i * M + i];
+      for (std::size_t c = 0; c < count; ++c) {
+        inverse_[i * M + c] *= diagonal;
+      }
+    }
+  }
+
+  static constexpr std::size_t m_ = M;
+  std::array<double, 5> power_{};
+  std::vector<Vector<M>> rows_;
+  Matrix<M> normal_matrix_{}, factor_{}, inverse_{};
+};
 
 [[noreturn]] void throw_fit_error(std::size_t node, const std::string& what) {
   std::ostringstream message;
@@ -176,9 +260,20 @@ Stencil parse_stencil(const std::string& owner, const std::string& name) {
   throw_parameter_error(owner, "stencil", name, "'auto', 'one_ring' or 'two_ring'");
 }
 
-FitStencils::FitStencils(const membrane::Mesh& mesh, Stencil stencil, const std::string& owner)
-    : stencil_(stencil), one_offsets_(mesh.one_ring_offsets()),
-      one_nodes_(mesh.one_ring_vertices()) {
+FitStencils::FitStencils(const membrane::Mesh& mesh, Stencil stencil, int order,
+                         const std::string& owner)
+    : stencil_(order == 4 ? Stencil::two_ring : stencil), order_(order),
+      one_offsets_(mesh.one_ring_offsets()), one_nodes_(mesh.one_ring_vertices()) {
+  if (order != 2 && order != 4) {
+    throw_parameter_error(owner, "fit_order", order,
+                          "2 (quadric on the one-ring) or 4 (quartic on the two-ring)");
+  }
+  if (order == 4 && stencil == Stencil::one_ring) {
+    throw ParameterError(owner + ": fit_order = 4 needs the two-ring (14 unknowns); "
+                                 "allowed: stencil='auto' or 'two_ring'");
+  }
+  stencil = stencil_;
+  const int needed = static_cast<int>(unknowns_of(order));
   const auto n = static_cast<std::size_t>(mesh.vertex_count());
   two_offsets_.assign(n + 1, 0);
   std::vector<int> mark(n, -1);
@@ -205,15 +300,16 @@ FitStencils::FitStencils(const membrane::Mesh& mesh, Stencil stencil, const std:
     const int one_size = one_offsets_[i + 1] - one_offsets_[i];
     const int two_size = two_offsets_[i + 1] - two_offsets_[i];
     const int usable = stencil == Stencil::one_ring ? one_size : two_size;
-    if (usable < fit_unknowns) {
+    if (usable < needed) {
       std::ostringstream value;
       value << "node " << i << " with " << usable << " neighbours in its "
             << (stencil == Stencil::one_ring ? "one-ring" : "two-ring");
-      throw_parameter_error(owner, "mesh", value.str(),
-                            "at least 5 neighbours per node for the parabolic fit (5 unknowns)" +
-                                std::string(stencil == Stencil::one_ring
-                                                ? "; stencil='auto' uses the two-ring there"
-                                                : ""));
+      throw_parameter_error(
+          owner, "mesh", value.str(),
+          "at least " + std::to_string(needed) + " neighbours per node for the fit of order " +
+              std::to_string(order) + " (" + std::to_string(needed) + " unknowns)" +
+              std::string(stencil == Stencil::one_ring ? "; stencil='auto' uses the two-ring there"
+                                                       : ""));
     }
   }
 }
@@ -244,8 +340,13 @@ double SurfaceGeometry::laplacian(std::size_t i, const std::vector<double>& fiel
   return sum;
 }
 
-void fit_geometry(const membrane::Mesh& mesh, const interactions::NodeArrays& positions,
-                  const FitStencils& stencils, const FitOptions& options, SurfaceGeometry& out) {
+namespace {
+
+/// fit_geometry for fits of M unknowns (sizes known at compile time, so the small dense
+/// algebra unrolls).
+template <std::size_t M>
+void fit_all(const membrane::Mesh& mesh, const interactions::NodeArrays& positions,
+             const FitStencils& stencils, const FitOptions& options, SurfaceGeometry& out) {
   const auto n = static_cast<std::size_t>(mesh.vertex_count());
   const auto& period = mesh.period();
   out.normal.assign(n, Vec3{});
@@ -281,7 +382,8 @@ void fit_geometry(const membrane::Mesh& mesh, const interactions::NodeArrays& po
   }
 
   std::vector<Vec3> relative;
-  std::array<std::vector<double>, fit_unknowns> fit_operator;
+  LocalFit<M> local;
+  constexpr std::size_t unknowns = M;
   for (std::size_t i = 0; i < n; ++i) {
     auto gather = [&](const std::vector<int>& offsets, const std::vector<int>& nodes) {
       relative.clear();
@@ -298,7 +400,7 @@ void fit_geometry(const membrane::Mesh& mesh, const interactions::NodeArrays& po
     };
     const bool two_ring_only = stencils.stencil() == Stencil::two_ring;
     const int one_size = stencils.one_ring_offsets()[i + 1] - stencils.one_ring_offsets()[i];
-    bool use_two_ring = two_ring_only || one_size < fit_unknowns;
+    bool use_two_ring = two_ring_only || one_size < static_cast<int>(unknowns);
     double scale = use_two_ring ? gather(stencils.two_ring_offsets(), stencils.two_ring_nodes())
                                 : gather(stencils.one_ring_offsets(), stencils.one_ring_nodes());
     Vec3 normal = normalized(first_normal[i]);
@@ -307,26 +409,36 @@ void fit_geometry(const membrane::Mesh& mesh, const interactions::NodeArrays& po
     }
     Vec3 t1{};
     Vec3 t2{};
-    Fit fit;
+    auto ill_conditioned = [&](double condition) {
+      std::ostringstream what;
+      what << "the parabolic fit is ill-conditioned (condition number " << condition << " > "
+           << options.max_condition << ", " << relative.size() << " neighbours)";
+      throw_fit_error(i, what.str());
+    };
     int iteration = 0;
+    double condition = 0.0;
     for (;; ++iteration) {
       t1 = any_tangent(normal);
       t2 = cross(normal, t1);
-      fit = fit_stencil(relative, t1, t2, normal, scale, nullptr);
-      if ((!fit.solvable || fit.condition > options.max_condition) && !use_two_ring &&
-          stencils.stencil() == Stencil::automatic) {
-        use_two_ring = true;
-        scale = gather(stencils.two_ring_offsets(), stencils.two_ring_nodes());
-        fit = fit_stencil(relative, t1, t2, normal, scale, nullptr);
+      bool solvable = local.fit(relative, t1, t2, normal, scale);
+      if (iteration == 0) {
+        // The condition number on the first frame decides the stencil.
+        condition = solvable ? local.condition() : std::numeric_limits<double>::infinity();
+        if (!(condition <= options.max_condition) && !use_two_ring &&
+            stencils.stencil() == Stencil::automatic) {
+          use_two_ring = true;
+          scale = gather(stencils.two_ring_offsets(), stencils.two_ring_nodes());
+          solvable = local.fit(relative, t1, t2, normal, scale);
+          condition = solvable ? local.condition() : std::numeric_limits<double>::infinity();
+        }
+        if (!(condition <= options.max_condition)) {
+          ill_conditioned(condition);
+        }
+      } else if (!solvable) {
+        ill_conditioned(std::numeric_limits<double>::infinity());
       }
-      if (!fit.solvable || fit.condition > options.max_condition) {
-        std::ostringstream what;
-        what << "the parabolic fit is ill-conditioned (condition number " << fit.condition << " > "
-             << options.max_condition << ", " << relative.size() << " neighbours)";
-        throw_fit_error(i, what.str());
-      }
-      const double slope_d = fit.coefficients[3];
-      const double slope_e = fit.coefficients[4];
+      const double slope_d = local.coefficients[3];
+      const double slope_e = local.coefficients[4];
       if (std::abs(slope_d) < options.slope_tolerance &&
           std::abs(slope_e) < options.slope_tolerance) {
         break;
@@ -342,9 +454,16 @@ void fit_geometry(const membrane::Mesh& mesh, const interactions::NodeArrays& po
                            normal[1] - slope_d * t1[1] - slope_e * t2[1],
                            normal[2] - slope_d * t1[2] - slope_e * t2[2]});
     }
-    // The converged frame's fit operator, for the nodal fields.
-    fit = fit_stencil(relative, t1, t2, normal, scale, &fit_operator);
-    const auto [a, b, c, d, e] = fit.coefficients;
+    // The converged frame: its condition number and fit operator, for the nodal fields.
+    condition = local.condition();
+    if (!(condition <= options.max_condition)) {
+      ill_conditioned(condition);
+    }
+    const double a = local.coefficients[0];
+    const double b = local.coefficients[1];
+    const double c = local.coefficients[2];
+    const double d = local.coefficients[3];
+    const double e = local.coefficients[4];
     // physics-reference.md 1.3 step 5: c_ab = -h_ab / sqrt(W), H = g^ab c_ab / 2, K = det c / W.
     const double w = 1.0 + d * d + e * e;
     const double root_w = std::sqrt(w);
@@ -362,20 +481,27 @@ void fit_geometry(const membrane::Mesh& mesh, const interactions::NodeArrays& po
     out.c22[i] = c22;
     out.mean_curvature[i] = 0.5 * (g11_inverse * c11 + 2.0 * g12_inverse * c12 + g22_inverse * c22);
     out.gaussian_curvature[i] = (c11 * c22 - c12 * c12) / w;
-    out.condition[i] = fit.condition;
+    out.condition[i] = condition;
     out.iterations[i] = iteration;
     const auto& offsets = use_two_ring ? stencils.two_ring_offsets() : stencils.one_ring_offsets();
     const auto& nodes = use_two_ring ? stencils.two_ring_nodes() : stencils.one_ring_nodes();
     for (int k = offsets[i]; k < offsets[i + 1]; ++k) {
-      const auto column = static_cast<std::size_t>(k - offsets[i]);
       out.nodes.push_back(nodes[static_cast<std::size_t>(k)]);
-      out.weight_a.push_back(fit_operator[0][column]);
-      out.weight_b.push_back(fit_operator[1][column]);
-      out.weight_c.push_back(fit_operator[2][column]);
-      out.weight_d.push_back(fit_operator[3][column]);
-      out.weight_e.push_back(fit_operator[4][column]);
     }
+    local.append_operator(
+        {&out.weight_a, &out.weight_b, &out.weight_c, &out.weight_d, &out.weight_e});
     out.offsets[i + 1] = static_cast<int>(out.nodes.size());
+  }
+}
+
+} // namespace
+
+void fit_geometry(const membrane::Mesh& mesh, const interactions::NodeArrays& positions,
+                  const FitStencils& stencils, const FitOptions& options, SurfaceGeometry& out) {
+  if (stencils.order() == 4) {
+    fit_all<quartic_unknowns>(mesh, positions, stencils, options, out);
+  } else {
+    fit_all<quadric_unknowns>(mesh, positions, stencils, options, out);
   }
 }
 

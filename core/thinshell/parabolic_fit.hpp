@@ -15,6 +15,10 @@
 // its surface gradient is (phi_xi, phi_eta) and its Laplace-Beltrami operator phi_xixi +
 // phi_etaeta at the node.
 //
+// A quartic fit (adding the cubic and quartic monomials, 14 unknowns, on the two-ring) removes
+// the quadric's truncation error in H (O(h^2) on irregular meshes, whose node-to-node scatter a
+// second derivative of H amplifies to O(1)): bending by fit, which needs Delta_s H, uses it.
+//
 // Stencils: the one-ring, or the two-ring (every node at most two edges away) where the one-ring
 // has fewer than 5 neighbours (the fit has 5 unknowns) or its fit is ill-conditioned. A fit whose
 // condition number (of the normal equations, coordinates scaled by the mean neighbour distance)
@@ -44,11 +48,13 @@ Stencil parse_stencil(const std::string& owner, const std::string& name);
 class FitStencils {
 public:
   FitStencils() = default;
-  /// ParameterError (naming the node) if a node has fewer than 5 neighbours in the stencils it
-  /// may use.
-  FitStencils(const membrane::Mesh& mesh, Stencil stencil, const std::string& owner);
+  /// `order` 2: the quadric (5 unknowns); 4: the quartic (14 unknowns, always on the two-ring).
+  /// ParameterError (naming the node) if a node has fewer neighbours than unknowns in the
+  /// stencils it may use, or for another order.
+  FitStencils(const membrane::Mesh& mesh, Stencil stencil, int order, const std::string& owner);
 
   [[nodiscard]] Stencil stencil() const { return stencil_; }
+  [[nodiscard]] int order() const { return order_; }
   [[nodiscard]] const std::vector<int>& one_ring_offsets() const { return one_offsets_; }
   [[nodiscard]] const std::vector<int>& one_ring_nodes() const { return one_nodes_; }
   [[nodiscard]] const std::vector<int>& two_ring_offsets() const { return two_offsets_; }
@@ -56,6 +62,7 @@ public:
 
 private:
   Stencil stencil_ = Stencil::automatic;
+  int order_ = 2;
   std::vector<int> one_offsets_, one_nodes_, two_offsets_, two_nodes_;
 };
 
