@@ -130,6 +130,10 @@ void bind_cells(py::module_& module) {
       .def_property_readonly(
           "forces", [](const Cell& cell) { return node_arrays_to_numpy(cell.forces()); },
           "Node forces (N, 3) of the last force computation.")
+      .def_property_readonly(
+          "velocities", [](const Cell& cell) { return node_arrays_to_numpy(cell.velocities()); },
+          "Node velocities (N, 3) of the last step (the interpolated fluid velocity; zero "
+          "before the first step).")
       .def(
           "add",
           [](Cell& cell, const std::shared_ptr<Interaction>& interaction) {

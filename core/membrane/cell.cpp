@@ -17,6 +17,7 @@ Cell::Cell(std::shared_ptr<const Mesh> mesh, NodeArrays positions, NodeArrays re
   positions_ = std::move(positions);
   reference_ = std::move(reference);
   forces_ = NodeArrays(positions_.size());
+  velocities_ = NodeArrays(positions_.size());
 }
 
 void Cell::require_node_arrays(const NodeArrays& nodes, const char* what) const {
@@ -40,6 +41,7 @@ void Cell::set_positions(NodeArrays positions) {
 
 void Cell::advance(const NodeArrays& velocity, double dt) {
   require_node_arrays(velocity, "velocity");
+  velocities_ = velocity;
   for (std::size_t i = 0; i < positions_.size(); ++i) {
     positions_.x[i] += velocity.x[i] * dt;
     positions_.y[i] += velocity.y[i] * dt;

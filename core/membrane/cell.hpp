@@ -28,8 +28,10 @@ public:
   /// Replaces the positions (one finite entry per node, else ParameterError).
   void set_positions(NodeArrays positions);
   /// Moves every node by velocity * dt in place (one entry per node; the caller checked that
-  /// the displacements are finite).
+  /// the displacements are finite) and keeps the velocity.
   void advance(const NodeArrays& velocity, double dt);
+  /// Node velocities of the last step (zero before the first).
+  [[nodiscard]] const NodeArrays& velocities() const { return velocities_; }
   [[nodiscard]] const NodeArrays& reference() const { return reference_; }
   [[nodiscard]] const NodeArrays& forces() const { return forces_; }
   /// For system-level interactions (repulsion) that add to the forces after compute_forces().
@@ -69,6 +71,7 @@ private:
   NodeArrays positions_;
   NodeArrays reference_;
   NodeArrays forces_;
+  NodeArrays velocities_;
   std::vector<std::unique_ptr<interactions::Interaction>> interactions_;
   std::vector<std::string> names_;
   std::vector<std::pair<std::string, double>> energies_;

@@ -6,7 +6,7 @@
 // (t1, t2, n) with the node at the origin, the neighbours' local coordinates (xi, eta, h), and
 // the least-squares fit h = A xi^2 + B xi eta + C eta^2 + D xi + E eta of the graph through the
 // node. The normal is then turned to the fitted one, n ~ (-D, -E, 1), and the fit repeated until
-// the slopes D, E vanish (|D|, |E| < 1e-10): in that frame the metric is the identity at the node
+// the slopes D, E vanish (|D|, |E| < 1e-9): in that frame the metric is the identity at the node
 // and the Christoffel symbols Gamma^g_ab = h_g h_ab / W vanish there, so covariant derivatives at
 // the node are plain derivatives in (xi, eta). From the fit:
 //   curvature tensor c_ab = -h_ab / sqrt(W) (convex positive, W = 1 + D^2 + E^2),
@@ -91,8 +91,8 @@ struct SurfaceGeometry {
 };
 
 struct FitOptions {
-  int max_iterations = 20;
-  double slope_tolerance = 1e-10;
+  int max_iterations = 50;
+  double slope_tolerance = 1e-9;
   /// Beyond this the one-ring fit falls back to the two-ring, and the two-ring fit is an error.
   double max_condition = 1e8;
 };

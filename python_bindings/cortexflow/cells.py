@@ -103,6 +103,12 @@ def inertia_axes(cell):
     return np.sqrt(5.0 * values / volume), vectors
 
 
+def velocity(cell):
+    """Mean node velocity of the last step (the cell's translational velocity)."""
+    return cell.velocities.mean(axis=0)
+
+
+_core.Cell.velocity = velocity
 _core.Cell.taylor_deformation = taylor_deformation
 _core.Cell.inertia_axes = inertia_axes
 

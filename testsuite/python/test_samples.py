@@ -60,3 +60,12 @@ def test_rbc_stretching_sample_prints_the_table_and_plots(tmp_path):
     axial_38 = float(rows[1].split("|")[2])
     assert axial_38 > axial_0 + 1.0  # pulling lengthens the cell
     assert (tmp_path / "stretch.png").exists()
+
+
+def test_cell_division_sample_constricts_and_plots(tmp_path):
+    out = run_sample("cell_division_in_shear.py", "--radius", "6", "--subdivisions", "2", "--shear",
+                     "0.02", "--steps", "600", "--out", "division", cwd=tmp_path)
+    start, end = (float(v) for v in re.search(r"furrow radius / R: ([0-9.]+) -> ([0-9.]+)", out).groups())
+    assert end < start  # the ring constricts
+    for name in ("furrow_radius.png", "flow_inside.png", "shapes.png"):
+        assert (tmp_path / "division" / name).exists()
