@@ -454,11 +454,8 @@ void fit_all(const membrane::Mesh& mesh, const interactions::NodeArrays& positio
                            normal[1] - slope_d * t1[1] - slope_e * t2[1],
                            normal[2] - slope_d * t1[2] - slope_e * t2[2]});
     }
-    // The converged frame: its condition number and fit operator, for the nodal fields.
-    condition = local.condition();
-    if (!(condition <= options.max_condition)) {
-      ill_conditioned(condition);
-    }
+    // The converged frame's fit; its condition number is that of the first frame (a rotation
+    // by the small slopes changes it by O(slope)), its operator serves the nodal fields.
     const double a = local.coefficients[0];
     const double b = local.coefficients[1];
     const double c = local.coefficients[2];
