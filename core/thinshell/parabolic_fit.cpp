@@ -148,16 +148,16 @@ public:
       rows_[j] = monomials<M>(dot(d, t1) / scale, dot(d, t2) / scale);
       const Vector<M>& row = rows_[j];
       const double h = dot(d, n);
-      for (std::size_t a = 0; a < m_; ++a) {
+      for (std::size_t a = 0; a < M; ++a) {
         for (std::size_t b = 0; b <= a; ++b) {
-          normal_matrix_[a * m_ + b] += row[a] * row[b];
+          normal_matrix_[a * M + b] += row[a] * row[b];
         }
         rhs[a] += row[a] * h;
       }
     }
-    for (std::size_t a = 0; a < m_; ++a) {
-      for (std::size_t b = a + 1; b < m_; ++b) {
-        normal_matrix_[a * m_ + b] = normal_matrix_[b * m_ + a];
+    for (std::size_t a = 0; a < M; ++a) {
+      for (std::size_t b = a + 1; b < M; ++b) {
+        normal_matrix_[a * M + b] = normal_matrix_[b * M + a];
       }
     }
     if (!cholesky<M>(normal_matrix_, factor_)) {
@@ -165,7 +165,7 @@ public:
     }
     coefficients = rhs;
     cholesky_solve<M>(factor_, coefficients);
-    for (std::size_t a = 0; a < m_; ++a) {
+    for (std::size_t a = 0; a < M; ++a) {
       coefficients[a] *= power_[static_cast<std::size_t>(monomial_degree[a])];
     }
     return true;
@@ -184,8 +184,8 @@ public:
     for (const Vector<M>& row : rows_) {
       for (std::size_t a = 0; a < quadric_unknowns; ++a) {
         double value = 0.0;
-        for (std::size_t b = 0; b < m_; ++b) {
-          value += inverse_[b * m_ + a] * row[b];
+        for (std::size_t b = 0; b < M; ++b) {
+          value += inverse_[b * M + a] * row[b];
         }
         weights[a]->push_back(value * power_[static_cast<std::size_t>(monomial_degree[a])]);
       }
@@ -232,7 +232,6 @@ private:
     }
   }
 
-  static constexpr std::size_t m_ = M;
   std::array<double, 5> power_{};
   std::vector<Vector<M>> rows_;
   Matrix<M> normal_matrix_{}, factor_{}, inverse_{};

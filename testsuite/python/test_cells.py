@@ -163,7 +163,7 @@ def test_bad_cells_and_interactions_are_value_errors():
         cf.interactions.AreaConservation(global_modulus=1.0, local_modulus=-1.0)
     with pytest.raises(ValueError, match="bending_modulus"):
         cf.interactions.HelfrichBending(bending_modulus=-1.0)
-    with pytest.raises(ValueError, match="method = gauss is not allowed; allowed: 'dihedral', 'juelicher' or 'meyer'"):
+    with pytest.raises(ValueError, match="method = gauss is not allowed; allowed: 'dihedral', 'juelicher', 'meyer' or 'parabolic'"):
         cf.interactions.HelfrichBending(bending_modulus=1.0, method="gauss")
     with pytest.raises(ValueError, match="inside the box along the non-periodic axis"):
         system.cells.add(mesh, position=(1.0, 5, 5))
