@@ -416,6 +416,8 @@ void fit_all(const membrane::Mesh& mesh, const interactions::NodeArrays& positio
     };
     int iteration = 0;
     double condition = 0.0;
+    Vec3 last_tilt{};  // the last re-orientation (tangent vector, radians)
+    Vec3 last_slope{}; // the slope vector D t1 + E t2 of the fit before it
     for (;; ++iteration) {
       t1 = any_tangent(normal);
       t2 = cross(normal, t1);
@@ -443,15 +445,37 @@ void fit_all(const membrane::Mesh& mesh, const interactions::NodeArrays& positio
         break;
       }
       if (iteration >= options.max_iterations) {
+        // On a strongly distorted stencil the least-squares fit changes with the frame, and the
+        // re-orientation may creep instead of contracting; a normal settled to
+        // settled_tolerance (a tilt of 1e-6 rad) is still used, anything worse is an error.
+        if (std::abs(slope_d) < options.settled_tolerance &&
+            std::abs(slope_e) < options.settled_tolerance) {
+          break;
+        }
         std::ostringstream what;
         what << "the fitted normal does not settle (slopes " << slope_d << ", " << slope_e
              << " after " << iteration << " re-orientations)";
         throw_fit_error(i, what.str());
       }
-      // Turn the frame to the fitted normal (-D, -E, 1) / sqrt(W) and fit again.
-      normal = normalized({normal[0] - slope_d * t1[0] - slope_e * t2[0],
-                           normal[1] - slope_d * t1[1] - slope_e * t2[1],
-                           normal[2] - slope_d * t1[2] - slope_e * t2[2]});
+      // Turn the frame towards the fitted normal (-D, -E, 1) / sqrt(W) and fit again. The
+      // slope responds to a tilt by a gain that is 1 for a stencil the quadric fits exactly
+      // but can reach 2 on a distorted one (the least-squares fit changes with the frame), where
+      // the plain update overshoots and the slopes alternate in sign. The gain is estimated
+      // from the last two fits (a secant step along the tangent slope vector) and the tilt
+      // divided by it.
+      const Vec3 slope = {slope_d * t1[0] + slope_e * t2[0], slope_d * t1[1] + slope_e * t2[1],
+                          slope_d * t1[2] + slope_e * t2[2]};
+      double gain = 1.0;
+      const double last_tilt_squared = dot(last_tilt, last_tilt);
+      if (iteration > 0 && last_tilt_squared > 0.0) {
+        const Vec3 change = {last_slope[0] - slope[0], last_slope[1] - slope[1],
+                             last_slope[2] - slope[2]};
+        gain = std::clamp(dot(change, last_tilt) / last_tilt_squared, 0.5, 2.5);
+      }
+      last_tilt = {slope[0] / gain, slope[1] / gain, slope[2] / gain};
+      last_slope = slope;
+      normal = normalized({normal[0] - last_tilt[0], normal[1] - last_tilt[1],
+                           normal[2] - last_tilt[2]});
     }
     // The converged frame's fit; its condition number is that of the first frame (a rotation
     // by the small slopes changes it by O(slope)), its operator serves the nodal fields.

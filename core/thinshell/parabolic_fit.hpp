@@ -93,6 +93,9 @@ struct SurfaceGeometry {
 struct FitOptions {
   int max_iterations = 50;
   double slope_tolerance = 1e-9;
+  /// After max_iterations a fit whose slopes are below this is still used (the normal is then
+  /// settled to this tilt); otherwise SimulationError.
+  double settled_tolerance = 1e-6;
   /// Beyond this the one-ring fit falls back to the two-ring, and the two-ring fit is an error.
   double max_condition = 1e8;
 };

@@ -28,46 +28,82 @@ def _three_floats(value, name):
     return values
 
 
+def _stop_event(step, message, files):
+    from .stops import StopEvent
+
+    return StopEvent(step, message, files)
+
+
 class Integrator:
     """Advances a System through its effect pipeline."""
 
     def __init__(self, system):
         self._system = system
 
-    def run(self, steps, progress=None):
+    def run(self, steps, progress=None, stop=None, check_every=100, write_on_failure=None):
         """Runs ``steps`` time steps.
 
         ``progress``: None shows a tqdm bar when stderr is a terminal, True always, False never.
         Under mpiexec only rank 0 shows the bar and the warnings (every rank runs the same steps).
-        Raises ValueError for a bad ``steps`` and RuntimeError when the simulation becomes
+        ``stop``: a stop condition (``cf.stops``), checked every ``check_every`` steps; when it
+        fires the run ends early, writes the state if the condition asks for it and returns a
+        ``cf.stops.StopEvent`` (step, message, files); otherwise ``run`` returns None.
+        ``write_on_failure``: a path prefix; if the run fails (RuntimeError) the cells' state at
+        the failure is written there first (``cf.stops.write_cells``) and named in the message.
+        Raises ValueError for bad arguments and RuntimeError when the simulation becomes
         unstable (the fluid state is left as it was at the failing check).
         """
         if isinstance(steps, bool) or not isinstance(steps, numbers.Integral) or steps < 0:
             raise ValueError(f"integrator.run: steps = {steps!r} is not allowed; allowed: an integer >= 0")
+        if isinstance(check_every, bool) or not isinstance(check_every, numbers.Integral) or check_every < 1:
+            raise ValueError(f"integrator.run: check_every = {check_every!r} is not allowed; allowed: an integer >= 1")
+        if stop is not None and not callable(stop):
+            raise ValueError(f"integrator.run: stop = {stop!r} is not allowed; allowed: a callable(system) "
+                             "(cf.stops) or None")
         steps = int(steps)
         if progress is None:
             progress = sys.stderr.isatty()
         progress = progress and _core.mpi_rank() == 0
         core = self._system._core
-        if not progress:
-            try:
-                core.integrate(steps)
-            finally:
-                self._emit_warnings()
-            return
-        from tqdm import tqdm
+        chunk = steps if stop is None else min(steps, int(check_every))
+        if progress:
+            chunk = max(1, min(chunk, steps // 100))
+        bar = None
+        if progress:
+            from tqdm import tqdm
 
-        chunk = max(1, steps // 100)
-        with tqdm(total=steps, unit="step", desc="cortexflow", dynamic_ncols=True) as bar:
+            bar = tqdm(total=steps, unit="step", desc="cortexflow", dynamic_ncols=True)
+        try:
             done = 0
             while done < steps:
-                n = min(chunk, steps - done)
+                n = min(max(chunk, 1), steps - done)
                 try:
                     core.integrate(n)
+                except RuntimeError as error:
+                    if write_on_failure is None or not self._system.cells:
+                        raise
+                    from .stops import write_cells
+
+                    files = write_cells(self._system, write_on_failure)
+                    raise RuntimeError(f"{error} (state written to {', '.join(files)})") from error
                 finally:
                     self._emit_warnings()
                 done += n
-                bar.update(n)
+                if bar is not None:
+                    bar.update(n)
+                if stop is not None:
+                    message = stop(self._system)
+                    if message:
+                        files = []
+                        if getattr(stop, "write", None):
+                            from .stops import write_cells
+
+                            files = write_cells(self._system, stop.write)
+                        return _stop_event(self._system.step, message, files)
+        finally:
+            if bar is not None:
+                bar.close()
+        return None
 
     def _emit_warnings(self):
         lb = self._system.lb

@@ -1,5 +1,10 @@
-"""Analysis helpers: analytic reference solutions and observables."""
+"""Analysis helpers: analytic reference solutions and observables.
+
+- ``poiseuille``: analytic channel and pipe profiles.
+- ``neck_radius(cell, axis=(0, 0, 1), bins=None)``: the thinnest cross-section of a tube-like cell.
+"""
 
 from . import poiseuille
+from .tubes import neck_radius
 
-__all__ = ["poiseuille"]
+__all__ = ["neck_radius", "poiseuille"]
