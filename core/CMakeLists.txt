@@ -9,6 +9,7 @@ add_library(cortexflow_core STATIC
   interactions/area_conservation.cpp
   interactions/helfrich_bending.cpp
   interactions/soft_repulsion.cpp
+  interactions/thinshell_elasticity.cpp
   interactions/triangle_elasticity.cpp
   interactions/volume_conservation.cpp
   lb/halo_exchange.cpp

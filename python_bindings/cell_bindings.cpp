@@ -8,6 +8,7 @@
 #include "interactions/neo_hookean.hpp"
 #include "interactions/skalak.hpp"
 #include "interactions/soft_repulsion.hpp"
+#include "interactions/thinshell_elasticity.hpp"
 #include "interactions/volume_conservation.hpp"
 #include "membrane/cell.hpp"
 #include "utils/errors.hpp"
@@ -23,6 +24,12 @@ namespace {
 using interactions::Interaction;
 using interactions::NodeArrays;
 using membrane::Cell;
+
+void check_elasticity_method(const char* owner, const std::string& method) {
+  if (method != "triangles" && method != "thinshell") {
+    throw_parameter_error(owner, "method", method, "'triangles' or 'thinshell'");
+  }
+}
 
 } // namespace
 
@@ -63,19 +70,29 @@ void bind_cells(py::module_& module) {
       .def("__repr__", &Interaction::describe);
   sub.def(
       "NeoHookean",
-      [](double shear_modulus) {
-        return std::shared_ptr<Interaction>(interactions::make_neo_hookean(shear_modulus));
+      [](double shear_modulus, const std::string& method) {
+        check_elasticity_method("NeoHookean", method);
+        return std::shared_ptr<Interaction>(
+            method == "thinshell" ? interactions::make_thinshell_neo_hookean(shear_modulus)
+                                  : interactions::make_neo_hookean(shear_modulus));
       },
-      py::kw_only(), py::arg("shear_modulus"),
-      "Neo-Hookean membrane elasticity; shear_modulus is the small-strain G_s.");
+      py::kw_only(), py::arg("shear_modulus"), py::arg("method") = "triangles",
+      "Neo-Hookean membrane elasticity; shear_modulus is the small-strain G_s; method "
+      "'triangles' (linear elements, exact energy gradient) or 'thinshell' (the parabolic-fit "
+      "geometry, force = div_s tau).");
   sub.def(
       "Skalak",
-      [](double shear_modulus, double area_dilation) {
+      [](double shear_modulus, double area_dilation, const std::string& method) {
+        check_elasticity_method("Skalak", method);
         return std::shared_ptr<Interaction>(
-            interactions::make_skalak(shear_modulus, area_dilation));
+            method == "thinshell"
+                ? interactions::make_thinshell_skalak(shear_modulus, area_dilation)
+                : interactions::make_skalak(shear_modulus, area_dilation));
       },
       py::kw_only(), py::arg("shear_modulus"), py::arg("area_dilation"),
-      "Skalak membrane elasticity; G_s and Skalak's C (area modulus G_s (1 + 2C)).");
+      py::arg("method") = "triangles",
+      "Skalak membrane elasticity; G_s and Skalak's C (area modulus G_s (1 + 2C)); method "
+      "'triangles' or 'thinshell'.");
   sub.def(
       "HelfrichBending",
       [](double bending_modulus, double spontaneous_curvature, const std::string& method) {

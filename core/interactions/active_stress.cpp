@@ -214,9 +214,7 @@ double ActiveStress::add_forces(const membrane::Mesh& mesh, const NodeArrays& po
   // six Cartesian components per node, fitted like any nodal field.
   auto& difference = scratch_difference_;
   difference.resize(n);
-  for (auto& component : scratch_tensor_) {
-    component.resize(n);
-  }
+  scratch_tensor_.resize(n);
   auto& q = scratch_q_;
   q.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -225,7 +223,7 @@ double ActiveStress::add_forces(const membrane::Mesh& mesh, const NodeArrays& po
     const double along = dot(d, normal);
     Vec3 p = {d[0] - along * normal[0], d[1] - along * normal[1], d[2] - along * normal[2]};
     const double length = std::sqrt(dot(p, p));
-    std::array<double, 6>& qi = q[i]; // xx, yy, zz, xy, xz, yz
+    thinshell::SymmetricTensor& qi = q[i];
     if (length > degenerate_projection * std::sqrt(dot(d, d))) {
       p = {p[0] / length, p[1] / length, p[2] / length};
       qi = {p[0] * p[0], p[1] * p[1], p[2] * p[2], p[0] * p[1], p[0] * p[2], p[1] * p[2]};
@@ -235,47 +233,24 @@ double ActiveStress::add_forces(const membrane::Mesh& mesh, const NodeArrays& po
             -0.5 * normal[0] * normal[2],        -0.5 * normal[1] * normal[2]};
     }
     difference[i] = zeta1[i] - zeta2[i];
+    thinshell::SymmetricTensor m{};
     for (std::size_t c = 0; c < 6; ++c) {
-      scratch_tensor_[c][i] = difference[i] * qi[c];
+      m[c] = difference[i] * qi[c];
     }
+    scratch_tensor_.set(i, m);
   }
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& t1 = g.tangent1[i];
     const Vec3& t2 = g.tangent2[i];
     const Vec3& normal = g.normal[i];
-    // div_s M = sum_a (t_a . d_a M): row vector t_a^T (d_a M) per tangent direction.
-    std::array<std::array<double, 2>, 6> dm{};
-    for (std::size_t c = 0; c < 6; ++c) {
-      dm[c] = g.gradient(i, scratch_tensor_[c]);
-    }
-    auto component = [&](std::size_t a, std::size_t row, std::size_t col) {
-      // d_a M_{row col} from the symmetric storage xx, yy, zz, xy, xz, yz.
-      static constexpr std::array<std::array<std::size_t, 3>, 3> index = {
-          {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}}};
-      return dm[index[row][col]][a];
-    };
-    Vec3 divergence{};
-    for (std::size_t k = 0; k < 3; ++k) {
-      for (std::size_t m = 0; m < 3; ++m) {
-        divergence[k] += t1[m] * component(0, m, k) + t2[m] * component(1, m, k);
-      }
-    }
-    const double normal_share = dot(divergence, normal);
+    const Vec3 divergence = thinshell::tangential_divergence(g, i, scratch_tensor_);
     const auto [dxi, deta] = g.gradient(i, zeta2);
-    // Normal part -(zeta_2 (c11 + c22) + (zeta_1 - zeta_2) Q:c), Q:c in the frame (t1, t2).
-    const auto& qi = q[i];
-    auto q_times = [&](const Vec3& u, const Vec3& v) {
-      return u[0] * (qi[0] * v[0] + qi[3] * v[1] + qi[4] * v[2]) +
-             u[1] * (qi[3] * v[0] + qi[1] * v[1] + qi[5] * v[2]) +
-             u[2] * (qi[4] * v[0] + qi[5] * v[1] + qi[2] * v[2]);
-    };
-    const double q_contracted_c =
-        q_times(t1, t1) * g.c11[i] + 2.0 * q_times(t1, t2) * g.c12[i] + q_times(t2, t2) * g.c22[i];
-    const double normal_part = -(zeta2[i] * (g.c11[i] + g.c22[i]) + difference[i] * q_contracted_c);
+    // Normal part -(zeta_2 (c11 + c22) + (zeta_1 - zeta_2) Q:c).
+    const double normal_part = -(zeta2[i] * (g.c11[i] + g.c22[i]) +
+                                 difference[i] * thinshell::contract_with_curvature(g, i, q[i]));
     const double area = g.area[i];
     for (std::size_t k = 0; k < 3; ++k) {
-      const double f = dxi * t1[k] + deta * t2[k] + (divergence[k] - normal_share * normal[k]) +
-                       normal_part * normal[k];
+      const double f = dxi * t1[k] + deta * t2[k] + divergence[k] + normal_part * normal[k];
       (k == 0 ? forces.x : k == 1 ? forces.y : forces.z)[i] += f * area;
     }
     energy += 0.5 * (zeta1[i] + zeta2[i]) * area;

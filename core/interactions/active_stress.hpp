@@ -32,6 +32,7 @@
 
 #include "interactions/interaction.hpp"
 #include "thinshell/parabolic_fit.hpp"
+#include "thinshell/surface_divergence.hpp"
 
 #include <functional>
 #include <memory>
@@ -83,8 +84,8 @@ private:
   thinshell::FitStencils stencils_;
   mutable thinshell::SurfaceGeometry geometry_;
   mutable std::vector<double> scratch_difference_;
-  mutable std::array<std::vector<double>, 6> scratch_tensor_;
-  mutable std::vector<std::array<double, 6>> scratch_q_;
+  mutable thinshell::TensorField scratch_tensor_;
+  mutable std::vector<thinshell::SymmetricTensor> scratch_q_;
 };
 
 } // namespace cortexflow::interactions

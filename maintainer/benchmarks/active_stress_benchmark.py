@@ -20,6 +20,8 @@ CONFIGURATIONS = {
         lambda: [cf.interactions.ActiveStress(axial=1e-3, azimuthal=2e-3, axis=(0, 0, 1))],
     "HelfrichBending(parabolic) [quartic, two-ring]":
         lambda: [cf.interactions.HelfrichBending(bending_modulus=1e-3, method="parabolic")],
+    "Skalak(method='thinshell')":
+        lambda: [cf.interactions.Skalak(shear_modulus=1e-3, area_dilation=1.0, method="thinshell")],
     "Skalak + HelfrichBending(dihedral)":
         lambda: [cf.interactions.Skalak(shear_modulus=1e-3, area_dilation=1.0),
                  cf.interactions.HelfrichBending(bending_modulus=1e-3, method="dihedral")],
