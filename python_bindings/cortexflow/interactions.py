@@ -2,11 +2,14 @@
 
 - ``NeoHookean(shear_modulus=G_s)`` and ``Skalak(shear_modulus=G_s, area_dilation=C)``: in-plane
   elasticity by linear finite elements on the triangles (exact energy gradient). ``G_s`` is the
-  physical small-strain shear modulus; ESPResSo's IBM_Triel ``k1`` is ``3 G_s``.
+  physical small-strain shear modulus; ESPResSo's IBM_Triel ``k1`` is ``3 G_s``. With
+  ``method="thinshell"`` the same laws act through the thin-shell tension on the parabolic-fit
+  geometry (force ``div_s tau``), like the active stress.
 - ``HelfrichBending(bending_modulus=kappa_B, spontaneous_curvature=H0, method="juelicher")``:
   ``W = 2 kappa_B (H - H0)^2`` by Juelicher's discrete mean curvature, ("dihedral") by
   dihedral springs ``k_d (1 - cos(theta - theta0))`` with ``k_d = sqrt(3) kappa_B``, or
-  ("meyer") by the force density from Meyer et al.'s cotangent operators.
+  ("meyer") by the force density from Meyer et al.'s cotangent operators, or ("parabolic") by
+  the same force density on the quartic parabolic-fit geometry.
 - ``ActiveStress(tension=zeta)`` or ``ActiveStress(axial=zeta_1, azimuthal=zeta_2, axis=(0, 0, 1))``
   (or ``director=`` one tangent per node): the force of an active cortical stress from the
   thin-shell balance on the parabolic-fit geometry, ``f = div_s tau``; tensions are numbers,
