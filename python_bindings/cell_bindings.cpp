@@ -182,6 +182,27 @@ void bind_cells(py::module_& module) {
             return out;
           },
           "Energy per interaction of the last force computation (dict).")
+      .def(
+          "membrane_tension",
+          [](const Cell& cell) {
+            const auto tension = cell.triangle_tensions();
+            py::array_t<double> out(
+                {static_cast<py::ssize_t>(tension.size()), py::ssize_t{3}, py::ssize_t{3}});
+            auto* d = out.mutable_data();
+            static constexpr std::array<std::array<std::size_t, 3>, 3> index = {
+                {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}}};
+            for (std::size_t t = 0; t < tension.size(); ++t) {
+              for (std::size_t u = 0; u < 3; ++u) {
+                for (std::size_t v = 0; v < 3; ++v) {
+                  d[9 * t + 3 * u + v] = tension[t][index[u][v]];
+                }
+              }
+            }
+            return out;
+          },
+          "Cauchy tension of the in-plane elasticity per triangle, (T, 3, 3) Cartesian tensors "
+          "tangential to the triangle (force per current length), summed over the Skalak / "
+          "NeoHookean (method='triangles') interactions; zero without one.")
       .def("sharpest_fold", &Cell::sharpest_fold,
            "(edge, angle): the edge whose triangles fold furthest and the angle between their "
            "normals (radians, 0 flat).")

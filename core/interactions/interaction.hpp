@@ -6,6 +6,7 @@
 
 #include "membrane/mesh.hpp"
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,6 +51,14 @@ public:
   [[nodiscard]] virtual double energy(const membrane::Mesh& mesh,
                                       const NodeArrays& positions) const = 0;
   [[nodiscard]] virtual std::string describe() const = 0;
+  /// For in-plane elastic interactions: adds each triangle's Cauchy tension at `positions`
+  /// (a tangential 3x3 tensor, xx, yy, zz, xy, xz, yz, force per current length) to `tension`
+  /// (one entry per triangle) and returns true; the others return false.
+  virtual bool add_triangle_tensions(const membrane::Mesh& /*mesh*/,
+                                     const NodeArrays& /*positions*/,
+                                     std::vector<std::array<double, 6>>& /*tension*/) const {
+    return false;
+  }
 };
 
 } // namespace cortexflow::interactions

@@ -65,6 +65,46 @@ double TriangleElasticity<Law>::energy(const membrane::Mesh& mesh,
   return run<false>(mesh, positions, nullptr);
 }
 
+template <class Law>
+bool TriangleElasticity<Law>::add_triangle_tensions(
+    const membrane::Mesh& mesh, const NodeArrays& positions,
+    std::vector<std::array<double, 6>>& tension) const {
+  const auto& triangles = mesh.triangles();
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const TriangleEdges e = triangle_edges(mesh, positions, triangles[t]);
+    const TriangleReference& r = reference_[t];
+    const double g11 = e.ax * e.ax + e.ay * e.ay + e.az * e.az;
+    const double g12 = e.ax * e.bx + e.ay * e.by + e.az * e.bz;
+    const double g22 = e.bx * e.bx + e.by * e.by + e.bz * e.bz;
+    const double det = g11 * g22 - g12 * g12;
+    const double i1 = r.m11 * g11 + 2.0 * r.m12 * g12 + r.m22 * g22 - 2.0;
+    const double j = std::sqrt(det / r.det0);
+    const auto w = law_(i1, j * j - 1.0);
+    const std::array<double, 3> a = {e.ax, e.ay, e.az};
+    const std::array<double, 3> b = {e.bx, e.by, e.bz};
+    std::array<double, 3> n = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                               a[0] * b[1] - a[1] * b[0]};
+    const double length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (auto& c : n) {
+      c /= length;
+    }
+    const double s = 2.0 * w.w1 / j;
+    const double p = 2.0 * j * w.w2;
+    auto entry = [&](std::size_t u, std::size_t v) {
+      // E G0^-1 E^T = m11 a a^T + m12 (a b^T + b a^T) + m22 b b^T.
+      const double left_cauchy_green =
+          r.m11 * a[u] * a[v] + r.m12 * (a[u] * b[v] + b[u] * a[v]) + r.m22 * b[u] * b[v];
+      return s * left_cauchy_green + p * ((u == v ? 1.0 : 0.0) - n[u] * n[v]);
+    };
+    const std::array<double, 6> add = {entry(0, 0), entry(1, 1), entry(2, 2),
+                                       entry(0, 1), entry(0, 2), entry(1, 2)};
+    for (std::size_t c = 0; c < 6; ++c) {
+      tension[t][c] += add[c];
+    }
+  }
+  return true;
+}
+
 template <class Law> std::string TriangleElasticity<Law>::describe() const {
   std::ostringstream out;
   if constexpr (std::is_same_v<Law, SkalakLaw>) {

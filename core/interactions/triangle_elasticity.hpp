@@ -76,6 +76,10 @@ public:
   [[nodiscard]] double energy(const membrane::Mesh& mesh,
                               const NodeArrays& positions) const override;
   [[nodiscard]] std::string describe() const override;
+  /// tau = (2/J) W_1 E G0^-1 E^T + 2 J W_2 (I - n n) per triangle (physics-reference.md 2.1:
+  /// tau^ab = (2/J) W_1 G^ab + 2 J W_2 g^ab pushed forward to Cartesian components).
+  bool add_triangle_tensions(const membrane::Mesh& mesh, const NodeArrays& positions,
+                             std::vector<std::array<double, 6>>& tension) const override;
 
 private:
   template <bool with_forces>

@@ -137,4 +137,13 @@ double Cell::energy() const {
   return total;
 }
 
+std::vector<std::array<double, 6>> Cell::triangle_tensions() const {
+  std::vector<std::array<double, 6>> tension(static_cast<std::size_t>(mesh_->triangle_count()),
+                                             std::array<double, 6>{});
+  for (const auto& interaction : interactions_) {
+    static_cast<void>(interaction->add_triangle_tensions(*mesh_, positions_, tension));
+  }
+  return tension;
+}
+
 } // namespace cortexflow::membrane

@@ -55,6 +55,9 @@ public:
     return energies_;
   }
   [[nodiscard]] double energy() const;
+  /// The in-plane elastic Cauchy tension of every triangle at the current positions, summed
+  /// over the interactions that define one (xx, yy, zz, xy, xz, yz); all zero without any.
+  [[nodiscard]] std::vector<std::array<double, 6>> triangle_tensions() const;
 
   /// The edge whose two triangles fold furthest against each other, and the angle between
   /// their normals (radians, 0 flat, pi folded flat onto each other).

@@ -103,12 +103,34 @@ def inertia_axes(cell):
     return np.sqrt(5.0 * values / volume), vectors
 
 
+def principal_tensions(cell):
+    """Principal in-plane tensions (T, 2) of every triangle, largest first, from
+    ``cell.membrane_tension()`` (the eigenvalue along the triangle normal, zero, is dropped)."""
+    tension = cell.membrane_tension()
+    x = cell.positions
+    t = cell.mesh.triangles
+    a, b = x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]]
+    period = np.asarray(cell.mesh.period)
+    periodic = period > 0
+    if periodic.any():
+        a[:, periodic] -= period[periodic] * np.round(a[:, periodic] / period[periodic])
+        b[:, periodic] -= period[periodic] * np.round(b[:, periodic] / period[periodic])
+    u = a / np.linalg.norm(a, axis=1)[:, None]
+    n = np.cross(a, b)
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    v = np.cross(n, u)
+    basis = np.stack([u, v], axis=2)  # (T, 3, 2): an orthonormal frame of each triangle
+    in_plane = np.einsum("tki,tkl,tlj->tij", basis, tension, basis)
+    return np.linalg.eigvalsh(in_plane)[:, ::-1]
+
+
 def velocity(cell):
     """Mean node velocity of the last step (the cell's translational velocity)."""
     return cell.velocities.mean(axis=0)
 
 
 _core.Cell.velocity = velocity
+_core.Cell.principal_tensions = principal_tensions
 _core.Cell.taylor_deformation = taylor_deformation
 _core.Cell.inertia_axes = inertia_axes
 

@@ -77,3 +77,55 @@ def test_unstrained_membrane_is_force_free_and_the_method_is_checked():
         cf.interactions.Skalak(shear_modulus=1.0, area_dilation=1.0, method="fem")
     with pytest.raises(ValueError, match="shear_modulus"):
         cf.interactions.NeoHookean(shear_modulus=-1.0, method="thinshell")
+
+
+def principal_stretches(reference, current, triangles):
+    def frame_coordinates(x):
+        a, b = x[triangles[:, 1]] - x[triangles[:, 0]], x[triangles[:, 2]] - x[triangles[:, 0]]
+        u = a / np.linalg.norm(a, axis=1)[:, None]
+        n = np.cross(a, b)
+        v = np.cross(n / np.linalg.norm(n, axis=1)[:, None], u)
+        return np.stack([np.stack([(a * u).sum(1), (b * u).sum(1)], 1),
+                         np.stack([(a * v).sum(1), (b * v).sum(1)], 1)], 1)  # (T, 2, 2)
+
+    f = frame_coordinates(current) @ np.linalg.inv(frame_coordinates(reference))
+    squared = np.linalg.eigvalsh(np.transpose(f, (0, 2, 1)) @ f)
+    return np.sqrt(squared[:, 1]), np.sqrt(squared[:, 0])
+
+
+@pytest.mark.parametrize("law", ["skalak", "neo_hookean"])
+def test_triangle_tensions_follow_the_law_at_every_triangle(law):
+    # cell.principal_tensions() against the closed-form principal tensions of the law at each
+    # triangle's principal stretches (physics-reference.md 2.1): exact up to round-off.
+    g, c = 0.7, 2.0
+    mesh = cf.meshes.icosphere(3.0, 2)
+    rng = np.random.default_rng(5)
+    current = mesh.vertices @ np.diag([1.25, 0.95, 1.05]) + 0.05 * rng.standard_normal(mesh.vertices.shape)
+    system = cf.System(box_l=[20] * 3, time_step=1.0)
+    cell = system.cells.add(cf.Mesh(current, mesh.triangles), position=(10, 10, 10), reference=mesh)
+    cell.add(cf.interactions.Skalak(shear_modulus=g, area_dilation=c) if law == "skalak"
+             else cf.interactions.NeoHookean(shear_modulus=g))
+    l1, l2 = principal_stretches(mesh.vertices, cell.positions, mesh.triangles)
+    if law == "skalak":
+        t1 = g * l1 / l2 * (l1**2 - 1 + c * l2**2 * (l1**2 * l2**2 - 1))
+        t2 = g * l2 / l1 * (l2**2 - 1 + c * l1**2 * (l1**2 * l2**2 - 1))
+    else:
+        t1 = g / (l1 * l2) * (l1**2 - 1 / (l1 * l2) ** 2)
+        t2 = g / (l1 * l2) * (l2**2 - 1 / (l1 * l2) ** 2)
+    tensions = cell.principal_tensions()
+    assert np.allclose(tensions[:, 0], np.maximum(t1, t2), rtol=1e-10, atol=1e-12)
+    assert np.allclose(tensions[:, 1], np.minimum(t1, t2), rtol=1e-10, atol=1e-12)
+    # Tangential to each triangle: no component along the normal.
+    x = cell.positions
+    t = mesh.triangles
+    n = np.cross(x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]])
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    assert np.abs(np.einsum("tij,tj->ti", cell.membrane_tension(), n)).max() < 1e-12
+
+
+def test_membrane_tension_is_zero_without_elasticity():
+    system = cf.System(box_l=[20] * 3, time_step=1.0)
+    cell = system.cells.add(cf.meshes.icosphere(3.0, 1), position=(10, 10, 10))
+    cell.add(cf.interactions.HelfrichBending(bending_modulus=1.0))
+    assert cell.membrane_tension().shape == (80, 3, 3)
+    assert not cell.membrane_tension().any()
