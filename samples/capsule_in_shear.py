@@ -27,10 +27,13 @@ REFERENCE = {0.025: 0.150, 0.05: 0.262, 0.1: 0.385, 0.2: 0.50}
 
 
 def run(ca=0.05, radius=5.0, box=None, height=None, subdivisions=3, wall_velocity=0.02, strain=10.0,
-        kernel="2-point", progress=False, samples=40, bending=True, volume=True, nu=1 / 6):
+        kernel="2-point", progress=False, samples=40, bending=True, volume=True, nu=1 / 6,
+        definition="inertia"):
     """Runs to the shear strain `strain` (g t) and returns (times, D values, angles). `box`:
     the periodic length along x and z (default 6 a); `height`: the wall distance along y
-    (default the same)."""
+    (default the same); `definition`: how D is measured, "inertia" (the inertia-equivalent
+    ellipsoid's section) or "extent" (the largest and smallest centroid distances of the
+    membrane's section by the shear plane), see cell.taylor_deformation."""
     size = box or int(round(6 * radius))
     height = height or size  # walls at y = 1 and y = height - 1
     system = cf.System(box_l=[size, height, size], time_step=1.0)
@@ -63,7 +66,7 @@ def run(ca=0.05, radius=5.0, box=None, height=None, subdivisions=3, wall_velocit
     while done < steps:
         system.integrator.run(min(chunk, steps - done), progress=progress)
         done += min(chunk, steps - done)
-        d, angle = cell.taylor_deformation(plane=(0, 1))
+        d, angle = cell.taylor_deformation(plane=(0, 1), method=definition)
         times.append(done * shear_rate)
         deformation.append(d)
         angles.append(angle)

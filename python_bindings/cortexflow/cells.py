@@ -72,21 +72,33 @@ def _second_moments(cell):
     return v.sum(), m
 
 
-def taylor_deformation(cell, plane=None):
-    """Taylor deformation D = (L - B)/(L + B) of the inertia-equivalent ellipsoid (an
-    ellipsoid of semi-axes a_k has second moments V a_k^2 / 5): L and B its longest and shortest
-    semi-axes, or with ``plane=(i, j)`` those of its section in the coordinate plane (i, j), as
-    in shear-flow papers (plane=(0, 1) for flow along x, gradient along y). Also returns the
-    inclination angle of the longest axis in that plane (radians, from axis i) when a plane is
-    given: ``(D, angle)``."""
-    volume, m = _second_moments(cell)
+def taylor_deformation(cell, plane=None, method="inertia"):
+    """Taylor deformation D = (L - B)/(L + B) and, with a plane, the inclination of L.
+
+    ``method="inertia"`` (default): L and B are the longest and shortest semi-axes of the
+    inertia-equivalent ellipsoid (an ellipsoid of semi-axes a_k has second moments V a_k^2 / 5),
+    or with ``plane=(i, j)`` those of its section in the coordinate plane (i, j), as in
+    shear-flow papers (plane=(0, 1) for flow along x, gradient along y).
+    ``method="extent"``: L and B are the largest and smallest distances from the centroid of the
+    membrane's section by the plane (i, j) through the centroid (needs a plane); the two agree
+    for an ellipsoid and differ by about 1 % for a capsule in shear at Ca = 0.05.
+    With a plane returns ``(D, angle)``, the angle of L from axis i in radians."""
+    if method not in ("inertia", "extent"):
+        raise ValueError(f"Cell: taylor_deformation method = {method!r} is not allowed; allowed: 'inertia' or "
+                         "'extent'")
     if plane is None:
+        if method == "extent":
+            raise ValueError("Cell: taylor_deformation method = 'extent' needs a plane, e.g. plane=(0, 1)")
+        volume, m = _second_moments(cell)
         axes = np.sqrt(5.0 * np.linalg.eigvalsh(m) / volume)
         return float((axes[-1] - axes[0]) / (axes[-1] + axes[0]))
     i, j = plane
     if {i, j} - {0, 1, 2} or i == j:
         raise ValueError(f"Cell: taylor_deformation plane = {plane!r} is not allowed; allowed: two "
                          "different axes out of 0, 1, 2")
+    if method == "extent":
+        return _section_extent(cell, i, j)
+    volume, m = _second_moments(cell)
     sub = m[np.ix_([i, j], [i, j])]
     values, vectors = np.linalg.eigh(sub)
     axes = np.sqrt(5.0 * values / volume)
@@ -94,6 +106,30 @@ def taylor_deformation(cell, plane=None):
     angle = float(np.arctan2(longest[1], longest[0]))
     angle = (angle + np.pi / 2) % np.pi - np.pi / 2
     return float((axes[1] - axes[0]) / (axes[1] + axes[0])), angle
+
+
+def _section_extent(cell, i, j):
+    """D and inclination from the section of the membrane by the plane (i, j) through the
+    centroid: the points where mesh edges cross it."""
+    k = 3 - i - j
+    x = cell.positions - np.asarray(cell.centroid())
+    edges = cell.mesh.edges
+    a, b = x[edges[:, 0]], x[edges[:, 1]]
+    period = np.asarray(cell.mesh.period)
+    d = b - a
+    periodic = period > 0
+    if periodic.any():
+        d[:, periodic] -= period[periodic] * np.round(d[:, periodic] / period[periodic])
+    crossing = (a[:, k] * (a[:, k] + d[:, k]) < 0) | ((a[:, k] == 0) & (d[:, k] != 0))
+    if not crossing.any():
+        raise ValueError("Cell: taylor_deformation: the plane through the centroid misses the membrane")
+    s = -a[crossing, k] / d[crossing, k]
+    points = a[crossing] + s[:, None] * d[crossing]
+    r = np.hypot(points[:, i], points[:, j])
+    far = int(np.argmax(r))
+    angle = float(np.arctan2(points[far, j], points[far, i]))
+    angle = (angle + np.pi / 2) % np.pi - np.pi / 2
+    return float((r.max() - r.min()) / (r.max() + r.min())), angle
 
 
 def inertia_axes(cell):

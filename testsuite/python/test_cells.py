@@ -253,3 +253,19 @@ def test_more_bad_cell_input_is_a_value_error():
         cell.positions = bad
     with pytest.raises(ValueError, match="plane"):
         cell.taylor_deformation(plane=(0, 0))
+
+
+def test_taylor_deformation_by_section_extent_matches_an_ellipsoid():
+    # An ellipsoid with semi-axes 5, 3, 4: both definitions give (5 - 3)/(5 + 3) in the x-y
+    # plane, the long axis along x.
+    system = cf.System(box_l=[40] * 3, time_step=1.0)
+    sphere = cf.meshes.icosphere(1.0, 4)
+    cell = system.cells.add(cf.Mesh(sphere.vertices @ np.diag([5.0, 3.0, 4.0]), sphere.triangles),
+                            position=(20, 20, 20))
+    for method in ("inertia", "extent"):
+        d, angle = cell.taylor_deformation(plane=(0, 1), method=method)
+        assert d == pytest.approx(0.25, abs=2e-3) and abs(angle) < 1e-6
+    with pytest.raises(ValueError, match="needs a plane"):
+        cell.taylor_deformation(method="extent")
+    with pytest.raises(ValueError, match="method = 'axes' is not allowed"):
+        cell.taylor_deformation(plane=(0, 1), method="axes")
