@@ -55,6 +55,8 @@ void bind_system(py::module_& module) {
           },
           py::arg("mesh"), py::arg("positions"), py::arg("reference"))
       .def_property_readonly("cells", &system::System::cells)
+      .def_property("membrane_substeps", &system::System::membrane_substeps,
+                    &system::System::set_membrane_substeps)
       .def_property(
           "ibm_kernel",
           [](const system::System& s) {

@@ -167,6 +167,30 @@ interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid, const membran
   return u;
 }
 
+namespace {
+
+/// A node that would move by half a lattice spacing or more in one step (or by a non-finite
+/// amount) leaves the regime in which the kernel's interpolation means anything: stop with the
+/// cell, the node and the step, before the positions change (the last state is kept).
+void check_moves(const interactions::NodeArrays& u, double dt, double agrid, std::size_t cell,
+                 std::int64_t step) {
+  for (std::size_t node = 0; node < u.size(); ++node) {
+    const double move =
+        dt * std::sqrt(u.x[node] * u.x[node] + u.y[node] * u.y[node] + u.z[node] * u.z[node]);
+    if (!(move < 0.5 * agrid)) {
+      std::ostringstream message;
+      message << "IBM: node " << node << " of cell " << cell << " would move by " << move
+              << " (>= half a lattice spacing, " << 0.5 * agrid << ") in step " << step
+              << "; the membrane is too stiff or the flow too fast for the time step: lower "
+                 "the moduli or the velocity, refine tau, or sub-step the membrane "
+                 "(system.membrane_substeps)";
+      throw SimulationError(message.str());
+    }
+  }
+}
+
+} // namespace
+
 void Coupling::advect(lb::LBFluid& fluid, const std::vector<std::shared_ptr<membrane::Cell>>& cells,
                       std::int64_t step) {
   const double tau = fluid.units().parameters().tau;
@@ -177,24 +201,73 @@ void Coupling::advect(lb::LBFluid& fluid, const std::vector<std::shared_ptr<memb
     const auto u = cached && stencils_[c].size() == cell->node_count()
                        ? interpolate(fluid, *cell, stencils_[c])
                        : interpolate(fluid, *cell);
-    // A node that would move by half a lattice spacing or more in one step (or by a non-finite
-    // amount) leaves the regime in which the kernel's interpolation means anything: stop with
-    // the cell, the node and the step, before the positions change (the last state is kept).
-    for (std::size_t node = 0; node < u.size(); ++node) {
-      const double move =
-          tau * std::sqrt(u.x[node] * u.x[node] + u.y[node] * u.y[node] + u.z[node] * u.z[node]);
-      if (!(move < 0.5 * agrid)) {
-        std::ostringstream message;
-        message << "IBM: node " << node << " of cell " << c << " would move by " << move
-                << " (>= half a lattice spacing, " << 0.5 * agrid << ") in step " << step
-                << "; the membrane is too stiff or the flow too fast for the time step: lower "
-                   "the moduli or the velocity, or refine tau";
-        throw SimulationError(message.str());
-      }
-    }
+    check_moves(u, tau, agrid, c, step);
     cell->advance(u, tau);
   }
   stencils_valid_ = false;
+}
+
+void Coupling::advect_substepped(lb::LBFluid& fluid,
+                                 const std::vector<std::shared_ptr<membrane::Cell>>& cells,
+                                 std::int64_t step, int substeps,
+                                 const std::function<void()>& recompute_forces) {
+  if (substeps <= 1) {
+    advect(fluid, cells, step);
+    return;
+  }
+  const auto& p = fluid.units().parameters();
+  const double tau = p.tau;
+  const double agrid = p.agrid;
+  const double dt = tau / substeps;
+  const bool cached = stencils_valid_ && stencils_.size() == cells.size();
+  // Per cell: U0, F0 and the self-mobility m of every node.
+  std::vector<interactions::NodeArrays> velocity(cells.size());
+  std::vector<interactions::NodeArrays> first_force(cells.size());
+  std::vector<std::vector<double>> mobility(cells.size());
+  const int width = support(kernel_);
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const auto& cell = *cells[c];
+    const bool reuse = cached && stencils_[c].size() == cell.node_count();
+    velocity[c] = reuse ? interpolate(fluid, cell, stencils_[c]) : interpolate(fluid, cell);
+    first_force[c] = cell.forces();
+    mobility[c].resize(cell.node_count());
+    for (std::size_t node = 0; node < cell.node_count(); ++node) {
+      double squares = 1.0;
+      for (std::size_t axis = 0; axis < 3; ++axis) {
+        const AxisStencil a =
+            reuse ? stencils_[c][node].axes[axis]
+                  : axis_stencil(kernel_, cell.positions().at(node)[axis] / agrid - 0.5);
+        double sum = 0.0;
+        for (int k = 0; k < width; ++k) {
+          sum += a.weight[static_cast<std::size_t>(k)] * a.weight[static_cast<std::size_t>(k)];
+        }
+        squares *= sum;
+      }
+      mobility[c][node] = tau * squares / (2.0 * p.density * agrid * agrid * agrid);
+    }
+  }
+  stencils_valid_ = false;
+  interactions::NodeArrays u;
+  for (int k = 0; k < substeps; ++k) {
+    if (k > 0) {
+      recompute_forces();
+    }
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      auto& cell = *cells[c];
+      const auto& f = cell.forces();
+      const auto& f0 = first_force[c];
+      const auto& u0 = velocity[c];
+      const auto& m = mobility[c];
+      u = u0;
+      for (std::size_t node = 0; node < u.size(); ++node) {
+        u.x[node] += m[node] * (f.x[node] - f0.x[node]);
+        u.y[node] += m[node] * (f.y[node] - f0.y[node]);
+        u.z[node] += m[node] * (f.z[node] - f0.z[node]);
+      }
+      check_moves(u, tau, agrid, c, step);
+      cell.advance(u, dt);
+    }
+  }
 }
 
 } // namespace cortexflow::ibm

@@ -17,6 +17,7 @@
 #include "lb/lb_fluid.hpp"
 #include "membrane/cell.hpp"
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -44,6 +45,18 @@ public:
   /// node would move by half a lattice spacing or more.
   void advect(lb::LBFluid& fluid, const std::vector<std::shared_ptr<membrane::Cell>>& cells,
               std::int64_t step);
+  /// Membrane sub-stepping (`substeps` > 1): the nodes move in `substeps` parts of the step.
+  /// The interpolated velocity U0 contains each node's immediate response to its own force F0,
+  /// at least the half-force term m F0 with m = tau sum_x phi^2 / (2 rho a^3) (the weight of the
+  /// node's own spread in its interpolation); within the step that self-response follows the
+  /// force as the membrane relaxes: u = U0 + m (F^k - F0), with F^k the membrane forces at the
+  /// sub-step positions (`recompute_forces` evaluates them). The fluid receives F0 as before; a
+  /// stiff membrane mode whose explicit update overshoots (tau m k > 2 for a node stiffness k) is
+  /// then integrated with steps tau / substeps. substeps = 1 is advect().
+  void advect_substepped(lb::LBFluid& fluid,
+                         const std::vector<std::shared_ptr<membrane::Cell>>& cells,
+                         std::int64_t step, int substeps,
+                         const std::function<void()>& recompute_forces);
 
 private:
   [[nodiscard]] interactions::NodeArrays

@@ -57,6 +57,14 @@ std::shared_ptr<membrane::Cell> System::add_cell(std::shared_ptr<const membrane:
   return cell;
 }
 
+void System::set_membrane_substeps(int substeps) {
+  if (substeps < 1 || substeps > max_membrane_substeps) {
+    throw_parameter_error("System", "membrane_substeps", substeps,
+                          "an integer 1 .. " + std::to_string(max_membrane_substeps));
+  }
+  membrane_substeps_ = substeps;
+}
+
 void System::set_ibm_kernel(ibm::Kernel kernel) {
   coupling_ = ibm::Coupling(kernel);
   built_for_version_ = -1;
@@ -153,10 +161,13 @@ void System::rebuild_pipeline_if_needed() {
           {"lb_bounce_back", [fluid](std::int64_t) { fluid->apply_bounce_back(); }, period});
     }
     if (coupled) {
-      pipeline_.push_back(
-          {"ibm_advect",
-           [this, fluid](std::int64_t step) { coupling_.advect(*fluid, cells_, step + 1); },
-           period});
+      pipeline_.push_back({"ibm_advect",
+                           [this, fluid](std::int64_t step) {
+                             coupling_.advect_substepped(*fluid, cells_, step + 1,
+                                                         membrane_substeps_,
+                                                         [this]() { compute_forces(); });
+                           },
+                           period});
     }
     if (coupled) {
       // Membranes: a fold sharper than 150 degrees between two triangles means the mesh is

@@ -62,6 +62,10 @@ public:
   [[nodiscard]] double repulsion_energy() const;
   /// SimulationError (cell, edge, step) if a membrane folds by more than 150 degrees.
   void check_membranes(std::int64_t step) const;
+  static constexpr int max_membrane_substeps = 1000;
+  /// Membrane sub-steps per LB step (ibm::Coupling::advect_substepped); 1: plain explicit.
+  void set_membrane_substeps(int substeps);
+  [[nodiscard]] int membrane_substeps() const { return membrane_substeps_; }
   /// The immersed-boundary kernel that couples cells to the fluid (default two_point).
   void set_ibm_kernel(ibm::Kernel kernel);
   [[nodiscard]] ibm::Kernel ibm_kernel() const { return coupling_.kernel(); }
@@ -94,6 +98,7 @@ private:
   std::vector<std::shared_ptr<membrane::Cell>> cells_;
   std::shared_ptr<const interactions::SoftRepulsion> repulsion_;
   ibm::Coupling coupling_{ibm::Kernel::two_point};
+  int membrane_substeps_ = 1;
   std::size_t built_for_cells_ = 0;
   std::vector<Effect> pipeline_;
   std::map<std::string, AccumulatingTimer> timers_;

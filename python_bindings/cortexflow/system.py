@@ -243,6 +243,20 @@ class System:
         self._core.ibm_kernel = name
 
     @property
+    def membrane_substeps(self):
+        """Membrane sub-steps per LB step (default 1). With n > 1 the nodes move in n parts of
+        each step, the self-response of every node's velocity to its own force following the
+        membrane forces re-evaluated at each part (n force evaluations per step): stiff
+        membranes whose explicit coupling overshoots become stable. See doc/membranes.md."""
+        return self._core.membrane_substeps
+
+    @membrane_substeps.setter
+    def membrane_substeps(self, value):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+            raise ValueError(f"System: membrane_substeps = {value!r} is not allowed; allowed: an integer 1 .. 1000")
+        self._core.membrane_substeps = int(value)
+
+    @property
     def repulsion(self):
         """The soft repulsion between cells and walls (cf.interactions.SoftRepulsion), or None."""
         return self._core.repulsion

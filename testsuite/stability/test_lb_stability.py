@@ -123,3 +123,40 @@ def test_a_membrane_about_to_invert_stops_the_run_with_cell_edge_and_step():
                                            r"across the edge of nodes \d+ and \d+ .* by step 100"):
         system.integrator.run(300)
     assert "membrane_check" in system.effects()
+
+
+def stiff_capsule(shear_modulus, substeps, steps=2000, radius=5.0):
+    size = int(6 * radius)
+    system = cf.System(box_l=[size, size, size], time_step=1.0)
+    lb = cf.LBFluid(kinematic_viscosity=1 / 6, density=1.0)
+    system.lb = lb
+    u = 0.02
+    lb.add_boundary(cf.shapes.Wall(normal=(0, 1, 0), dist=1.0), velocity=(-u, 0, 0))
+    lb.add_boundary(cf.shapes.Wall(normal=(0, -1, 0), dist=-(size - 1.0)), velocity=(u, 0, 0))
+    cell = system.cells.add(cf.meshes.icosphere(radius, 3), position=(size / 2,) * 3)
+    cell.add(cf.interactions.NeoHookean(shear_modulus=shear_modulus))
+    system.membrane_substeps = substeps
+    system.integrator.run(steps)
+    return cell.taylor_deformation(plane=(0, 1))[0]
+
+
+def test_membrane_substeps_make_a_stiff_capsule_stable_that_fails_explicitly():
+    # A neo-Hookean capsule (a = 5, 642 nodes) in shear with G_s = 1.1 (lattice units; Ca =
+    # 2e-4): the explicit coupling overshoots within 100 steps and the run stops (a node moving
+    # half a lattice spacing); with 4 membrane sub-steps it runs, and its small deformation is
+    # that of a softer capsule scaled by the modulus (D is proportional to Ca at small Ca:
+    # measured 0.0028 against 0.0061 * 0.5 / 1.1 = 0.00277; 5 % allows for the nonlinearity
+    # left at D = 0.006). Sub-stepping moves the explicit limit from about G_s = 0.9 to 1.2 here.
+    with pytest.raises(RuntimeError, match="sub-step the membrane"):
+        stiff_capsule(1.1, 1)
+    stiff = stiff_capsule(1.1, 4)
+    soft = stiff_capsule(0.5, 1)
+    assert stiff == pytest.approx(soft * 0.5 / 1.1, rel=0.05)
+
+
+def test_membrane_substeps_are_validated():
+    system = cf.System(box_l=[10] * 3, time_step=1.0)
+    assert system.membrane_substeps == 1
+    for bad in (0, 1001, 2.5, True):
+        with pytest.raises(ValueError, match="membrane_substeps"):
+            system.membrane_substeps = bad
