@@ -91,6 +91,15 @@ void Coupling::spread(lb::LBFluid& fluid,
     }
     touched_.clear();
     previous_.clear();
+    const auto slots = static_cast<std::size_t>(block.padded_count());
+    if (spread_stamp_.size() != slots) {
+      spread_stamp_.assign(slots, 0);
+      spread_epoch_ = 0;
+    }
+    if (++spread_epoch_ == 0) { // wrapped around: forget every stamp
+      std::fill(spread_stamp_.begin(), spread_stamp_.end(), 0U);
+      spread_epoch_ = 1;
+    }
     stencils_.resize(cells.size());
     for (std::size_t c = 0; c < cells.size(); ++c) {
       const auto& cell = *cells[c];
@@ -101,9 +110,14 @@ void Coupling::spread(lb::LBFluid& fluid,
         stencils_[c][n] = point_stencil(kernel_, fluid, p.at(n), n, c);
         for_each_owned_node(stencils_[c][n], width, [&](int lx, int ly, int lz, double w) {
           const auto slot = static_cast<std::size_t>(block.index(lx, ly, lz));
-          touched_.push_back(static_cast<std::int64_t>(slot));
-          previous_.push_back({static_cast<double>(fx[slot]), static_cast<double>(fy[slot]),
-                               static_cast<double>(fz[slot])});
+          // The value before this spread is kept once per slot (the first touch), however many
+          // membrane nodes share it.
+          if (spread_stamp_[slot] != spread_epoch_) {
+            spread_stamp_[slot] = spread_epoch_;
+            touched_.push_back(static_cast<std::int64_t>(slot));
+            previous_.push_back({static_cast<double>(fx[slot]), static_cast<double>(fy[slot]),
+                                 static_cast<double>(fz[slot])});
+          }
           fx[slot] += static_cast<T>(w * to_lattice * f.x[n]);
           fy[slot] += static_cast<T>(w * to_lattice * f.y[n]);
           fz[slot] += static_cast<T>(w * to_lattice * f.z[n]);
@@ -120,7 +134,21 @@ interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid,
   for (std::size_t node = 0; node < cell.node_count(); ++node) {
     stencils[node] = point_stencil(kernel_, fluid, p.at(node), node, 0);
   }
+  new_velocity_epoch(fluid);
   return interpolate(fluid, cell, stencils);
+}
+
+void Coupling::new_velocity_epoch(const lb::LBFluid& fluid) const {
+  const auto count = static_cast<std::size_t>(fluid.block().padded_count());
+  if (velocity_stamp_.size() != count) {
+    velocity_stamp_.assign(count, 0);
+    velocity_cache_.resize(count);
+    velocity_epoch_ = 0;
+  }
+  if (++velocity_epoch_ == 0) { // wrapped around: forget every stamp
+    std::fill(velocity_stamp_.begin(), velocity_stamp_.end(), 0U);
+    velocity_epoch_ = 1;
+  }
 }
 
 interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid, const membrane::Cell& cell,
@@ -136,6 +164,7 @@ interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid, const membran
   const std::array<double, 3> uniform = {ext[0] * force_to_lattice, ext[1] * force_to_lattice,
                                          ext[2] * force_to_lattice};
   std::vector<double> sums(3 * cell.node_count(), 0.0);
+  const std::uint32_t epoch = velocity_epoch_;
   fluid.visit_fields([&](auto* populations, auto* fx, auto* fy, auto* fz) {
     for (std::size_t node = 0; node < cell.node_count(); ++node) {
       for_each_owned_node(stencils[node], width, [&](int lx, int ly, int lz, double w) {
@@ -144,16 +173,26 @@ interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid, const membran
           return; // solid nodes are at rest
         }
         const Index slot = block.index(lx, ly, lz);
-        const auto m = lb::node_moments(populations, count, slot);
         const auto q = static_cast<std::size_t>(slot);
-        // Half-force corrected velocity (j + F/2) / rho.
-        const std::array<double, 3> force = {uniform[0] + static_cast<double>(fx[q]),
-                                             uniform[1] + static_cast<double>(fy[q]),
-                                             uniform[2] + static_cast<double>(fz[q])};
-        for (std::size_t axis = 0; axis < 3; ++axis) {
-          sums[3 * node + axis] +=
-              w * (m.momentum[axis] + 0.5 * force[axis]) / m.density * to_physical;
+        // The lattice node's velocity is computed once per epoch (one fluid state) and shared
+        // by every membrane node whose kernel covers it: a fine membrane has many nodes per
+        // lattice cell, and the 19 populations are the expensive part.
+        if (velocity_stamp_[q] != epoch) {
+          const auto m = lb::node_moments(populations, count, slot);
+          // Half-force corrected velocity (j + F/2) / rho.
+          const std::array<double, 3> force = {uniform[0] + static_cast<double>(fx[q]),
+                                               uniform[1] + static_cast<double>(fy[q]),
+                                               uniform[2] + static_cast<double>(fz[q])};
+          for (std::size_t axis = 0; axis < 3; ++axis) {
+            velocity_cache_[q][axis] =
+                (m.momentum[axis] + 0.5 * force[axis]) / m.density * to_physical;
+          }
+          velocity_stamp_[q] = epoch;
         }
+        const auto& u = velocity_cache_[q];
+        sums[3 * node] += w * u[0];
+        sums[3 * node + 1] += w * u[1];
+        sums[3 * node + 2] += w * u[2];
       });
     }
   });
@@ -196,6 +235,7 @@ void Coupling::advect(lb::LBFluid& fluid, const std::vector<std::shared_ptr<memb
   const double tau = fluid.units().parameters().tau;
   const double agrid = fluid.units().parameters().agrid;
   const bool cached = stencils_valid_ && stencils_.size() == cells.size();
+  new_velocity_epoch(fluid);
   for (std::size_t c = 0; c < cells.size(); ++c) {
     const auto& cell = cells[c];
     const auto u = cached && stencils_[c].size() == cell->node_count()
@@ -220,6 +260,7 @@ void Coupling::advect_substepped(lb::LBFluid& fluid,
   const double agrid = p.agrid;
   const double dt = tau / substeps;
   const bool cached = stencils_valid_ && stencils_.size() == cells.size();
+  new_velocity_epoch(fluid);
   // Per cell: U0, F0 and the self-mobility m of every node.
   std::vector<interactions::NodeArrays> velocity(cells.size());
   std::vector<interactions::NodeArrays> first_force(cells.size());

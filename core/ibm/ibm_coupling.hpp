@@ -17,6 +17,7 @@
 #include "lb/lb_fluid.hpp"
 #include "membrane/cell.hpp"
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -63,15 +64,25 @@ private:
   interpolate(lb::LBFluid& fluid, const membrane::Cell& cell,
               const std::vector<PointStencil>& stencils) const;
 
+  /// Starts a new fluid state for the velocity cache (sized to the fluid's block on first use).
+  void new_velocity_epoch(const lb::LBFluid& fluid) const;
+
   Kernel kernel_;
+  /// Per lattice slot: the interpolation velocity computed in the epoch velocity_stamp_ says
+  /// (one fluid state: an advect call, or one standalone interpolation).
+  mutable std::vector<std::array<double, 3>> velocity_cache_;
+  mutable std::vector<std::uint32_t> velocity_stamp_;
+  mutable std::uint32_t velocity_epoch_ = 0;
   /// Stencils of every node of every cell at the last spread: the nodes do not move between
   /// spreading and interpolation within a step, so advect reuses them.
   std::vector<std::vector<PointStencil>> stencils_;
   bool stencils_valid_ = false;
-  /// Slots of the force field changed by the last spread and the values they held before, in
-  /// order; restored in reverse order.
+  /// Slots of the force field changed by the last spread and the values they held before it.
   std::vector<std::int64_t> touched_;
   std::vector<std::array<double, 3>> previous_;
+  /// Per lattice slot: the spread in which it was last touched (its previous value is kept once).
+  std::vector<std::uint32_t> spread_stamp_;
+  std::uint32_t spread_epoch_ = 0;
 };
 
 } // namespace cortexflow::ibm

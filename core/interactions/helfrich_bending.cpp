@@ -13,13 +13,16 @@ namespace cortexflow::interactions {
 
 namespace {
 
-Vec3 node(const NodeArrays& p, int i) {
+// The helpers below run once per edge or triangle in the bending loops; GCC 12 does not inline
+// them on its own (measured: a quarter of the Juelicher time in calls).
+[[gnu::always_inline]] inline Vec3 node(const NodeArrays& p, int i) {
   const auto k = static_cast<std::size_t>(i);
   return {p.x[k], p.y[k], p.z[k]};
 }
 
 /// Position of vertex i as seen from `origin` (minimum image along periodic axes).
-Vec3 image_near(const membrane::Mesh& mesh, const NodeArrays& p, int i, const Vec3& origin) {
+[[gnu::always_inline]] inline Vec3 image_near(const membrane::Mesh& mesh, const NodeArrays& p,
+                                              int i, const Vec3& origin) {
   const Vec3 x = node(p, i);
   const auto& period = mesh.period();
   return {origin[0] + membrane::minimum_image(x[0] - origin[0], period[0]),
@@ -27,14 +30,14 @@ Vec3 image_near(const membrane::Mesh& mesh, const NodeArrays& p, int i, const Ve
           origin[2] + membrane::minimum_image(x[2] - origin[2], period[2])};
 }
 
-DihedralAngle flap_angle(const membrane::Mesh& mesh, const NodeArrays& p,
-                         const std::array<int, 4>& flap) {
+[[gnu::always_inline]] inline DihedralAngle
+flap_angle(const membrane::Mesh& mesh, const NodeArrays& p, const std::array<int, 4>& flap) {
   const Vec3 a = node(p, flap[1]);
   return dihedral_angle(a, image_near(mesh, p, flap[2], a), image_near(mesh, p, flap[0], a),
                         image_near(mesh, p, flap[3], a));
 }
 
-void add(NodeArrays& f, int i, const Vec3& v, double scale) {
+[[gnu::always_inline]] inline void add(NodeArrays& f, int i, const Vec3& v, double scale) {
   const auto k = static_cast<std::size_t>(i);
   f.x[k] += scale * v[0];
   f.y[k] += scale * v[1];
@@ -144,13 +147,20 @@ private:
       m[static_cast<std::size_t>(flap[1])] += contribution;
       m[static_cast<std::size_t>(flap[2])] += contribution;
     }
-    for (const auto& tri : mesh.triangles()) {
+    auto& triangle_normal = scratch_triangle_normal_; // unit normal and twice the area
+    triangle_normal.resize(with_forces ? mesh.triangles().size() : 0);
+    for (std::size_t t = 0; t < mesh.triangles().size(); ++t) {
+      const auto& tri = mesh.triangles()[t];
       const Vec3 a = node(p, tri[0]);
       const Vec3 n3 =
           cross3(sub(image_near(mesh, p, tri[1], a), a), sub(image_near(mesh, p, tri[2], a), a));
-      const double third = std::sqrt(dot3(n3, n3)) / 6.0;
+      const double twice_area = std::sqrt(dot3(n3, n3));
+      const double third = twice_area / 6.0;
       for (int v : tri) {
         area[static_cast<std::size_t>(v)] += third;
+      }
+      if constexpr (with_forces) {
+        triangle_normal[t] = {n3[0] / twice_area, n3[1] / twice_area, n3[2] / twice_area};
       }
     }
     double total = 0.0;
@@ -184,7 +194,8 @@ private:
         add(*f, flap[2], unit, -w * angle.theta);
         add(*f, flap[1], unit, w * angle.theta);
       }
-      for (const auto& tri : mesh.triangles()) {
+      for (std::size_t t = 0; t < mesh.triangles().size(); ++t) {
+        const auto& tri = mesh.triangles()[t];
         const double w =
             (beta[static_cast<std::size_t>(tri[0])] + beta[static_cast<std::size_t>(tri[1])] +
              beta[static_cast<std::size_t>(tri[2])]) /
@@ -192,9 +203,7 @@ private:
         const Vec3 x0 = node(p, tri[0]);
         const std::array<Vec3, 3> x = {x0, image_near(mesh, p, tri[1], x0),
                                        image_near(mesh, p, tri[2], x0)};
-        const Vec3 normal = cross3(sub(x[1], x[0]), sub(x[2], x[0]));
-        const double length = std::sqrt(dot3(normal, normal));
-        const Vec3 unit = {normal[0] / length, normal[1] / length, normal[2] / length};
+        const Vec3& unit = triangle_normal[t];
         // dA/dx_k = (1/2) n x (x_{k+2} - x_{k+1}) (the opposite edge, counter-clockwise).
         for (std::size_t k = 0; k < 3; ++k) {
           const Vec3 g = cross3(unit, sub(x[(k + 2) % 3], x[(k + 1) % 3]));
@@ -329,6 +338,7 @@ private:
   // forces are computed by one thread).
   mutable std::vector<double> scratch_m_, scratch_area_, scratch_alpha_, scratch_beta_;
   mutable std::vector<DihedralAngle> scratch_angles_;
+  mutable std::vector<Vec3> scratch_triangle_normal_;
 };
 
 } // namespace
