@@ -54,10 +54,10 @@ def test_strong_anisotropy_stops_with_a_message_not_nan(axial, azimuthal, tmp_pa
     # dominant axial tension drives material from the necks to the bulges and makes x = 0.6
     # grow (physics-reference.md 4.2, full variant: sigma = +1.7e-3 per step here; measured:
     # the neck falls from 3.6 to 0.7 in 3000 steps). Dominant azimuthal tension makes every
-    # axisymmetric mode stable in that theory, but the mesh folds at the node scale within
-    # about 1500 steps (an open issue of the discretisation, doc/active_cortex.md). Either way
-    # the run must end at the pinch-off threshold or with the degenerate fit's message, the
-    # state written, never with NaN.
+    # axisymmetric mode stable in that theory, but with the 2-point kernel the mesh folds at
+    # the beat of ring spacing and lattice spacing within about 1500 steps (see the next test).
+    # Either way the run must end at the pinch-off threshold or with the degenerate fit's
+    # message, the state written, never with NaN.
     system, cell = perturbed_tube(axial=axial, azimuthal=azimuthal)
     stop = cf.stops.NeckRadius(cell, minimum=0.3 * RADIUS, write=str(tmp_path / "pinch"))
     try:
@@ -70,3 +70,21 @@ def test_strong_anisotropy_stops_with_a_message_not_nan(axial, azimuthal, tmp_pa
         assert (tmp_path / "failed_cell0.vtk").exists()
     assert system.step < 40000
     assert np.all(np.isfinite(cell.positions))
+
+
+@pytest.mark.parametrize("kernel, bound", [("3-point", 0.4), ("4-point", 0.4)])
+def test_wider_kernels_keep_the_azimuthally_tensed_tube_regular(kernel, bound):
+    # The folding under dominant azimuthal tension is the 2-point kernel's: its spreading and
+    # interpolation depend on where a node sits in its lattice cell, so rings 1.4 lattice
+    # spacings apart feel a spurious forcing at the beat wavelength 1 / (1 - 1/1.4) = 3.5
+    # (measured: the ring-radius mode of that wavelength grows linearly, ring radii 2.4-4.2 after
+    # 1200 steps), and the weak axial tension (zeta_1 x^2 at x = 7) does not hold it. The 3- and
+    # 4-point kernels are nearly translation invariant: the same mode stays 25-50 times smaller
+    # and the sharpest fold at 0.24 rad (0.2 initially) over the same 1200 steps.
+    system, cell = perturbed_tube(axial=2e-3, azimuthal=2e-2, amplitude=0.0)
+    system.ibm_kernel = kernel
+    system.integrator.run(1200)
+    assert cell.sharpest_fold()[1] < bound
+    width = system.box_l[0]
+    r = np.hypot(cell.positions[:, 0] - width / 2, cell.positions[:, 1] - width / 2)
+    assert np.ptp(r) < 0.1 * RADIUS
