@@ -474,8 +474,8 @@ void fit_all(const membrane::Mesh& mesh, const interactions::NodeArrays& positio
       }
       last_tilt = {slope[0] / gain, slope[1] / gain, slope[2] / gain};
       last_slope = slope;
-      normal = normalized({normal[0] - last_tilt[0], normal[1] - last_tilt[1],
-                           normal[2] - last_tilt[2]});
+      normal = normalized(
+          {normal[0] - last_tilt[0], normal[1] - last_tilt[1], normal[2] - last_tilt[2]});
     }
     // The converged frame's fit; its condition number is that of the first frame (a rotation
     // by the small slopes changes it by O(slope)), its operator serves the nodal fields.
