@@ -62,6 +62,9 @@ TensionSpec to_spec(const py::object& value, const std::string& name) {
     spec.description = "profile " + std::string(py::str(py::repr(value)));
     // Called from cell.add and set_tension, which hold the GIL.
     spec.profile = [value, name](const interactions::NodeArrays& positions) {
+      // Held already from cell.add and set_tension; a profile on the current shape is called
+      // from inside integrator.run, which releases it.
+      const py::gil_scoped_acquire gil;
       const py::object result = value(node_arrays_to_numpy(positions));
       return one_dimensional(result, name + " profile result");
     };
@@ -129,8 +132,23 @@ py::dict cell_geometry(const membrane::Cell& cell, const std::string& stencil, i
     }
     stencil_size.mutable_data()[i] = g.offsets[i + 1] - g.offsets[i];
   }
+  py::array_t<double> curvature_tensor(
+      {static_cast<py::ssize_t>(n), py::ssize_t{3}, py::ssize_t{3}});
+  auto* ct = curvature_tensor.mutable_data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& t1 = g.tangent1[i];
+    const auto& t2 = g.tangent2[i];
+    for (std::size_t u = 0; u < 3; ++u) {
+      for (std::size_t v = 0; v < 3; ++v) {
+        ct[9 * i + 3 * u + v] = g.c11[i] * t1[u] * t1[v] +
+                                g.c12[i] * (t1[u] * t2[v] + t2[u] * t1[v]) +
+                                g.c22[i] * t2[u] * t2[v];
+      }
+    }
+  }
   py::dict out;
   out["normal"] = vectors_to_numpy(g.normal);
+  out["curvature_tensor"] = curvature_tensor;
   out["mean_curvature"] = to_numpy<1>(g.mean_curvature, {static_cast<py::ssize_t>(n)});
   out["gaussian_curvature"] = to_numpy<1>(g.gaussian_curvature, {static_cast<py::ssize_t>(n)});
   out["principal_curvatures"] = curvatures;
@@ -140,6 +158,33 @@ py::dict cell_geometry(const membrane::Cell& cell, const std::string& stencil, i
   std::vector<double> iterations(g.iterations.begin(), g.iterations.end());
   out["fit_iterations"] = to_numpy<1>(iterations, {static_cast<py::ssize_t>(n)});
   out["stencil_size"] = stencil_size;
+  return out;
+}
+
+/// The fit of `cell` at its current positions for a nodal field's derivatives.
+thinshell::SurfaceGeometry fitted(const membrane::Cell& cell, const std::string& stencil,
+                                  int fit_order, const char* owner) {
+  const thinshell::FitStencils stencils(cell.mesh(), thinshell::parse_stencil(owner, stencil),
+                                        fit_order, owner);
+  thinshell::SurfaceGeometry g;
+  thinshell::fit_geometry(cell.mesh(), cell.positions(), stencils, thinshell::FitOptions{}, g);
+  return g;
+}
+
+std::vector<double> nodal_field(const membrane::Cell& cell, const py::array& field,
+                                const char* owner) {
+  const auto values = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(field);
+  if (!values || values.ndim() != 1 ||
+      static_cast<std::size_t>(values.size()) != cell.node_count()) {
+    throw_parameter_error(owner, "field shape", values ? shape_of(values) : std::string("?"),
+                          "(" + std::to_string(cell.node_count()) + ",): one value per node");
+  }
+  std::vector<double> out(values.data(), values.data() + values.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (!std::isfinite(out[i])) {
+      throw_parameter_error(owner, "field[" + std::to_string(i) + "]", out[i], "finite numbers");
+    }
+  }
   return out;
 }
 
@@ -154,7 +199,8 @@ void bind_thinshell(py::module_& module) {
       "thin-shell balance on the parabolic-fit geometry.")
       .def(py::init([](const py::object& tension, const py::object& axial,
                        const py::object& azimuthal, const py::object& axis,
-                       const py::object& director, const std::string& stencil, int fit_order) {
+                       const py::object& director, const std::string& stencil, int fit_order,
+                       const std::string& profile_on) {
              const bool isotropic = !tension.is_none();
              const bool anisotropic = !axial.is_none() || !azimuthal.is_none();
              if (isotropic == anisotropic) {
@@ -168,7 +214,7 @@ void bind_thinshell(py::module_& module) {
              if (isotropic) {
                return std::make_shared<ActiveStress>(to_spec(tension, "tension"), TensionSpec{},
                                                      false, to_axis(axis), to_director(director),
-                                                     stencil, fit_order);
+                                                     stencil, fit_order, profile_on);
              }
              return std::make_shared<ActiveStress>(
                  to_spec(axial, "axial"), to_spec(azimuthal, "azimuthal"), true, to_axis(axis),
@@ -176,7 +222,8 @@ void bind_thinshell(py::module_& module) {
            }),
            py::kw_only(), py::arg("tension") = py::none(), py::arg("axial") = py::none(),
            py::arg("azimuthal") = py::none(), py::arg("axis") = py::none(),
-           py::arg("director") = py::none(), py::arg("stencil") = "auto", py::arg("fit_order") = 2)
+           py::arg("director") = py::none(), py::arg("stencil") = "auto", py::arg("fit_order") = 2,
+           py::arg("profile_on") = "reference")
       .def_property_readonly("anisotropic", &ActiveStress::anisotropic)
       .def(
           "set_tension",
@@ -200,13 +247,47 @@ void bind_thinshell(py::module_& module) {
           py::arg("azimuthal") = py::none(),
           "New tensions for every cell that uses this stress (between runs).");
 
-  module.attr("Cell").cast<py::class_<membrane::Cell, std::shared_ptr<membrane::Cell>>>().def(
-      "geometry", &cell_geometry, py::kw_only(), py::arg("stencil") = "auto",
-      py::arg("fit_order") = 2,
-      "Per-node thin-shell geometry by parabolic fitting (dict of arrays): normal (outward), "
-      "mean_curvature (H > 0 on a sphere), gaussian_curvature, principal_curvatures (c1 >= c2), "
-      "principal_directions (N, 2, 3), node_area (mixed Voronoi, sums to the area), "
-      "condition_number, fit_iterations, stencil_size.");
+  module.attr("Cell")
+      .cast<py::class_<membrane::Cell, std::shared_ptr<membrane::Cell>>>()
+      .def("geometry", &cell_geometry, py::kw_only(), py::arg("stencil") = "auto",
+           py::arg("fit_order") = 2,
+           "Per-node thin-shell geometry by parabolic fitting (dict of arrays): normal (outward), "
+           "mean_curvature (H > 0 on a sphere), gaussian_curvature, principal_curvatures (c1 >= "
+           "c2), "
+           "principal_directions (N, 2, 3), node_area (mixed Voronoi, sums to the area), "
+           "condition_number, fit_iterations, stencil_size, curvature_tensor (N, 3, 3 Cartesian, "
+           "tangential).")
+      .def(
+          "surface_gradient",
+          [](const membrane::Cell& cell, const py::array& field, const std::string& stencil,
+             int fit_order) {
+            const auto f = nodal_field(cell, field, "Cell.surface_gradient");
+            const auto g = fitted(cell, stencil, fit_order, "Cell.surface_gradient");
+            std::vector<Vec3> out(g.size());
+            for (std::size_t i = 0; i < g.size(); ++i) {
+              const auto [dxi, deta] = g.gradient(i, f);
+              for (std::size_t k = 0; k < 3; ++k) {
+                out[i][k] = dxi * g.tangent1[i][k] + deta * g.tangent2[i][k];
+              }
+            }
+            return vectors_to_numpy(out);
+          },
+          py::arg("field"), py::kw_only(), py::arg("stencil") = "auto", py::arg("fit_order") = 2,
+          "Surface gradient (N, 3) of a nodal field (N,), fitted like the surface (tangential).")
+      .def(
+          "surface_laplacian",
+          [](const membrane::Cell& cell, const py::array& field, const std::string& stencil,
+             int fit_order) {
+            const auto f = nodal_field(cell, field, "Cell.surface_laplacian");
+            const auto g = fitted(cell, stencil, fit_order, "Cell.surface_laplacian");
+            std::vector<double> out(g.size());
+            for (std::size_t i = 0; i < g.size(); ++i) {
+              out[i] = g.laplacian(i, f);
+            }
+            return to_numpy<1>(out, {static_cast<py::ssize_t>(out.size())});
+          },
+          py::arg("field"), py::kw_only(), py::arg("stencil") = "auto", py::arg("fit_order") = 2,
+          "Laplace-Beltrami operator (N,) of a nodal field (N,) by the parabolic fit.");
 }
 
 } // namespace cortexflow::bindings

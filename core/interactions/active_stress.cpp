@@ -76,6 +76,9 @@ struct ActiveStress::State {
   std::vector<Vec3> director;
   thinshell::Stencil stencil = thinshell::Stencil::automatic;
   int order = 2;
+  /// Profiles evaluated on the current positions at every force computation (else once, on
+  /// the reference shape).
+  bool profile_on_current = false;
   thinshell::FitOptions options;
   /// Per prepared cell: its reference shape and the tensions resolved on it.
   struct Target {
@@ -93,8 +96,12 @@ struct ActiveStress::State {
 
 ActiveStress::ActiveStress(TensionSpec axial, TensionSpec azimuthal, bool anisotropic,
                            std::optional<Vec3> axis, std::vector<Vec3> director,
-                           const std::string& stencil, int fit_order)
+                           const std::string& stencil, int fit_order, const std::string& profile_on)
     : state_(std::make_shared<State>()) {
+  if (profile_on != "reference" && profile_on != "current") {
+    throw_parameter_error(owner, "profile_on", profile_on, "'reference' or 'current'");
+  }
+  state_->profile_on_current = profile_on == "current";
   validate(axial, anisotropic ? "axial" : "tension");
   if (anisotropic) {
     validate(azimuthal, "azimuthal");
@@ -192,8 +199,20 @@ double ActiveStress::add_forces(const membrane::Mesh& mesh, const NodeArrays& po
   thinshell::fit_geometry(mesh, positions, stencils_, state_->options, geometry_);
   const auto& g = geometry_;
   const std::size_t n = g.size();
-  const auto& zeta1 = target.axial;
-  const auto& zeta2 = target.azimuthal;
+  // Profiles on the current shape are evaluated here, every force computation.
+  const bool current = state_->profile_on_current;
+  const bool axial_now = current && state_->axial.kind == TensionSpec::Kind::profile;
+  const bool azimuthal_now = current && state_->azimuthal.kind == TensionSpec::Kind::profile;
+  if (axial_now) {
+    scratch_axial_ = resolve(state_->axial, state_->anisotropic ? "axial" : "tension", positions);
+  }
+  if (azimuthal_now && state_->anisotropic) {
+    scratch_azimuthal_ = resolve(state_->azimuthal, "azimuthal", positions);
+  }
+  const auto& zeta1 = axial_now ? scratch_axial_ : target.axial;
+  const auto& zeta2 = !state_->anisotropic ? zeta1
+                      : azimuthal_now      ? scratch_azimuthal_
+                                           : target.azimuthal;
   double energy = 0.0;
   if (!state_->anisotropic) {
     for (std::size_t i = 0; i < n; ++i) {

@@ -22,7 +22,8 @@
 // p (x) p over the tangent directions, P / 2 (tension (zeta_1 + zeta_2) / 2, isotropic).
 //
 // Tensions are constants, per-node arrays or profiles (callables of the node positions,
-// evaluated on each cell's reference shape, so that the pattern moves with the material).
+// evaluated once on each cell's reference shape, so that the pattern moves with the material,
+// or with profile_on = "current" on the current positions at every force computation).
 // The parameters are shared by the interaction handed to cell.add and every cell's copy:
 // set_tension between runs changes them for all cells that use it.
 //
@@ -60,7 +61,8 @@ public:
   /// fit order other than 2 (quadric) and 4 (quartic on the two-ring).
   ActiveStress(TensionSpec axial, TensionSpec azimuthal, bool anisotropic,
                std::optional<thinshell::Vec3> axis, std::vector<thinshell::Vec3> director,
-               const std::string& stencil, int fit_order);
+               const std::string& stencil, int fit_order,
+               const std::string& profile_on = "reference");
 
   [[nodiscard]] std::string name() const override { return "active_stress"; }
   [[nodiscard]] std::unique_ptr<Interaction> clone() const override;
@@ -84,6 +86,7 @@ private:
   thinshell::FitStencils stencils_;
   mutable thinshell::SurfaceGeometry geometry_;
   mutable std::vector<double> scratch_difference_;
+  mutable std::vector<double> scratch_axial_, scratch_azimuthal_;
   mutable thinshell::TensorField scratch_tensor_;
   mutable std::vector<thinshell::SymmetricTensor> scratch_q_;
 };

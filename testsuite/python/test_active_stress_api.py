@@ -202,3 +202,48 @@ def test_parabolic_bending_is_a_bending_method():
     assert cell.energies()["helfrich_bending"] == pytest.approx(8 * math.pi, rel=0.02)
     with pytest.raises(ValueError, match="'parabolic'"):
         cf.interactions.HelfrichBending(bending_modulus=1.0, method="fitted")
+
+
+def test_a_profile_on_the_current_shape_is_evaluated_at_every_force_computation():
+    calls = []
+
+    def current(x):
+        calls.append(x.mean(axis=0))
+        return 1e-4 * (1.0 + 0.1 * (x[:, 2] - 10.0))  # box coordinates: the cell is at z = 10
+
+    system, cell = sphere_system(2)
+    cell.add(cf.interactions.ActiveStress(tension=current, profile_on="current"))
+    system.compute_forces()
+    on_current = cell.forces.copy()
+    reference_system, reference_cell = sphere_system(2)
+    reference_cell.add(cf.interactions.ActiveStress(tension=lambda x: 1e-4 * (1.0 + 0.1 * x[:, 2])))
+    reference_system.compute_forces()
+    assert np.allclose(on_current, reference_cell.forces, rtol=0, atol=1e-18)
+    # In a run (the GIL released by the engine), once per step.
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6)
+    before = len(calls)
+    system.integrator.run(5)
+    assert len(calls) == before + 5
+    assert np.allclose(calls[-1], cell.positions.mean(axis=0))
+    with pytest.raises(ValueError, match="profile_on"):
+        cf.interactions.ActiveStress(tension=1.0, profile_on="later")
+
+
+def test_surface_derivatives_of_a_nodal_field_on_a_sphere():
+    # z on a sphere of radius R: grad_s z = e_z - (e_z . n) n, Delta_s z = -2 z / R^2 (an l = 1
+    # harmonic). Second-order errors of the fit: measured 3e-3 and 7e-3 at 642 nodes.
+    _, cell = sphere_system(3)
+    x = cell.positions - 10.0
+    n = x / np.linalg.norm(x, axis=1)[:, None]
+    z = x[:, 2]
+    gradient = cell.surface_gradient(z)
+    exact = np.array([0, 0, 1.0]) - n[:, 2:3] * n
+    assert np.abs(gradient - exact).max() < 5e-3
+    laplacian = cell.surface_laplacian(z)
+    assert np.abs(laplacian + 2 * z / 9.0).max() < 0.02 * 2 / 3.0
+    g = cell.geometry()
+    c = g["curvature_tensor"]
+    assert np.allclose(np.einsum("nij,nj->ni", c, g["normal"]), 0, atol=1e-8)  # tangential
+    assert np.allclose(np.trace(c, axis1=1, axis2=2) / 2, cell.geometry()["mean_curvature"])
+    with pytest.raises(ValueError, match="field shape"):
+        cell.surface_gradient(np.ones(3))
