@@ -1,6 +1,7 @@
 """Capsule in simple shear (samples/capsule_in_shear.py), reduced size: what holds at any
-resolution. The comparison with Ramanujan & Pozrikidis at full resolution is in
-doc/membranes.md (a = 8, H = 12a: +6.4 % at Ca = 0.05); the issue's 5 % needs a >= 10."""
+resolution. The comparison with Ramanujan & Pozrikidis at full size is in doc/membranes.md
+(a = 8, walls at 18a, a 12a periodic box, Re = 0.05: D = 0.2771 from the inertia ellipsoid,
++5.8 %, and 0.2737 from the section extent, +4.5 %, at Ca = 0.05; a 20-minute run)."""
 
 import importlib.util
 import pathlib
