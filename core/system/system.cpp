@@ -3,6 +3,7 @@
 #include "parallel/communicator.hpp"
 #include "utils/errors.hpp"
 
+#include <exception>
 #include <numbers>
 #include <sstream>
 
@@ -113,8 +114,23 @@ boundary_shapes(const std::shared_ptr<lb::LBFluid>& fluid) {
 } // namespace
 
 void System::compute_forces() {
-  for (const auto& cell : cells_) {
-    cell->compute_forces();
+  // Cells are independent (each interaction copy belongs to one cell): one thread per cell.
+  // An error in a cell is carried out of the parallel region and the one of the lowest cell
+  // index is raised, whatever the threads did.
+  const auto count = static_cast<std::int64_t>(cells_.size());
+  std::vector<std::exception_ptr> failures(cells_.size());
+#pragma omp parallel for schedule(dynamic) if (count > 1)
+  for (std::int64_t c = 0; c < count; ++c) {
+    try {
+      cells_[static_cast<std::size_t>(c)]->compute_forces();
+    } catch (...) {
+      failures[static_cast<std::size_t>(c)] = std::current_exception();
+    }
+  }
+  for (const auto& failure : failures) {
+    if (failure) {
+      std::rethrow_exception(failure);
+    }
   }
   if (repulsion_ && !cells_.empty()) {
     static_cast<void>(repulsion_->add_forces(box_, cells_, boundary_shapes(lb_)));
