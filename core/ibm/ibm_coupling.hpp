@@ -8,8 +8,9 @@
 //  3. interpolate: every node moves with u(X) = sum u_node phi phi phi, the half-force corrected
 //     fluid velocity after the step, X <- X + u tau (inertialess tracers, explicit Euler).
 // Periodic axes wrap; along non-periodic axes the support must stay inside the box (cells may
-// not touch walls). Under MPI every rank holds every cell (replicated mechanics, the same
-// arithmetic on every rank), spreads only into the lattice nodes it owns and contributes the
+// not touch walls). Under MPI every rank holds every cell's positions and forces (the forces
+// computed by the cell's owner, System::compute_forces), spreads only into the lattice nodes it
+// owns and contributes the
 // part of each interpolation sum that its nodes carry; the parts are summed over the ranks, so
 // a cell that straddles a block boundary moves as on one rank up to the order of that sum.
 

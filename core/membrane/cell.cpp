@@ -137,6 +137,17 @@ double Cell::energy() const {
   return total;
 }
 
+void Cell::set_computed(const double* forces, const double* energies) {
+  const std::size_t n = node_count();
+  std::copy_n(forces, n, forces_.x.begin());
+  std::copy_n(forces + n, n, forces_.y.begin());
+  std::copy_n(forces + 2 * n, n, forces_.z.begin());
+  energies_.clear();
+  for (std::size_t k = 0; k < interactions_.size(); ++k) {
+    energies_.emplace_back(names_[k], energies[k]);
+  }
+}
+
 std::vector<std::array<double, 6>> Cell::triangle_tensions() const {
   std::vector<std::array<double, 6>> tension(static_cast<std::size_t>(mesh_->triangle_count()),
                                              std::array<double, 6>{});

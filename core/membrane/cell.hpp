@@ -55,6 +55,9 @@ public:
     return energies_;
   }
   [[nodiscard]] double energy() const;
+  /// Takes the result of compute_forces() computed elsewhere (the rank that owns the cell):
+  /// forces as x, y, z blocks of node_count() values each, one energy per interaction.
+  void set_computed(const double* forces, const double* energies);
   /// The in-plane elastic Cauchy tension of every triangle at the current positions, summed
   /// over the interactions that define one (xx, yy, zz, xy, xz, yz); all zero without any.
   [[nodiscard]] std::vector<std::array<double, 6>> triangle_tensions() const;

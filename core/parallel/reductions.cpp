@@ -52,4 +52,14 @@ void sum_over_ranks_in_place(std::vector<double>& values) {
                 MPI_COMM_WORLD);
 }
 
+void broadcast_from(std::string& text, int root) {
+  if (world_size() == 1) {
+    return;
+  }
+  auto length = static_cast<std::int64_t>(text.size());
+  MPI_Bcast(&length, 1, MPI_INT64_T, root, MPI_COMM_WORLD);
+  text.resize(static_cast<std::size_t>(length));
+  MPI_Bcast(text.data(), static_cast<int>(length), MPI_CHAR, root, MPI_COMM_WORLD);
+}
+
 } // namespace cortexflow::parallel

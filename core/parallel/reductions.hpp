@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace cortexflow::parallel {
@@ -15,5 +16,7 @@ namespace cortexflow::parallel {
 [[nodiscard]] std::int64_t min_over_ranks(std::int64_t value);
 /// Element-wise sum over the ranks, in place.
 void sum_over_ranks_in_place(std::vector<double>& values);
+/// `text` of rank `root` on every rank.
+void broadcast_from(std::string& text, int root);
 
 } // namespace cortexflow::parallel

@@ -1,6 +1,7 @@
 #include "system/system.hpp"
 
 #include "parallel/communicator.hpp"
+#include "parallel/reductions.hpp"
 #include "utils/errors.hpp"
 
 #include <exception>
@@ -114,22 +115,80 @@ boundary_shapes(const std::shared_ptr<lb::LBFluid>& fluid) {
 } // namespace
 
 void System::compute_forces() {
-  // Cells are independent (each interaction copy belongs to one cell): one thread per cell.
-  // An error in a cell is carried out of the parallel region and the one of the lowest cell
-  // index is raised, whatever the threads did.
+  // Cell-owned mechanics: under MPI each cell's forces are computed by one rank (round-robin by
+  // cell index, which balances the load; every rank holds every cell's positions) and shared
+  // by a sum over the ranks in which the others contribute zeros (exact: the result does not
+  // depend on the number of ranks). Within a rank one thread per cell. An error in a cell is
+  // carried out of the parallel region; the one of the lowest cell index is raised on every
+  // rank (with the owner's message), so that no rank waits for another.
+  const int ranks = parallel::world_size();
+  const int rank = parallel::world_rank();
   const auto count = static_cast<std::int64_t>(cells_.size());
   std::vector<std::exception_ptr> failures(cells_.size());
 #pragma omp parallel for schedule(dynamic) if (count > 1)
   for (std::int64_t c = 0; c < count; ++c) {
+    if (c % ranks != rank) {
+      continue;
+    }
     try {
       cells_[static_cast<std::size_t>(c)]->compute_forces();
     } catch (...) {
       failures[static_cast<std::size_t>(c)] = std::current_exception();
     }
   }
-  for (const auto& failure : failures) {
+  std::int64_t first_failure = count;
+  for (std::int64_t c = 0; c < count; ++c) {
+    if (failures[static_cast<std::size_t>(c)]) {
+      first_failure = c;
+      break;
+    }
+  }
+  if (ranks > 1) {
+    first_failure = parallel::min_over_ranks(first_failure);
+  }
+  if (first_failure < count) {
+    const auto& failure = failures[static_cast<std::size_t>(first_failure)];
+    std::string message;
+    if (failure) {
+      try {
+        std::rethrow_exception(failure);
+      } catch (const std::exception& error) {
+        message = error.what();
+      }
+    }
+    parallel::broadcast_from(message, static_cast<int>(first_failure % ranks));
     if (failure) {
       std::rethrow_exception(failure);
+    }
+    throw SimulationError(message);
+  }
+  if (ranks > 1 && count > 0) {
+    std::vector<std::size_t> offsets(cells_.size() + 1, 0);
+    for (std::size_t c = 0; c < cells_.size(); ++c) {
+      offsets[c + 1] = offsets[c] + 3 * cells_[c]->node_count() + cells_[c]->interactions().size();
+    }
+    std::vector<double> shared(offsets.back(), 0.0);
+    for (std::size_t c = 0; c < cells_.size(); ++c) {
+      if (static_cast<int>(c % static_cast<std::size_t>(ranks)) != rank) {
+        continue;
+      }
+      const auto& cell = *cells_[c];
+      const auto& f = cell.forces();
+      const std::size_t n = cell.node_count();
+      double* out = shared.data() + offsets[c];
+      std::copy(f.x.begin(), f.x.end(), out);
+      std::copy(f.y.begin(), f.y.end(), out + n);
+      std::copy(f.z.begin(), f.z.end(), out + 2 * n);
+      for (std::size_t k = 0; k < cell.energies().size(); ++k) {
+        out[3 * n + k] = cell.energies()[k].second;
+      }
+    }
+    parallel::sum_over_ranks_in_place(shared);
+    for (std::size_t c = 0; c < cells_.size(); ++c) {
+      if (static_cast<int>(c % static_cast<std::size_t>(ranks)) != rank) {
+        const double* in = shared.data() + offsets[c];
+        cells_[c]->set_computed(in, in + 3 * cells_[c]->node_count());
+      }
     }
   }
   if (repulsion_ && !cells_.empty()) {

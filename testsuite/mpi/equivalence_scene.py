@@ -68,6 +68,27 @@ def build(case):
         cell.add(cf.interactions.NeoHookean(shear_modulus=2e-3))
         cell.add(cf.interactions.HelfrichBending(bending_modulus=1e-3))
         cell.add(cf.interactions.VolumeConservation(modulus=0.1))
+    elif case in ("cells-3", "fit-failure"):
+        # Three cells, each owned by one rank (round-robin) under mpiexec -n 2 or 3: forces
+        # computed by the owner only and shared. In "fit-failure" the one-ring of a node of
+        # cell 1 is collapsed: its owner's fit fails and every rank must stop with that message.
+        system = cf.System(box_l=[24, 12, 12], time_step=1.0)
+        lb = cf.LBFluid(kinematic_viscosity=1 / 6)
+        system.lb = lb
+        y = (np.arange(12) + 0.5)[None, :, None]
+        force = np.zeros((24, 12, 12, 3))
+        force[..., 0] = 1e-4 * np.sin(2 * np.pi * y / 12) + 0 * force[..., 0]
+        lb.force_density = force
+        for k, x in enumerate((4.1, 12.2, 19.9)):
+            cell = system.cells.add(cf.meshes.icosphere(2.5, 2), position=(x, 6.1, 5.9))
+            cell.add(cf.interactions.Skalak(shear_modulus=2e-3, area_dilation=1.0))
+            cell.add(cf.interactions.ActiveStress(tension=1e-4 * (k + 1)))
+            cell.add(cf.interactions.VolumeConservation(modulus=0.1))
+        if case == "fit-failure":
+            cell = system.cells[1]
+            p = cell.positions
+            p[cell.mesh.one_ring(7)] = p[7]
+            cell.positions = p
     elif case == "unsplittable":
         # 2 x 1 nodes across x and y cannot be split into 3 blocks (z is never split).
         system = cf.System(box_l=[2, 1, 8], time_step=1.0)
@@ -88,7 +109,7 @@ def build(case):
 
 def main():
     case, steps, out = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-    if case in ("unsplittable", "unstable"):
+    if case in ("unsplittable", "unstable", "fit-failure"):
         # Each rank writes the error it got, to show that all ranks fail alike.
         try:
             system, _ = build(case)
@@ -104,8 +125,9 @@ def main():
     mass, momentum = lb.total_mass(), np.asarray(lb.total_momentum())
     if cf.mpi_rank() == 0:
         cells = np.array([c.positions for c in system.cells]) if len(system.cells) else np.zeros(0)
+        energies = np.array([[v for v in c.energies().values()] for c in system.cells])
         np.savez(out, density=density, velocity=velocity, mask=mask, mass=mass, cells=cells,
-                 cells_start=start,
+                 cells_start=start, energies=energies,
                  momentum=momentum, grid=np.asarray(lb.decomposition["grid"]),
                  fluid_nodes=lb.fluid_node_count, random_numbers=lb.random_numbers_drawn,
                  effects=np.asarray(system.effects()))

@@ -96,6 +96,29 @@ def test_a_capsule_across_block_boundaries_moves_as_on_one_rank(single_rank, tmp
     np.testing.assert_allclose(parallel["velocity"], reference["velocity"], rtol=0, atol=1e-14)
 
 
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_cell_owned_mechanics_give_the_single_rank_motion_and_energies(single_rank, tmp_path, ranks):
+    # Each cell's forces are computed by one rank (round-robin) and shared by a sum in which the
+    # other ranks add zeros: exact; the motion differs only by the interpolation sums' order.
+    reference = single_rank("cells-3")
+    out = tmp_path / "parallel.npz"
+    run_scene("cells-3", ranks, out)
+    parallel = np.load(out)
+    moved = np.abs(reference["cells"] - reference["cells_start"]).max()
+    assert moved > 1e-2
+    assert np.abs(reference["cells"] - parallel["cells"]).max() < 1e-12 * max(1.0, moved)
+    np.testing.assert_allclose(parallel["energies"], reference["energies"], rtol=1e-12, atol=0)
+
+
+def test_a_failing_cell_stops_every_rank_with_its_owners_message(tmp_path):
+    run_scene("fit-failure", 1, tmp_path / "serial", steps=5)
+    run_scene("fit-failure", 2, tmp_path / "parallel", steps=5)
+    serial = (tmp_path / "serial.rank0").read_text()
+    assert serial.startswith("RuntimeError: thin-shell fit: node")
+    for rank in range(2):
+        assert (tmp_path / f"parallel.rank{rank}").read_text() == serial
+
+
 def test_thermal_noise_draws_only_with_kT(single_rank):
     assert int(single_rank("periodic-thermal")["random_numbers"]) == 16 * STEPS * int(
         single_rank("periodic-thermal")["fluid_nodes"])
