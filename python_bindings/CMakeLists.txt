@@ -4,6 +4,7 @@ set(CORTEXFLOW_PYTHON_DIR ${PROJECT_BINARY_DIR}/python)
 
 pybind11_add_module(_core MODULE NO_EXTRAS
   module.cpp
+  analysis_bindings.cpp
   cell_bindings.cpp
   geometry_bindings.cpp
   lb_bindings.cpp

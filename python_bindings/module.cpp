@@ -40,6 +40,7 @@ PYBIND11_MODULE(_core, module) {
   });
   module.def("set_num_threads", [](int threads) { omp_set_num_threads(threads); });
   module.def("get_num_threads", []() { return omp_get_max_threads(); });
+  cortexflow::bindings::bind_analysis(module);
   cortexflow::bindings::bind_geometry(module);
   cortexflow::bindings::bind_lb(module);
   cortexflow::bindings::bind_membrane(module);
