@@ -31,9 +31,8 @@ def one_cell(subdivisions, steps=100):
     return cell.node_count, {e: best[e] / cell.node_count * 1e9 for e in EFFECTS}
 
 
-def setup_100_cells():
-    start = time.perf_counter()
-    system = cf.System(box_l=[128, 64, 64], time_step=1.0)
+def add_hundred_rbcs(system):
+    """100 RBCs of 642 nodes (Skalak + bending + volume conservation) on a grid in 128x64x64."""
     mesh = cf.meshes.red_blood_cell(8.0, 3)
     for i in range(100):
         cell = system.cells.add(mesh, position=(8 + (i % 10) * 11.5, 8 + (i // 10) % 5 * 11,
@@ -41,6 +40,11 @@ def setup_100_cells():
         cell.add(cf.interactions.Skalak(shear_modulus=1e-3, area_dilation=10.0))
         cell.add(cf.interactions.HelfrichBending(bending_modulus=1e-3))
         cell.add(cf.interactions.VolumeConservation(modulus=1e-2))
+
+
+def setup_100_cells():
+    start = time.perf_counter()
+    add_hundred_rbcs(cf.System(box_l=[128, 64, 64], time_step=1.0))
     return time.perf_counter() - start
 
 
@@ -49,13 +53,7 @@ def hundred_cells(steps=50):
     forces, spreading and interpolation (the cells' forces run one thread per cell)."""
     system = cf.System(box_l=[128, 64, 64], time_step=1.0)
     system.lb = cf.LBFluid(kinematic_viscosity=1 / 6)
-    mesh = cf.meshes.red_blood_cell(8.0, 3)
-    for i in range(100):
-        cell = system.cells.add(mesh, position=(8 + (i % 10) * 11.5, 8 + (i // 10) % 5 * 11,
-                                                16 + (i // 50) * 30))
-        cell.add(cf.interactions.Skalak(shear_modulus=1e-3, area_dilation=10.0))
-        cell.add(cf.interactions.HelfrichBending(bending_modulus=1e-3))
-        cell.add(cf.interactions.VolumeConservation(modulus=1e-2))
+    add_hundred_rbcs(system)
     system.integrator.run(5)
     nodes = sum(c.node_count for c in system.cells)
     best = None
