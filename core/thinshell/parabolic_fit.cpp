@@ -477,8 +477,15 @@ void fit_all(const membrane::Mesh& mesh, const interactions::NodeArrays& positio
       normal = normalized(
           {normal[0] - last_tilt[0], normal[1] - last_tilt[1], normal[2] - last_tilt[2]});
     }
-    // The converged frame's fit; its condition number is that of the first frame (a rotation
-    // by the small slopes changes it by O(slope)), its operator serves the nodal fields.
+    // The converged frame's fit. Its condition number is checked again where the frame turned
+    // more than once (a distorted stencil; on regular meshes one turn by a small slope changes
+    // it by O(slope)); its operator serves the nodal fields.
+    if (iteration > 1) {
+      condition = local.condition();
+      if (!(condition <= options.max_condition)) {
+        ill_conditioned(condition);
+      }
+    }
     const double a = local.coefficients[0];
     const double b = local.coefficients[1];
     const double c = local.coefficients[2];
