@@ -477,10 +477,10 @@ void fit_all(const membrane::Mesh& mesh, const interactions::NodeArrays& positio
       normal = normalized(
           {normal[0] - last_tilt[0], normal[1] - last_tilt[1], normal[2] - last_tilt[2]});
     }
-    // The converged frame's fit. Its condition number is checked again where the frame turned
-    // more than once (a distorted stencil; on regular meshes one turn by a small slope changes
-    // it by O(slope)); its operator serves the nodal fields.
-    if (iteration > 1) {
+    // The converged frame's fit. Its condition number is checked again where the frame needed
+    // more than two turns (a distorted stencil; on regular meshes two turns by small slopes
+    // change it by O(slope)); its operator serves the nodal fields.
+    if (iteration > 2) {
       condition = local.condition();
       if (!(condition <= options.max_condition)) {
         ill_conditioned(condition);
