@@ -243,7 +243,7 @@ void bind_thinshell(py::module_& module) {
               self.set_tension(to_spec(tension, "tension"), TensionSpec{});
             }
           },
-          py::kw_only(), py::arg("tension") = py::none(), py::arg("axial") = py::none(),
+          py::arg("tension") = py::none(), py::kw_only(), py::arg("axial") = py::none(),
           py::arg("azimuthal") = py::none(),
           "New tensions for every cell that uses this stress (between runs).");
 

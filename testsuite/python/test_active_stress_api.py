@@ -58,7 +58,7 @@ def test_set_tension_reaches_every_cell_and_a_bad_value_changes_nothing():
         cell.add(stress)
     system.compute_forces()
     before = [cell.forces.copy() for cell in cells]
-    stress.set_tension(tension=2.0)
+    stress.set_tension(2.0)  # tension may be given by position
     system.compute_forces()
     for cell, old in zip(cells, before):
         assert np.allclose(cell.forces, 2.0 * old, rtol=1e-12, atol=0)
