@@ -5,7 +5,7 @@ and out). The box must be wide: the periodic images slow the growth (measured 0.
 of Tomotika at W/R = 4.8, 8, 12; doc/rayleigh_plateau.md), so W = 12 R; the interior volume is
 held by VolumeConservation against the IBM's slow leak under the Laplace pressure (without it
 the tube shrinks by 5 % in a run and grows too fast). Validated here: x = 0.6 within 5 % and a
-stable mode (x = 1.3, full flag) that decays. Not yet: x = 0.3, 0.45 and 0.8 give 0.90, 0.947
+stable mode (x = 1.3) that decays. Not yet: x = 0.3, 0.45 and 0.8 give 0.90, 0.947
 and 1.062 of Tomotika with these sizes (the long waves feel the images of a box scaled with R
 rather than with the wavelength, the short ones the resolution); doc/rayleigh_plateau.md."""
 
@@ -55,8 +55,9 @@ def test_the_mode_near_the_fastest_grows_at_tomotikas_rate():
     assert rate == pytest.approx(theory, rel=0.05)
 
 
-def test_a_stable_mode_decays(full_validation):
-    if not full_validation:
-        pytest.skip("full validation only (CORTEXFLOW_FULL_VALIDATION=1)")
+def test_a_stable_mode_decays():
+    # x = 1.3 lies beyond the cut-off x = 1: Tomotika's rate is negative (-7.33e-4 per step
+    # here); measured -6.88e-4 (0.938). 10 %: the spread of these sizes over the other
+    # wavenumbers (0.90-1.06, module docstring), not yet the issue's 5 %.
     rate, theory = measured_rate(1.3)
-    assert theory < 0 and rate < 0
+    assert theory < 0 and rate == pytest.approx(theory, rel=0.10)
