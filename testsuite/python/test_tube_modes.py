@@ -47,3 +47,21 @@ def test_growth_rates_recover_an_exponential_with_its_error():
         cf.analysis.growth_rates(t, amplitudes, start=99)
     with pytest.raises(ValueError, match="bins"):
         cf.analysis.radius_profile(perturbed_tube({1: 0.1}), bins=0)
+
+
+def test_stop_conditions_and_run_arguments_are_validated():
+    cell = perturbed_tube({1: 0.1})
+    for bad in (0.0, -1.0, float("nan"), True):
+        with pytest.raises(ValueError, match="NeckRadius: minimum"):
+            cf.stops.NeckRadius(cell, minimum=bad)
+    with pytest.raises(ValueError, match="neck_radius: axis"):
+        cf.stops.NeckRadius(cell, minimum=1.0, axis=(0, 0, 0))
+    system = cf.System(box_l=[10] * 3, time_step=1.0)
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6)
+    with pytest.raises(ValueError, match="check_every"):
+        system.integrator.run(10, stop=lambda s: None, check_every=0)
+    with pytest.raises(ValueError, match="stop"):
+        system.integrator.run(10, stop="pinch")
+    # A condition that never fires: the run completes and returns None.
+    assert system.integrator.run(10, stop=lambda s: None, check_every=3) is None
+    assert system.step == 10

@@ -21,6 +21,7 @@ def neck_radius(cell, axis=(0, 0, 1), bins=None):
     """Smallest mean distance of the nodes from the cell's axis over ``bins`` slices along it
     (the minimum of ``radius_profile``; default about sqrt(N) / 2 slices). For a mesh closed
     through a periodic axis the slices span one period."""
+    _unit(axis, "neck_radius")  # errors name the function the user called
     return float(np.min(radius_profile(cell, axis, bins)[1]))
 
 
