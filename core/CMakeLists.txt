@@ -1,6 +1,7 @@
 # The engine core: one static library, linked into the Python module, the unit tests and the
 # benchmarks.
 add_library(cortexflow_core STATIC
+  analysis/fourier_amplitudes.cpp
   analysis/rayleigh_plateau.cpp
   geometry/box.cpp
   geometry/shapes.cpp

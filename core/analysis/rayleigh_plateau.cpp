@@ -6,6 +6,8 @@
 
 #include <array>
 #include <cmath>
+#include <string>
+#include <string_view>
 #include <utility>
 
 namespace cortexflow::analysis {
@@ -14,6 +16,17 @@ namespace {
 
 using Complex = std::complex<double>;
 constexpr double largest_kr = 500.0;
+
+/// Refuses tensions of opposite sign (see validate() in the header) unless `negative_allowed`;
+/// `when_allowed` tells the user what would allow them.
+void require_tension_ratio(const char* owner, double tension_axial, double tension_azimuthal,
+                           bool negative_allowed, std::string_view when_allowed) {
+  if (tension_axial * tension_azimuthal < 0.0 && !negative_allowed) {
+    throw_parameter_error(
+        owner, "tension_axial / tension_azimuthal", tension_axial / tension_azimuthal,
+        std::string("a ratio >= 0 (both tensions of one sign)") + std::string(when_allowed));
+  }
+}
 
 /// Solves the 4 x 4 complex system a x = b by Gaussian elimination with partial pivoting.
 std::array<Complex, 4> solve4(std::array<std::array<Complex, 4>, 4> a, std::array<Complex, 4> b) {
@@ -83,10 +96,12 @@ std::array<std::array<Complex, 2>, 2> mobility(double k, double lambda) {
 void validate(const InterfaceParameters& p) {
   const char* owner = "rayleigh_plateau";
   require_positive(owner, "radius", p.radius);
-  require_positive(owner, "viscosity", p.viscosity);
-  require_positive(owner, "viscosity_ratio", p.viscosity_ratio);
-  require_finite(owner, "axial_tension", p.axial_tension);
-  require_finite(owner, "azimuthal_tension", p.azimuthal_tension);
+  require_positive(owner, "viscosity_inner", p.viscosity_inner);
+  require_positive(owner, "viscosity_outer", p.viscosity_outer);
+  require_finite(owner, "tension_axial", p.tension_axial);
+  require_finite(owner, "tension_azimuthal", p.tension_azimuthal);
+  require_tension_ratio(owner, p.tension_axial, p.tension_azimuthal, p.bending_modulus > 0.0,
+                        "; a negative one only with bending_modulus > 0");
   for (const auto& [name, value] :
        {std::pair{"shear_modulus", p.shear_modulus}, std::pair{"area_dilation", p.area_dilation},
         std::pair{"bending_modulus", p.bending_modulus}}) {
@@ -103,7 +118,7 @@ Complex growth_rate(double wavenumber, const InterfaceParameters& p) {
     throw_parameter_error("rayleigh_plateau", "wavenumber * radius", x,
                           "0 < kR <= 500 (the Bessel functions overflow beyond)");
   }
-  const auto g = mobility(x, p.viscosity_ratio);
+  const auto g = mobility(x, p.viscosity_inner / p.viscosity_outer);
   const Complex j(0.0, 1.0);
   const double r = p.radius;
   // Nondimensional (R = mu = 1): forces per area in units of tension / R. Hooke's
@@ -112,11 +127,11 @@ Complex growth_rate(double wavenumber, const InterfaceParameters& p) {
   const double stiffness = 2.0 * p.shear_modulus * (1.0 + p.area_dilation);
   const double nu = p.shear_modulus > 0.0 ? p.area_dilation / (1.0 + p.area_dilation) : 0.0;
   const double beta = p.bending_modulus / (r * r);
-  const Complex knn = (p.azimuthal_tension - p.axial_tension * x * x) - stiffness -
+  const Complex knn = (p.tension_azimuthal - p.tension_axial * x * x) - stiffness -
                       beta * (x * x * x * x - 0.5 * x * x + 1.5);
   const Complex knz = -stiffness * nu * j * x;
   const Complex kzn =
-      (p.tangential_stress ? (p.axial_tension - p.azimuthal_tension) * j * x : 0.0) +
+      (p.tangential_stress ? (p.tension_axial - p.tension_azimuthal) * j * x : 0.0) +
       j * x * stiffness * nu;
   const Complex kzz = -x * x * stiffness;
   // sigma mu R = eigenvalues of G K (2 x 2).
@@ -127,29 +142,30 @@ Complex growth_rate(double wavenumber, const InterfaceParameters& p) {
   if (p.shear_modulus == 0.0) {
     // A fluid interface: no force resists a tangential displacement, so one eigenvalue is
     // zero (that neutral, tangential mode); the other is the growth rate, of either sign.
-    return a / (p.viscosity * r);
+    return a / (p.viscosity_outer * r);
   }
   const Complex half_trace = 0.5 * (a + d);
   const Complex root = std::sqrt(half_trace * half_trace - (a * d - b * c));
   const Complex first = half_trace + root;
   const Complex second = half_trace - root;
   const Complex largest = first.real() >= second.real() ? first : second;
-  return largest / (p.viscosity * r);
+  return largest / (p.viscosity_outer * r);
 }
 
-double inviscid_growth_rate(double wavenumber, double radius, double density, double axial_tension,
-                            double azimuthal_tension) {
+double inviscid_growth_rate(double wavenumber, double radius, double density, double tension_axial,
+                            double tension_azimuthal) {
   const char* owner = "rayleigh_plateau";
   require_positive(owner, "radius", radius);
   require_positive(owner, "density", density);
-  require_finite(owner, "axial_tension", axial_tension);
-  require_finite(owner, "azimuthal_tension", azimuthal_tension);
+  require_finite(owner, "tension_axial", tension_axial);
+  require_finite(owner, "tension_azimuthal", tension_azimuthal);
+  require_tension_ratio(owner, tension_axial, tension_azimuthal, false, "");
   const double x = wavenumber * radius;
   if (!(x > 0.0) || !(x <= largest_kr)) {
     throw_parameter_error(owner, "wavenumber * radius", x, "0 < kR <= 500");
   }
   const double ratio = boost::math::cyl_bessel_i(1, x) / boost::math::cyl_bessel_i(0, x);
-  const double squared = (azimuthal_tension - axial_tension * x * x) * x * ratio /
+  const double squared = (tension_azimuthal - tension_axial * x * x) * x * ratio /
                          (density * radius * radius * radius);
   return squared > 0.0 ? std::sqrt(squared) : 0.0;
 }

@@ -26,17 +26,21 @@ namespace cortexflow::analysis {
 
 struct InterfaceParameters {
   double radius = 1.0;
-  double viscosity = 1.0;       ///< outer dynamic viscosity mu
-  double viscosity_ratio = 1.0; ///< lambda = inner / outer
-  double axial_tension = 1.0;   ///< tau_z
-  double azimuthal_tension = 1.0;
+  double viscosity_inner = 1.0; ///< dynamic viscosity inside the thread, lambda mu
+  double viscosity_outer = 1.0; ///< dynamic viscosity outside, mu
+  double tension_axial = 1.0;   ///< tau_z
+  double tension_azimuthal = 1.0;
   double shear_modulus = 0.0; ///< G_s of the small-strain Skalak law (0: a fluid interface)
-  double area_dilation = 0.0; ///< Skalak's C: K_s = G_s (1 + 2C), nu = C / (1 + C)
+  double area_dilation = 1.0; ///< Skalak's C: K_s = G_s (1 + 2C), nu = C / (1 + C)
   double bending_modulus = 0.0;
   bool tangential_stress = true;
 };
 
-/// ParameterError naming the parameter and the allowed range.
+/// ParameterError naming the parameter and the allowed range. Tensions of opposite sign (a
+/// negative ratio tau_z / tau_phi: one direction compressed) are refused unless the interface
+/// has bending rigidity: without it a compressed direction makes arbitrarily short waves grow
+/// without bound, so the problem has no finite answer; with it, physics-reference.md 5.2's
+/// restricted regime (tau_z < 0) is a well-posed case.
 void validate(const InterfaceParameters& p);
 
 /// Growth rate sigma (1/time, real part) and angular frequency (imaginary part) of the mode of
@@ -45,7 +49,7 @@ std::complex<double> growth_rate(double wavenumber, const InterfaceParameters& p
 
 /// Inviscid (Rayleigh) limit, normal-only: sigma^2 = (tau_phi / (rho R^3)) x I1(x)/I0(x)
 /// (1 - (tau_z / tau_phi) x^2); returns sigma (0 where sigma^2 < 0).
-double inviscid_growth_rate(double wavenumber, double radius, double density, double axial_tension,
-                            double azimuthal_tension);
+double inviscid_growth_rate(double wavenumber, double radius, double density, double tension_axial,
+                            double tension_azimuthal);
 
 } // namespace cortexflow::analysis

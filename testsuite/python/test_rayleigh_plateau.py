@@ -22,11 +22,11 @@ TOMOTIKA = [(0.001, 0.250, "0.3991"), (0.01, 0.413, "0.2665"), (0.1, 0.569, "0.1
 def test_isotropic_thread_reproduces_tomotika(ratio, x_max, sigma_max):
     # The table's digits: x_max to 1e-3, sigma_max to one unit of its last digit (the reference
     # maximised on a 6000-point grid and rounded; lambda = 0.1 gives 0.108648 against 0.1087).
-    k, sigma = rp.fastest_mode(tension=1.0, viscosity_ratio=ratio)
+    k, sigma = rp.fastest_mode(tension=1.0, viscosity_inner=ratio)
     assert k == pytest.approx(x_max, abs=1.5e-3)
     digit = 10.0 ** -len(sigma_max.split(".")[1])
     assert abs(sigma - float(sigma_max)) <= 1.01 * digit
-    band = rp.unstable_band(tension=1.0, viscosity_ratio=ratio)
+    band = rp.unstable_band(tension=1.0, viscosity_inner=ratio)
     assert len(band) == 1 and band[0][0] == 0.0 and band[0][1] == pytest.approx(1.0, abs=1e-9)
 
 
@@ -45,23 +45,24 @@ def test_viscosity_ratio_one_matches_the_closed_forms(tau_phi, tau_z):
     x = np.linspace(0.05, 3.0, 60)
     normal_only, full = closed_forms(x, tau_phi, tau_z)
     for stress, expected in ((False, normal_only), (True, full)):
-        sigma = rp.growth_rate(x, axial_tension=tau_z, azimuthal_tension=tau_phi, tangential_stress=stress)
+        sigma = rp.growth_rate(x, tension_axial=tau_z, tension_azimuthal=tau_phi, tangential_stress=stress)
         np.testing.assert_allclose(sigma, expected, rtol=1e-10, atol=1e-14)
 
 
 def test_units_and_the_normal_only_band_edge():
     # sigma scales as tension / (mu R); the normal-only band ends at x = sqrt(tau_phi / tau_z).
     base = rp.growth_rate([0.3, 0.6], tension=1.0)
-    scaled = rp.growth_rate(np.array([0.3, 0.6]) / 2.0, radius=2.0, viscosity=3.0, tension=5.0)
+    scaled = rp.growth_rate(np.array([0.3, 0.6]) / 2.0, radius=2.0, viscosity_inner=3.0,
+                            viscosity_outer=3.0, tension=5.0)
     np.testing.assert_allclose(scaled, base * 5.0 / (3.0 * 2.0), rtol=1e-12)
-    band = rp.unstable_band(axial_tension=1.0, azimuthal_tension=3.0, tangential_stress=False)
+    band = rp.unstable_band(tension_axial=1.0, tension_azimuthal=3.0, tangential_stress=False)
     assert band[0][1] == pytest.approx(math.sqrt(3.0), rel=1e-9)
 
 
 def test_slender_viscous_thread_limit():
     # lambda -> infinity: sigma mu_i R / gamma -> (1 - x^2) / 6 (physics-reference.md 11).
     ratio, x = 1e7, 0.02
-    sigma = rp.growth_rate([x], tension=1.0, viscosity_ratio=ratio)[0]
+    sigma = rp.growth_rate([x], tension=1.0, viscosity_inner=ratio)[0]
     assert sigma * ratio == pytest.approx((1 - x * x) / 6, rel=2e-4)
 
 
@@ -96,7 +97,7 @@ def test_elastic_interface_neutral_curve_is_the_static_balance():
                                                 (1.0, 0.5, (0.0, 0.529))])
 def test_bending_regimes_of_the_normal_only_model(tau_z, beta, band):
     # physics-reference.md 5.2 (tau_phi = 1): restricted, suppressed, suppressed, classical.
-    found = rp.unstable_band(axial_tension=tau_z, azimuthal_tension=1.0, bending_modulus=beta,
+    found = rp.unstable_band(tension_axial=tau_z, tension_azimuthal=1.0, bending_modulus=beta,
                              tangential_stress=False)
     if band is None:
         assert found == []
@@ -111,22 +112,48 @@ def test_dominant_azimuthal_tension_in_the_two_variants():
     # 0.236 for tau_phi / tau_z = 1, 2, 4); with the tangential stress the interface material
     # flows from bulges to necks, growth slows (sigma_max 0.0117 at 2) and at 4 every mode is
     # stable. doc/rayleigh_plateau.md.
-    normal = [rp.fastest_mode(axial_tension=1.0, azimuthal_tension=t, tangential_stress=False) for t in (1, 2, 4)]
+    normal = [rp.fastest_mode(tension_axial=1.0, tension_azimuthal=t, tangential_stress=False) for t in (1, 2, 4)]
     assert normal[0][0] < normal[1][0] < normal[2][0] and normal[0][1] < normal[1][1] < normal[2][1]
-    full = [rp.fastest_mode(axial_tension=1.0, azimuthal_tension=t) for t in (1, 2, 4)]
+    full = [rp.fastest_mode(tension_axial=1.0, tension_azimuthal=t) for t in (1, 2, 4)]
     assert full[1][1] < full[0][1] and math.isnan(full[2][0])
 
 
 def test_bad_input_is_a_value_error():
     with pytest.raises(ValueError, match="radius"):
         rp.growth_rate([0.5], radius=0.0, tension=1.0)
-    with pytest.raises(ValueError, match="viscosity_ratio"):
-        rp.growth_rate([0.5], viscosity_ratio=-1.0, tension=1.0)
+    with pytest.raises(ValueError, match="viscosity_inner"):
+        rp.growth_rate([0.5], viscosity_inner=-1.0, tension=1.0)
+    with pytest.raises(ValueError, match="viscosity_outer"):
+        rp.growth_rate([0.5], viscosity_outer=0.0, tension=1.0)
+    with pytest.raises(ValueError, match="wavenumber"):
+        rp.growth_rate([0.5, -0.1], tension=1.0)
+    # Tensions of opposite sign: ill-posed without bending (every short wave grows without
+    # bound), allowed with it (physics-reference.md 5.2's restricted regime, tested above).
+    with pytest.raises(ValueError, match="tension_axial / tension_azimuthal.*bending_modulus"):
+        rp.growth_rate([0.5], tension_axial=-0.5, tension_azimuthal=1.0)
+    with pytest.raises(ValueError, match="tension_axial / tension_azimuthal"):
+        rp.inviscid_growth_rate([0.5], tension_axial=1.0, tension_azimuthal=-1.0)
+    assert np.isfinite(rp.growth_rate([0.7], tension_axial=-0.5, tension_azimuthal=1.0, bending_modulus=0.8)).all()
     with pytest.raises(ValueError, match="shear_modulus"):
         rp.growth_rate([0.5], shear_modulus=-1.0, tension=1.0)
     with pytest.raises(ValueError, match="wavenumber"):
         rp.growth_rate([0.0], tension=1.0)
     with pytest.raises(ValueError, match="not both"):
-        rp.growth_rate([0.5], tension=1.0, axial_tension=1.0, azimuthal_tension=1.0)
-    with pytest.raises(ValueError, match="axial_tension"):
+        rp.growth_rate([0.5], tension=1.0, tension_axial=1.0, tension_azimuthal=1.0)
+    with pytest.raises(ValueError, match="tension_axial"):
         rp.growth_rate([0.5], tension=float("nan"))
+
+
+def test_contract_keywords_and_defaults():
+    # The issue's API: growth_rate(k, radius=, viscosity_inner=, viscosity_outer=, tension_axial=,
+    # tension_azimuthal=, shear_modulus=0, area_dilation=1, bending_modulus=0,
+    # tangential_stress=True); lambda = viscosity_inner / viscosity_outer enters Tomotika.
+    k = np.array([0.1, 0.3])
+    a = rp.growth_rate(k=k, radius=2.0, viscosity_inner=4.0, viscosity_outer=2.0, tension_axial=3.0,
+                       tension_azimuthal=3.0)
+    b = rp.growth_rate(k, radius=2.0, viscosity_inner=2.0, viscosity_outer=1.0, tension=3.0) / 2.0
+    np.testing.assert_allclose(a, b, rtol=1e-12)
+    # area_dilation defaults to Skalak's C = 1 (K_s = 3 G_s).
+    np.testing.assert_allclose(rp.growth_rate(k, tension=1.0, shear_modulus=0.1),
+                               rp.growth_rate(k, tension=1.0, shear_modulus=0.1, area_dilation=1.0), rtol=0)
+    assert rp.growth_rate(np.zeros((2, 3)) + 0.5, tension=1.0).shape == (2, 3)

@@ -65,3 +65,65 @@ def test_stop_conditions_and_run_arguments_are_validated():
     # A condition that never fires: the run completes and returns None.
     assert system.integrator.run(10, stop=lambda s: None, check_every=3) is None
     assert system.step == 10
+
+
+def test_fftw_amplitudes_match_the_series_they_were_built_from():
+    # r_j = 2 + 0.3 cos(2 pi j / 12 + 0.4) + 0.05 cos(2 pi 6 j / 12): the amplitudes back to
+    # round-off (the Nyquist mode of an even count is not doubled); odd counts have no Nyquist.
+    j = np.arange(12)
+    samples = 2 + 0.3 * np.cos(2 * math.pi * j / 12 + 0.4) + 0.05 * np.cos(math.pi * j)
+    amplitudes = cf._core.analysis.fourier_amplitudes(samples)
+    expected = np.zeros(7)
+    expected[[0, 1, 6]] = 2.0, 0.3, 0.05
+    np.testing.assert_allclose(amplitudes, expected, atol=1e-14)
+    odd = cf._core.analysis.fourier_amplitudes(2 + 0.7 * np.sin(2 * math.pi * 2 * np.arange(9) / 9))
+    assert len(odd) == 5 and odd[2] == pytest.approx(0.7, abs=1e-14)
+    with pytest.raises(ValueError, match="samples"):
+        cf._core.analysis.fourier_amplitudes(np.zeros(0))
+
+
+def test_cells_that_are_not_tubes_along_the_axis_are_refused():
+    system = cf.System(box_l=[40, 40, 40], time_step=1.0)
+    sphere = system.cells.add(cf.meshes.icosphere(5.0, 2), position=(20, 20, 20))
+    with pytest.raises(ValueError, match="not tube-like.*mean diameter"):
+        cf.analysis.tube_modes(sphere)
+    tube = system.cells.add(cf.meshes.capped_tube(3.0, 24.0, 12), position=(20, 20, 20))
+    # Along z it is a tube: the radius away from the caps (the slices' median) is the mesh's 3.
+    assert np.median(cf.analysis.radius_profile(tube)[1]) == pytest.approx(3.0, rel=0.02)
+    with pytest.raises(ValueError, match="not tube-like"):
+        cf.analysis.radius_profile(tube, axis=(1, 0, 0))
+    # A tube bent into a half ring: the slices along z hold nodes on one side of the axis only.
+    bent = cf.meshes.capped_tube(1.0, 30.0, 10)
+    v = bent.vertices.copy()
+    angle = v[:, 2] / 12.0
+    bent_vertices = np.c_[(12.0 + v[:, 0]) * np.cos(angle), v[:, 1], (12.0 + v[:, 0]) * np.sin(angle)]
+    cell = system.cells.add(cf.Mesh(bent_vertices, bent.triangles), position=(20, 20, 20))
+    with pytest.raises(ValueError, match="one side of the axis"):
+        cf.analysis.tube_modes(cell, axis=(0, 0, 1))
+
+
+def test_mode_series_from_an_h5md_trajectory(tmp_path):
+    # Frames with the mode-1 perturbation scaled by 1, 2, 4: the series read back from the file
+    # (the periodic closure detected from the box) equals tube_modes on the live cell.
+    length, radius = 40.0, 5.0
+    system = cf.System(box_l=[30, 30, length], time_step=1.0)
+    mesh = cf.meshes.periodic_tube(radius, length, 32)
+    cell = system.cells.add(mesh, position=(15, 15, length / 2))
+    base = cell.positions.copy()
+    axial = base[:, 2]
+    radial = base - [15, 15, 0]
+    radial[:, 2] = 0
+    writer = cf.io.H5MDWriter(tmp_path / "tube.h5")
+    live = []
+    for scale in (1.0, 2.0, 4.0):
+        target = radius + 0.1 * scale * np.cos(2 * math.pi * axial / length)
+        cell.positions = np.c_[15 + radial[:, :2] * (target / radius)[:, None], axial]
+        live.append(cf.analysis.tube_modes(cell)[1])
+        writer(system)
+    writer.close()
+    times, k, amplitudes = cf.analysis.tube_mode_series(cf.io.read_h5md(tmp_path / "tube.h5"))
+    assert len(times) == 3 and k[1] == pytest.approx(2 * math.pi / length)
+    np.testing.assert_allclose(amplitudes, np.array(live), rtol=1e-12, atol=1e-12)
+    assert amplitudes[1, 1] == pytest.approx(2 * amplitudes[0, 1], rel=1e-3)
+    with pytest.raises(ValueError, match="cell = 3"):
+        cf.analysis.tube_mode_series(cf.io.read_h5md(tmp_path / "tube.h5"), cell=3)

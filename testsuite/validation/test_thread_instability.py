@@ -32,7 +32,8 @@ def measured_rate(x, width_ratio=12.0, resolution=24, amplitude=0.01):
     cell = system.cells.add(cf.Mesh(v, mesh.triangles, period=mesh.period), position=(width / 2, width / 2, length / 2))
     cell.add(cf.interactions.ActiveStress(tension=TENSION))
     cell.add(cf.interactions.VolumeConservation(modulus=0.1))
-    theory = cf.analysis.rayleigh_plateau.growth_rate([k], radius=RADIUS, viscosity=VISCOSITY, tension=TENSION)[0]
+    theory = cf.analysis.rayleigh_plateau.growth_rate([k], radius=RADIUS, viscosity_inner=VISCOSITY,
+                                                        viscosity_outer=VISCOSITY, tension=TENSION)[0]
     steps = int(2.5 / abs(theory))
     chunk = max(1, steps // 25)
     times, amplitudes = [], []

@@ -3,12 +3,14 @@
 - ``poiseuille``: analytic channel and pipe profiles.
 - ``neck_radius(cell, axis=(0, 0, 1), bins=None)``: the thinnest cross-section of a tube-like cell.
 - ``radius_profile(cell, axis)``, ``tube_modes(cell, axis)``: a tube's radius profile and its
-  Fourier amplitudes; ``growth_rates(times, amplitudes)``: exponential rates per mode with
-  standard errors.
+  Fourier amplitudes (FFTW); ``tube_mode_series(trajectory, cell, axis)``: the amplitudes of every
+  frame of an H5MD trajectory; ``growth_rates(times, amplitudes)``: exponential rates per mode
+  with standard errors.
 - ``rayleigh_plateau``: dispersion relations of fluid and elastic cylindrical interfaces.
 """
 
 from . import poiseuille, rayleigh_plateau
-from .tubes import growth_rates, neck_radius, radius_profile, tube_modes
+from .tubes import growth_rates, neck_radius, radius_profile, tube_mode_series, tube_modes
 
-__all__ = ["growth_rates", "neck_radius", "poiseuille", "radius_profile", "rayleigh_plateau", "tube_modes"]
+__all__ = ["growth_rates", "neck_radius", "poiseuille", "radius_profile", "rayleigh_plateau", "tube_mode_series",
+           "tube_modes"]

@@ -4,21 +4,23 @@ Growth rate sigma(k) of the axisymmetric perturbation r = R + eps exp(ikz + sigm
 of radius R in Stokes flow, outer viscosity mu, inner lambda mu (physics-reference.md 4.2, 5.2;
 computed in ``core/analysis/rayleigh_plateau``):
 
-- a fluid interface with tension ``tension`` (isotropic: Tomotika's relation) or anisotropic
-  ``axial_tension`` tau_z and ``azimuthal_tension`` tau_phi. An anisotropic tension exerts a
-  tangential force (tau_z - tau_phi)(dr/ds)/r besides the normal one; ``tangential_stress=True``
-  (default) keeps it, as the engine's ActiveStress does (it computes the full surface
-  divergence), ``False`` drops it (the "normal-only" variant: unstable exactly for
-  x = kR < sqrt(tau_phi / tau_z));
+- a fluid interface with anisotropic tension ``tension_axial`` tau_z and ``tension_azimuthal``
+  tau_phi (``tension=`` is the isotropic shorthand: Tomotika's relation). An anisotropic tension
+  exerts a tangential force (tau_z - tau_phi)(dr/ds)/r besides the normal one;
+  ``tangential_stress=True`` (default) keeps it, as the engine's ActiveStress does (it computes
+  the full surface divergence), ``False`` drops it (the "normal-only" variant: unstable exactly
+  for x = kR < sqrt(tau_phi / tau_z));
 - an elastic interface: ``shear_modulus`` G_s and ``area_dilation`` C of the small-strain
   Skalak law (Hookean: area modulus G_s (1 + 2C)) and ``bending_modulus`` kappa_B, with the
-  tensions above.
+  tensions above;
+- ``viscosity_inner`` and ``viscosity_outer`` the dynamic viscosities inside and outside.
 
 ``growth_rate`` returns the real growth rate (1/time); ``frequency`` the imaginary part
 (non-zero where an elastic interface under anisotropic tension oscillates as it grows).
 ``fastest_mode`` and ``unstable_band`` locate the maximum and the unstable wavenumbers;
 ``stability_diagram`` marks which (k, parameter) pairs grow; ``inviscid_growth_rate`` is
-Rayleigh's inviscid limit (normal-only).
+Rayleigh's inviscid limit (normal-only). Bad input (a non-positive radius or viscosity, k <= 0,
+tensions of opposite sign without bending rigidity) raises ValueError naming the parameter.
 """
 
 import math
@@ -31,43 +33,46 @@ __all__ = ["growth_rate", "frequency", "fastest_mode", "unstable_band", "stabili
            "inviscid_growth_rate"]
 
 
-def _tensions(tension, axial_tension, azimuthal_tension):
+def _tensions(tension, tension_axial, tension_azimuthal):
+    """(tau_z, tau_phi): ``tension`` for both, or the two given (one given: the other equal)."""
     if tension is not None:
-        if axial_tension is not None or azimuthal_tension is not None:
-            raise ValueError("rayleigh_plateau: give tension= (isotropic) or axial_tension= and "
-                             "azimuthal_tension=, not both")
+        if tension_axial is not None or tension_azimuthal is not None:
+            raise ValueError("rayleigh_plateau: give tension= (isotropic) or tension_axial= and "
+                             "tension_azimuthal=, not both")
         return float(tension), float(tension)
-    if axial_tension is None or azimuthal_tension is None:
-        raise ValueError("rayleigh_plateau: give tension= or both axial_tension= and azimuthal_tension=")
-    return float(axial_tension), float(azimuthal_tension)
+    if tension_axial is None and tension_azimuthal is None:
+        raise ValueError("rayleigh_plateau: give tension_axial= and tension_azimuthal= (or tension=)")
+    if tension_axial is None:
+        tension_axial = tension_azimuthal
+    if tension_azimuthal is None:
+        tension_azimuthal = tension_axial
+    return float(tension_axial), float(tension_azimuthal)
 
 
-def _rates(wavenumber, radius, viscosity, viscosity_ratio, tension, axial_tension, azimuthal_tension,
-           shear_modulus, area_dilation, bending_modulus, tangential_stress):
-    k = np.asarray(wavenumber, dtype=float)
-    tau_z, tau_phi = _tensions(tension, axial_tension, azimuthal_tension)
+def _rates(k, radius, viscosity_inner, viscosity_outer, tension_axial, tension_azimuthal, shear_modulus,
+           area_dilation, bending_modulus, tangential_stress, tension):
+    k = np.asarray(k, dtype=float)
+    tau_z, tau_phi = _tensions(tension, tension_axial, tension_azimuthal)
     values = _core.analysis.rayleigh_plateau_growth_rates(
-        np.ravel(k), float(radius), float(viscosity), float(viscosity_ratio), tau_z, tau_phi,
+        np.ravel(k), float(radius), float(viscosity_inner), float(viscosity_outer), tau_z, tau_phi,
         float(shear_modulus), float(area_dilation), float(bending_modulus), bool(tangential_stress))
     return values.reshape(k.shape)
 
 
-def growth_rate(wavenumber, radius=1.0, viscosity=1.0, viscosity_ratio=1.0, tension=None,
-                axial_tension=None, azimuthal_tension=None, shear_modulus=0.0, area_dilation=0.0,
-                bending_modulus=0.0, tangential_stress=True):
-    """Growth rate sigma (1/time) of the mode of wavenumber k (array); positive grows."""
-    return _rates(wavenumber, radius, viscosity, viscosity_ratio, tension, axial_tension,
-                  azimuthal_tension, shear_modulus, area_dilation, bending_modulus,
-                  tangential_stress).real
+def growth_rate(k, radius=1.0, viscosity_inner=1.0, viscosity_outer=1.0, tension_axial=None,
+                tension_azimuthal=None, shear_modulus=0.0, area_dilation=1.0, bending_modulus=0.0,
+                tangential_stress=True, tension=None):
+    """Growth rate omega (1/time) of the mode of wavenumber k (array, 1/length); positive grows."""
+    return _rates(k, radius, viscosity_inner, viscosity_outer, tension_axial, tension_azimuthal,
+                  shear_modulus, area_dilation, bending_modulus, tangential_stress, tension).real
 
 
-def frequency(wavenumber, **parameters):
-    """Angular frequency (imaginary part of sigma) of the fastest-growing eigenmode at k."""
-    defaults = dict(radius=1.0, viscosity=1.0, viscosity_ratio=1.0, tension=None, axial_tension=None,
-                    azimuthal_tension=None, shear_modulus=0.0, area_dilation=0.0, bending_modulus=0.0,
-                    tangential_stress=True)
-    defaults.update(parameters)
-    return _rates(wavenumber, **defaults).imag
+def frequency(k, radius=1.0, viscosity_inner=1.0, viscosity_outer=1.0, tension_axial=None,
+              tension_azimuthal=None, shear_modulus=0.0, area_dilation=1.0, bending_modulus=0.0,
+              tangential_stress=True, tension=None):
+    """Angular frequency (imaginary part of the rate) of the fastest-growing eigenmode at k."""
+    return _rates(k, radius, viscosity_inner, viscosity_outer, tension_axial, tension_azimuthal,
+                  shear_modulus, area_dilation, bending_modulus, tangential_stress, tension).imag
 
 
 def _grid(radius, samples=4000, largest=6.0):
@@ -137,10 +142,10 @@ def stability_diagram(wavenumbers, parameter, values, **parameters):
     return np.array([growth_rate(wavenumbers, **{**parameters, parameter: v}) for v in values])
 
 
-def inviscid_growth_rate(wavenumber, radius=1.0, density=1.0, tension=None, axial_tension=None,
-                         azimuthal_tension=None):
-    """Rayleigh's inviscid growth rate sigma (normal-only; 0 where the mode is stable)."""
-    tau_z, tau_phi = _tensions(tension, axial_tension, azimuthal_tension)
-    k = np.asarray(wavenumber, dtype=float)
+def inviscid_growth_rate(k, radius=1.0, density=1.0, tension_axial=None, tension_azimuthal=None,
+                         tension=None):
+    """Rayleigh's inviscid growth rate omega (normal-only; 0 where the mode is stable)."""
+    tau_z, tau_phi = _tensions(tension, tension_axial, tension_azimuthal)
+    k = np.asarray(k, dtype=float)
     return _core.analysis.rayleigh_plateau_inviscid(np.ravel(k), float(radius), float(density), tau_z,
                                                     tau_phi).reshape(k.shape)
