@@ -190,14 +190,21 @@ def capped_tube(radius=1.0, length=6.0, resolution=24):
     return Mesh(np.array(vertices), np.array(triangles, dtype=np.int32), reorient=True)
 
 
-def periodic_tube(radius=1.0, length=10.0, resolution=24):
+def periodic_tube(radius=1.0, length=10.0, resolution=24, perturbation=0.0, mode=1):
     """An open cylinder of ``radius`` along z spanning exactly ``length``, closed through a
     periodic z axis of that length: rings of ``resolution`` vertices, an even number of rings
     about one edge length apart, alternate rings shifted by half a step. ``mesh.period`` is
-    (0, 0, length); use it in a box whose z length is ``length``."""
+    (0, 0, length); use it in a box whose z length is ``length``. ``perturbation`` (relative,
+    |value| < 1) and ``mode`` (an integer >= 1) make the Rayleigh-Plateau initial condition
+    r(z) = R (1 + perturbation cos(2 pi mode z / length)), z from the tube's middle."""
     radius = _positive("radius", radius, "meshes.periodic_tube")
     length = _positive("length", length, "meshes.periodic_tube")
     n = _resolution(resolution, "meshes.periodic_tube")
+    if isinstance(perturbation, bool) or not isinstance(perturbation, (int, float)) or not abs(perturbation) < 1:
+        raise ValueError(f"meshes.periodic_tube: perturbation = {perturbation!r} is not allowed; allowed: a "
+                         "number with |perturbation| < 1 (relative to the radius)")
+    if isinstance(mode, bool) or not isinstance(mode, (int, np.integer)) or mode < 1:
+        raise ValueError(f"meshes.periodic_tube: mode = {mode!r} is not allowed; allowed: an integer >= 1")
     edge = 2 * math.pi * radius / n
     rings_count = max(4, 2 * round(length / (edge * math.sqrt(3) / 2) / 2))
     spacing = length / rings_count
@@ -211,8 +218,10 @@ def periodic_tube(radius=1.0, length=10.0, resolution=24):
     for k in range(rings_count):
         (lower, la), (upper, ua) = rings[k], rings[(k + 1) % rings_count]
         triangles += _zip(lower, la, upper, ua)
-    return Mesh(np.array(vertices), np.array(triangles, dtype=np.int32), reorient=True,
-                period=(0.0, 0.0, length))
+    vertices = np.array(vertices)
+    if perturbation != 0.0:
+        vertices[:, :2] *= 1.0 + perturbation * np.cos(2 * math.pi * mode * vertices[:, 2:3] / length)
+    return Mesh(vertices, np.array(triangles, dtype=np.int32), reorient=True, period=(0.0, 0.0, length))
 
 
 def read(path, reorient=False):

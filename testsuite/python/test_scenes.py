@@ -300,3 +300,69 @@ function = "conditions:after_ten"
     assert summary["stopped"] == "ten steps" and summary["steps"] == 10
     # The inlet's Poiseuille profile has its mean at the inlet (u = 6 <u> s (1 - s)).
     assert runner.report(scene, units)["expected_velocity"] == 0.02
+
+
+def test_directors_tension_files_and_functions_and_force_fields_have_scene_keys(tmp_path):
+    # ActiveStress with a per-node director (a .npy file or a function of the reference nodes),
+    # a tension from a function of the node positions and one from a per-node file, and a fluid
+    # with a per-node force density field: each built as by hand, the same forces after a step.
+    mesh = cf.meshes.capped_tube(2.0, 6.0, 12)
+    n = mesh.vertex_count
+    directors = np.tile([0.0, 0.0, 1.0], (n, 1))
+    np.save(tmp_path / "directors.npy", directors)
+    np.save(tmp_path / "tensions.npy", np.linspace(1e-3, 2e-3, n))
+    field = np.zeros((12, 12, 16, 3))
+    field[..., 2] = 1e-6
+    np.save(tmp_path / "field.npy", field)
+    (tmp_path / "cortex.py").write_text(
+        "import numpy as np\n"
+        "def along_z(x):\n    return np.tile([0.0, 0.0, 1.0], (len(x), 1))\n"
+        "def ramp(x):\n    return 1e-3 + 1e-4 * (x[:, 2] - x[:, 2].min())\n"
+        "def field(shape):\n    f = np.zeros(tuple(shape) + (3,))\n    f[..., 2] = 1e-6\n    return f\n")
+    mesh_key = 'mesh = { type = "capped_tube", radius = 2.0, length = 6.0, resolution = 12 }'
+    text = f"""
+[box]
+size = [12, 12, 16]
+[fluid]
+viscosity = 0.1
+force_density = "FIELD"
+[[cells]]
+position = [6, 6, 8]
+{mesh_key}
+[[cells.interactions]]
+type = "active_stress"
+axial = "cortex:ramp"
+azimuthal = "tensions.npy"
+director = "DIRECTOR"
+[run]
+steps = 1
+"""
+    forces = []
+    for director, field_key in (("directors.npy", "field.npy"), ("cortex:along_z", "cortex:field")):
+        path = write(tmp_path, text.replace("DIRECTOR", director).replace("FIELD", field_key))
+        scene, _, _ = runner.load(path)
+        system = build.build(scene, tmp_path)
+        np.testing.assert_array_equal(system.lb.force_density, field)
+        system.integrator.run(1)
+        forces.append(system.cells[0].forces.copy())
+    by_hand = cf.System(box_l=[12, 12, 16], time_step=1.0)
+    by_hand.lb = cf.LBFluid(kinematic_viscosity=0.1)
+    by_hand.lb.force_density = field
+    cell = by_hand.cells.add(mesh, position=(6, 6, 8))
+    ramp = lambda x: 1e-3 + 1e-4 * (x[:, 2] - x[:, 2].min())  # noqa: E731
+    cell.add(cf.interactions.ActiveStress(axial=ramp, azimuthal=np.linspace(1e-3, 2e-3, n), director=directors))
+    by_hand.integrator.run(1)
+    assert np.abs(cell.forces).max() > 0
+    np.testing.assert_array_equal(forces[0], cell.forces)
+    np.testing.assert_array_equal(forces[1], cell.forces)
+    # Bad references name the key.
+    for bad, message in (('director = "missing.npy"', "active_stress.director: file .*missing.npy"),
+                         ('director = "cortex:nothing"', "active_stress.director .* has no function 'nothing'"),
+                         ('azimuthal = "nowhere:f"', "active_stress.azimuthal .* No module named 'nowhere'")):
+        key = bad.split(" = ")[0]
+        lines = [line for line in text.replace("FIELD", "field.npy").replace("DIRECTOR", "directors.npy").splitlines()
+                 if not line.startswith(key + " =")]
+        path = write(tmp_path, "\n".join(lines).replace('type = "active_stress"', 'type = "active_stress"\n' + bad))
+        scene, _, _ = runner.load(path)
+        with pytest.raises(ValueError, match=message):
+            build.build(scene, tmp_path)

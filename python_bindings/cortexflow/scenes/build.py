@@ -26,7 +26,8 @@ def make_mesh(spec, base_dir):
     if kind == "capped_tube":
         return cf.meshes.capped_tube(spec["radius"], spec["length"], spec["resolution"])
     if kind == "periodic_tube":
-        return cf.meshes.periodic_tube(spec["radius"], spec["length"], spec["resolution"])
+        return cf.meshes.periodic_tube(spec["radius"], spec["length"], spec["resolution"],
+                                       perturbation=spec["perturbation"], mode=spec["mode"])
     path = pathlib.Path(spec["path"])
     if not path.is_absolute():
         path = pathlib.Path(base_dir) / path
@@ -38,9 +39,54 @@ def make_mesh(spec, base_dir):
     return mesh
 
 
-def _profile(value, reference_centroid):
+def user_function(reference, folder, where):
+    """The callable named by 'module:function'; the module is looked up in ``folder`` (the scene
+    file's) first. SceneError naming ``where`` if it cannot be found."""
+    import importlib
+    import sys
+
+    from .schema import SceneError
+
+    module_name, _, function_name = reference.partition(":")
+    if not module_name or not function_name:
+        raise SceneError(f"{where} = {reference!r} is not allowed; allowed: 'module:function'")
+    sys.path.insert(0, str(folder))
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as error:
+        raise SceneError(f"{where} = {reference!r}: {error}") from None
+    finally:
+        sys.path.pop(0)
+    function = getattr(module, function_name, None)
+    if not callable(function):
+        raise SceneError(f"{where} = {reference!r}: {module_name} has no function {function_name!r}")
+    return function
+
+
+def load_array(reference, folder, where):
+    """A NumPy array from a .npy file (relative to the scene file's folder)."""
+    path = pathlib.Path(reference)
+    path = path if path.is_absolute() else pathlib.Path(folder) / path
+    if not path.exists():
+        raise ValueError(f"{where}: file {str(path)!r} does not exist")
+    try:
+        return np.load(path, allow_pickle=False)
+    except ValueError as error:
+        raise ValueError(f"{where}: {str(path)!r} is not a NumPy array file ({error})") from None
+
+
+def _source(value, folder, where):
+    """A file or function reference of the schema ({"from", "reference"}) resolved."""
+    if value["from"] == "file":
+        return load_array(value["reference"], folder, where)
+    return user_function(value["reference"], folder, where)
+
+
+def _profile(value, reference_centroid, folder, where):
     if not isinstance(value, dict):
         return value
+    if "from" in value:
+        return _source(value, folder, where)
     base, peak, width, axis, center = (value[k] for k in ("base", "peak", "width", "axis", "center"))
 
     def band(x):
@@ -50,14 +96,21 @@ def _profile(value, reference_centroid):
     return band
 
 
-def make_interaction(spec, mesh):
+def make_interaction(spec, mesh, folder="."):
     kind = spec["type"]
     if kind == "active_stress":
-        centroid = np.asarray(mesh.vertices).mean(axis=0)
-        kwargs = {k: _profile(spec[k], centroid) for k in ("tension", "axial", "azimuthal")
-                  if spec[k] is not None}
+        vertices = np.asarray(mesh.vertices)
+        centroid = vertices.mean(axis=0)
+        kwargs = {k: _profile(spec[k], centroid, folder, f"active_stress.{k}")
+                  for k in ("tension", "axial", "azimuthal") if spec[k] is not None}
         if spec["axis"] is not None:
             kwargs["axis"] = spec["axis"]
+        if spec["director"] is not None:
+            where = "active_stress.director"
+            if spec["director"].endswith(".npy"):
+                kwargs["director"] = load_array(spec["director"], folder, where)
+            else:
+                kwargs["director"] = np.asarray(user_function(spec["director"], folder, where)(vertices - centroid))
         return cf.interactions.ActiveStress(fit_order=spec["fit_order"], profile_on=spec["profile_on"], **kwargs)
     kwargs = {k: v for k, v in spec.items() if k != "type"}
     return getattr(cf.interactions, _INTERACTION_CLASSES[kind])(**kwargs)
@@ -113,13 +166,15 @@ def build(scene, base_dir="."):
                         seed=fluid["seed"] if fluid["seed"] is not None else box["seed"],
                         precision=fluid["precision"])
         system.lb = lb
+        if fluid["force_density"] is not None:
+            where = "fluid.force_density"
+            if fluid["force_density"].endswith(".npy"):
+                lb.force_density = load_array(fluid["force_density"], base_dir, where)
+            else:
+                lb.force_density = user_function(fluid["force_density"], base_dir, where)(tuple(lb.shape))
         for spec in scene["boundaries"]:
             if spec["type"] == "mask":
-                path = pathlib.Path(spec["path"])
-                path = path if path.is_absolute() else pathlib.Path(base_dir) / path
-                if not path.exists():
-                    raise ValueError(f"boundaries: mask file {str(path)!r} does not exist")
-                lb.add_boundary_mask(np.load(path))
+                lb.add_boundary_mask(load_array(spec["path"], base_dir, "boundaries: mask"))
             else:
                 lb.add_boundary(make_shape(spec), velocity=tuple(spec["velocity"]))
         for spec in scene["inlets"]:
@@ -138,7 +193,7 @@ def build(scene, base_dir="."):
         rotation = np.asarray(spec["rotation"], dtype=float) if spec["rotation"] is not None else None
         cell = system.cells.add(mesh, position=spec["position"], rotation=rotation, reference=reference)
         for interaction in spec["interactions"]:
-            cell.add(make_interaction(interaction, reference or mesh))
+            cell.add(make_interaction(interaction, reference or mesh, base_dir))
         for force in spec["forces"]:
             axis = "xyz".index(force["end"][0])
             p = cell.positions[:, axis]

@@ -11,7 +11,7 @@ import numpy as np
 import cortexflow as cf
 
 from . import schema
-from .build import build, make_mesh
+from .build import build, make_mesh, user_function
 
 
 def load(path):
@@ -107,9 +107,14 @@ def report(scene, units, base_dir="."):
     for k, spec in enumerate(scene["cells"]):
         mesh = make_mesh(spec["mesh"], base_dir)
         v = np.asarray(mesh.vertices)
-        radius = float(np.max(np.linalg.norm(v - v.mean(axis=0), axis=1)))
+        period = np.asarray(mesh.period, dtype=float)
+        closed_through = period > 0  # a mesh closed through a periodic axis (a periodic tube)
+        # The size across the periodic axes only, and the edges by the minimum image.
+        radius = float(np.max(np.linalg.norm((v - v.mean(axis=0)) * ~closed_through, axis=1)))
         edges = np.asarray(mesh.edges)
-        edge = float(np.mean(np.linalg.norm(v[edges[:, 0]] - v[edges[:, 1]], axis=1)))
+        d = v[edges[:, 0]] - v[edges[:, 1]]
+        d -= np.where(closed_through, period * np.round(d / np.where(closed_through, period, 1.0)), 0.0)
+        edge = float(np.mean(np.linalg.norm(d, axis=1)))
         entry = {"nodes": int(mesh.vertex_count), "radius": radius, "mean_edge": edge,
                  "interactions": [i["type"] for i in spec["interactions"]]}
         shear = [i["shear_modulus"] for i in spec["interactions"] if "shear_modulus" in i]
@@ -216,27 +221,6 @@ class _WallTime:
         return None
 
 
-def _user_condition(reference, folder):
-    import importlib
-    import sys
-
-    module_name, _, function_name = reference.partition(":")
-    if not module_name or not function_name:
-        raise schema.SceneError(f"stop.condition.function = {reference!r} is not allowed; allowed: 'module:function'")
-    sys.path.insert(0, str(folder))
-    try:
-        module = importlib.import_module(module_name)
-    except ImportError as error:
-        raise schema.SceneError(f"stop.condition.function = {reference!r}: {error}") from None
-    finally:
-        sys.path.pop(0)
-    function = getattr(module, function_name, None)
-    if not callable(function):
-        raise schema.SceneError(f"stop.condition.function = {reference!r}: {module_name} has no function "
-                                f"{function_name!r}")
-    return function
-
-
 def run(path, out, steps=None, restart=None, progress=None, quiet=False):
     """Runs a scene file into the folder ``out``; returns the summary (dict)."""
     path = pathlib.Path(path)
@@ -283,7 +267,7 @@ def run(path, out, steps=None, restart=None, progress=None, quiet=False):
         n = stop["neck_radius"]
         conditions.append(cf.stops.NeckRadius(system.cells[n["cell"]], n["minimum"], axis=n["axis"]))
     if stop.get("condition"):
-        conditions.append(_user_condition(stop["condition"]["function"], path.parent))
+        conditions.append(user_function(stop["condition"]["function"], path.parent, "stop.condition.function"))
     if run_section["wall_time"] is not None:
         conditions.append(_WallTime(run_section["wall_time"]))
     start = time.perf_counter()

@@ -37,9 +37,12 @@ class Table:
 
 
 def _band(doc):
-    return Field("profile", doc + " A number, or a Gaussian band {base, peak, width, axis, center}: "
+    return Field("profile", doc + " A number, a Gaussian band {base, peak, width, axis, center}: "
                  "base + peak exp(-(x_axis - center)^2 / (2 width^2)) on the reference shape, x "
-                 "relative to the cell's centroid.", default=None, dimension="tension")
+                 "relative to the cell's centroid; a .npy file of one value per node; or "
+                 "'module:function' (looked up next to the scene file first) taking the node "
+                 "positions (N, 3) and returning (N,). Files and functions in simulation units.",
+                 default=None, dimension="tension")
 
 
 _MESHES = {
@@ -65,7 +68,10 @@ _MESHES = {
     "periodic_tube": ("An open tube along z closed through the periodic z axis.", {
         "radius": Field("quantity", "Radius.", dimension="length", exclusive_minimum=0),
         "length": Field("quantity", "Length (the box length along z).", dimension="length", exclusive_minimum=0),
-        "resolution": Field("int", "Nodes around.", default=24, minimum=6)}),
+        "resolution": Field("int", "Nodes around.", default=24, minimum=6),
+        "perturbation": Field("quantity", "Relative amplitude eps of r = R (1 + eps cos(2 pi mode z / length)).",
+                              default=0.0, minimum=-0.99),
+        "mode": Field("int", "The perturbed mode (wavelengths per length).", default=1, minimum=1)}),
     "file": ("A mesh file (OFF, OBJ, PLY, STL, VTK), relative to the scene file.", {
         "path": Field("string", "The file."),
         "scale": Field("quantity", "Factor applied to the coordinates.", default=1.0, exclusive_minimum=0)}),
@@ -94,6 +100,9 @@ _INTERACTIONS = {
         "axial": _band("Tension along the axis (zeta_1)."),
         "azimuthal": _band("Tension around the axis (zeta_2)."),
         "axis": Field("vector", "The axis of an anisotropic tension.", default=None),
+        "director": Field("string", "The direction of the axial tension per node instead of an axis: a "
+                          ".npy file (N, 3), or 'module:function' taking the reference node positions "
+                          "relative to their centroid (N, 3) and returning (N, 3).", default=None),
         "fit_order": Field("int", "Order of the parabolic fit (2 or 4).", default=2, minimum=2),
         "profile_on": Field("string", "Evaluate a band on the reference or the current shape.",
                             default="reference", choices=["reference", "current"])}),
@@ -165,6 +174,9 @@ SCHEMA = Table("A scene.", tables={
         "density": Field("quantity", "Density.", default=1.0, dimension="density", exclusive_minimum=0),
         "viscosity": Field("quantity", "Kinematic viscosity.", default=1.0 / 6.0, dimension="kinematic_viscosity", exclusive_minimum=0),
         "body_force": Field("vector", "Body force density.", default=[0.0, 0.0, 0.0], dimension="force_density"),
+        "force_density": Field("string", "A per-node force density field added to body_force: a .npy "
+                               "file of shape (nx, ny, nz, 3) in simulation units, or 'module:function' "
+                               "taking the lattice shape and returning that array.", default=None),
         "kT": Field("quantity", "Thermal energy (0: no fluctuations).", default=0.0, dimension="energy", minimum=0),
         "seed": Field("int", "Seed of the thermal noise (default: the box seed).", default=None, minimum=0),
         "precision": Field("string", "Floating-point precision.", default="double", choices=["double", "single"]),
@@ -290,6 +302,8 @@ def _convert(field, value, where, units):
                 or not all(isinstance(r, list) and len(r) == 3 for r in value)):
             raise SceneError(f"{where} = {value!r} is not allowed; allowed: a 3 x 3 list of numbers")
     elif kind == "profile":
+        if isinstance(value, str) and (value.endswith(".npy") or ":" in value):
+            return {"from": "file" if value.endswith(".npy") else "function", "reference": value}
         if isinstance(value, dict):
             band = {"base": 0.0, "peak": REQUIRED, "width": REQUIRED, "axis": 2, "center": 0.0}
             for key in value:
