@@ -25,8 +25,10 @@ def main():
     parser.add_argument("--shear", type=float, nargs="+", default=[0.0], help="G_s / tau_phi")
     parser.add_argument("--bending", type=float, nargs="+", default=[0.0], help="kappa / (tau_phi R^2)")
     parser.add_argument("--tension", type=float, default=1e-2, help="tau_phi (lattice units)")
+    parser.add_argument("--viscosity", type=float, default=1.0 / 6.0, help="LB kinematic viscosity")
     parser.add_argument("--kernel", default=None)
     args = parser.parse_args()
+    print(f"tau_phi = {args.tension:g}, viscosity = {args.viscosity:g}")
     print("| x = kR | tau_z/tau_phi | G_s/tau | kappa/(tau R^2) | R | W/R | nodes around | "
           "rate / theory | fit error | theory (1/step) | steps | ms/step | lattice |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -42,7 +44,7 @@ def main():
                                     x, radius=radius, width_ratio=width, resolution=resolution,
                                     tension_axial=ratio * tau, tension_azimuthal=tau,
                                     shear_modulus=shear * tau, bending_modulus=bending * tau * radius**2,
-                                    kernel=args.kernel)
+                                    viscosity=args.viscosity, kernel=args.kernel)
                                 print(f"| {m['x']:.3f} | {ratio:g} | {shear:g} | {bending:g} | {radius:g} | "
                                       f"{width:g} | {resolution} | {m['ratio']:.3f} | "
                                       f"{m['error'] / abs(m['theory']):.3f} | {m['theory']:.3e} | {m['steps']} | "

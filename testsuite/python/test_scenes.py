@@ -366,3 +366,48 @@ steps = 1
         scene, _, _ = runner.load(path)
         with pytest.raises(ValueError, match=message):
             build.build(scene, tmp_path)
+
+
+def test_observables_table_selects_what_is_recorded_and_written(tmp_path):
+    # [observables]: the chosen per-cell, fluid and user observables, every 5 steps, in
+    # observables.json, summary.json and the H5MD file, with values equal to the live system's.
+    (tmp_path / "probes.py").write_text("def step_twice(system):\n    return 2.0 * system.step\n")
+    text = """
+[box]
+size = [40, 40, 52]
+[fluid]
+viscosity = 0.16666666666666666
+[[cells]]
+position = [20, 20, 26]
+mesh = { type = "periodic_tube", radius = 5.0, length = 52.0, resolution = 16, perturbation = 0.02 }
+[[cells.interactions]]
+type = "active_stress"
+tension = 1e-3
+[observables]
+every = 5
+cells = ["area", "neck_radius", "tube_modes", "velocity"]
+fluid = ["mean_velocity", "total_mass"]
+functions = ["probes:step_twice"]
+[run]
+steps = 10
+[output.h5md]
+every = 10
+"""
+    path = write(tmp_path, text)
+    summary = runner.run(path, tmp_path / "out", quiet=True)
+    rows = json.loads((tmp_path / "out" / "observables.json").read_text())
+    assert [r["step"] for r in rows] == [0, 5, 10]
+    final = summary["final"]
+    assert set(final) == {"step", "time", "cell0_area", "cell0_neck_radius", "cell0_tube_modes_1", "cell0_tube_modes_2",
+                          "cell0_tube_modes_3", "cell0_tube_modes_4", "cell0_velocity_x", "cell0_velocity_y",
+                          "cell0_velocity_z", "fluid_mean_velocity_x", "fluid_mean_velocity_y",
+                          "fluid_mean_velocity_z", "fluid_total_mass", "step_twice"}
+    assert final["step_twice"] == 20.0 and final["cell0_tube_modes_1"] == pytest.approx(0.1, rel=0.1)
+    trajectory = cf.io.read_h5md(tmp_path / "out" / "trajectory.h5")
+    assert set(trajectory.observables) == {"cells/area", "cells/neck_radius", "cells/tube_modes", "cells/velocity",
+                                           "fluid/mean_velocity", "fluid/total_mass", "user/step_twice"}
+    assert trajectory.observables["cells/tube_modes"]["value"][-1][0, 0] == final["cell0_tube_modes_1"]
+    assert trajectory.observables["fluid/total_mass"]["value"][-1] == pytest.approx(40 * 40 * 52, rel=1e-12)
+    bad = write(tmp_path, text.replace('"neck_radius"', '"neck_radius", "volumes"'), "bad.toml")
+    with pytest.raises(ValueError, match=r"observables.cells: 'volumes' is not allowed \(did you mean 'volume'\?\)"):
+        runner.load(bad)

@@ -177,24 +177,78 @@ def format_report(info):
     return "\n".join(lines)
 
 
+# Per-cell and fluid observables a scene can select ([observables]); each returns a number or
+# a small vector (recorded as name_x/_y/_z or name_1.. in observables.json).
+CELL_OBSERVABLES = {
+    "volume": lambda cell: cell.volume(),
+    "area": lambda cell: cell.area(),
+    "taylor_deformation": lambda cell: cell.taylor_deformation(),
+    # In the x-y plane, as shear-flow papers quote it (flow x, gradient y).
+    "taylor_deformation_xy": lambda cell: cell.taylor_deformation(plane=(0, 1))[0],
+    "centroid": lambda cell: np.asarray(cell.centroid(), dtype=float),
+    "velocity": lambda cell: np.asarray(cell.velocities, dtype=float).mean(axis=0),
+    "neck_radius": lambda cell: cf.analysis.neck_radius(cell),
+    "tube_modes": lambda cell: cf.analysis.tube_modes(cell)[1][1:5],
+}
+FLUID_OBSERVABLES = {
+    "max_velocity": lambda lb: float(np.max(np.linalg.norm(lb.velocity, axis=-1))),
+    "mean_velocity": lambda lb: np.asarray(lb.velocity, dtype=float).reshape(-1, 3).mean(axis=0),
+    "total_mass": lambda lb: float(lb.total_mass()),
+}
+
+
+def observable_functions(selection, system, folder):
+    """name -> callable(system) for the scene's [observables] (schema defaults when absent): the
+    per-cell ones as arrays over the cells ("cells/<name>"), the fluid's ("fluid/<name>") and
+    the user's ("user/<function name>")."""
+    if selection is None:
+        fields = schema.SCHEMA.tables["observables"].fields
+        selection = {key: field.default for key, field in fields.items()}
+    functions = {}
+    if len(system.cells):
+        for name in selection["cells"]:
+            functions[f"cells/{name}"] = (lambda s, f=CELL_OBSERVABLES[name]: np.array([f(c) for c in s.cells]))
+    if system.lb is not None:
+        for name in selection["fluid"]:
+            functions[f"fluid/{name}"] = (lambda s, f=FLUID_OBSERVABLES[name]: f(s.lb))
+    for reference in selection["functions"]:
+        function = user_function(reference, folder, "observables.functions")
+        functions[f"user/{reference.partition(':')[2]}"] = function
+    return functions
+
+
+def _flatten(prefix, value, row):
+    value = np.asarray(value, dtype=float)
+    if value.ndim == 0:
+        row[prefix] = float(value)
+    elif value.shape == (3,) and not prefix.endswith("tube_modes"):
+        for axis, v in zip("xyz", value):
+            row[f"{prefix}_{axis}"] = float(v)
+    else:
+        for k, v in enumerate(value.ravel(), start=1):
+            row[f"{prefix}_{k}"] = float(v)
+
+
 class _Recorder:
-    """Observables kept in memory for the plots and summary.json."""
+    """Observables kept in memory for the plots and summary.json (keys cell<k>_<name>,
+    fluid_<name>, <function name>)."""
 
     name = "observables"
 
-    def __init__(self):
+    def __init__(self, functions):
+        self.functions = functions
         self.rows = []
 
     def __call__(self, system):
         row = {"step": system.step, "time": system.time}
-        for k, cell in enumerate(system.cells):
-            row[f"cell{k}_volume"] = cell.volume()
-            row[f"cell{k}_taylor_deformation"] = cell.taylor_deformation()
-            # In the x-y plane, as shear-flow papers quote it (flow x, gradient y).
-            row[f"cell{k}_taylor_deformation_xy"] = cell.taylor_deformation(plane=(0, 1))[0]
-            row[f"cell{k}_centroid_x"], row[f"cell{k}_centroid_y"], row[f"cell{k}_centroid_z"] = cell.centroid()
-        if system.lb is not None:
-            row["fluid_max_velocity"] = float(np.max(np.linalg.norm(system.lb.velocity, axis=-1)))
+        for key, function in self.functions.items():
+            group, name = key.split("/", 1)
+            value = function(system)
+            if group == "cells":
+                for k, per_cell in enumerate(value):
+                    _flatten(f"cell{k}_{name}", per_cell, row)
+            else:
+                _flatten(f"fluid_{name}" if group == "fluid" else name, value, row)
         self.rows.append(row)
 
 
@@ -240,10 +294,11 @@ def run(path, out, steps=None, restart=None, progress=None, quiet=False):
         if "units" in info:
             print(units.format_table())
     output = scene["output"] or {}
-    recorder = _Recorder()
+    observables = observable_functions(scene["observables"], system, path.parent)
+    recorder = _Recorder(observables)
     if output.get("h5md"):
-        system.observers.add(cf.io.H5MDWriter(out / "trajectory.h5", scene=text, units=units),
-                             every=output["h5md"]["every"])
+        system.observers.add(cf.io.H5MDWriter(out / "trajectory.h5", observables=observables, scene=text,
+                                              units=units), every=output["h5md"]["every"])
     if output.get("vtk"):
         v = output["vtk"]
         system.observers.add(cf.io.VTKWriter(out / "vtk", fluid=v["fluid"], membranes=v["membranes"]),
@@ -260,6 +315,8 @@ def run(path, out, steps=None, restart=None, progress=None, quiet=False):
     every = max(1, steps // 200) if steps else 1
     if output.get("h5md"):
         every = output["h5md"]["every"]
+    if scene["observables"] is not None and scene["observables"]["every"] is not None:
+        every = scene["observables"]["every"]
     system.observers.add(recorder, every=every)
     conditions = []
     stop = scene["stop"] or {}

@@ -229,6 +229,21 @@ SCHEMA = Table("A scene.", tables={
         "progress": Field("bool", "tqdm progress bar (default: when on a terminal).", default=None),
         "wall_time": Field("quantity", "Stop after this real time (s), writing the state.", default=None, dimension="time", exclusive_minimum=0),
         "force_tolerance": Field("quantity", "Without a fluid: relaxation converged below this force.", default=1e-6, dimension="force", exclusive_minimum=0)}),
+    "observables": Table("What is recorded every `every` steps: into observables.json and the plots, "
+                         "and under /observables of the H5MD trajectory (default: volume, Taylor "
+                         "deformation and centroid of every cell, the fluid's largest speed).", {
+        "every": Field("int", "Steps between two records (default: output.h5md.every, else steps / 200).",
+                       default=None, minimum=1),
+        "cells": Field("list", "Per-cell observables (tube_modes: the amplitudes of modes 1-4 of a "
+                       "tube along z; neck_radius: its thinnest cross-section).",
+                       default=["volume", "taylor_deformation", "taylor_deformation_xy", "centroid"],
+                       choices=["volume", "area", "taylor_deformation", "taylor_deformation_xy", "centroid",
+                                "velocity", "neck_radius", "tube_modes"]),
+        "fluid": Field("list", "Fluid observables.", default=["max_velocity"],
+                       choices=["max_velocity", "mean_velocity", "total_mass"]),
+        "functions": Field("list", "User observables 'module:function' (next to the scene file first), "
+                           "each taking the system and returning a number or an array; recorded "
+                           "under the function's name.", default=[])}),
     "output": Table("What the run writes into its output folder.", tables={
         "h5md": Table("H5MD trajectory trajectory.h5.", {"every": _every}),
         "vtk": Table("VTK files in vtk/ for ParaView.", {
@@ -288,6 +303,14 @@ def _convert(field, value, where, units):
             value = [units.to_simulation(v, field.dimension, f"{where}[{k}]") for k, v in enumerate(value)]
         except ValueError as error:
             raise SceneError(str(error)) from None
+    elif kind == "list":
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            raise SceneError(f"{where} = {value!r} is not allowed; allowed: a list of strings")
+        for v in value:
+            if field.choices and v not in field.choices:
+                match = difflib.get_close_matches(v, field.choices, n=1)
+                hint = f" (did you mean {match[0]!r}?)" if match else ""
+                raise SceneError(f"{where}: {v!r} is not allowed{hint}; allowed: {', '.join(field.choices)}")
     elif kind == "bools":
         if not isinstance(value, list) or len(value) != 3 or not all(isinstance(v, bool) for v in value):
             raise SceneError(f"{where} = {value!r} is not allowed; allowed: a list of 3 booleans")
