@@ -9,8 +9,9 @@ an axisymmetric perturbation of a thread (viscosity ratio 1) from cf.analysis.ra
 with the tangential stress of the anisotropic tension (solid; the variant the engine's
 ActiveStress follows) and without it (dashed, the normal-only variant). Prints the fastest mode
 and the unstable band of each. ``--simulate`` runs, for every ratio, a perturbed periodic tube in
-a periodic LB box at those x (cf.analysis.thread_growth.measure, R = 5, box 12 R or 7/k, whichever
-is wider: doc/rayleigh_plateau.md) and marks the fitted rates on the curves. The rates are
+a periodic LB box at those x (cf.analysis.thread_growth.measure, R = 5, 32 nodes around, box 12 R
+or 7/k, whichever is wider, LB viscosity 1/2: doc/rayleigh_plateau.md) and marks the fitted
+rates on the curves. The rates are
 plotted in units of tau_phi / (mu R).
 """
 
@@ -28,12 +29,14 @@ def main():
     parser.add_argument("--ratios", type=float, nargs="+", default=[0.5, 1.0, 2.0], help="tau_z / tau_phi")
     parser.add_argument("--simulate", type=float, nargs="*", default=[0.6], help="x = kR to simulate")
     parser.add_argument("--radius", type=float, default=5.0, help="tube radius (lattice units)")
-    parser.add_argument("--resolution", type=int, default=24, help="nodes around the tube")
+    parser.add_argument("--resolution", type=int, default=32, help="nodes around the tube")
     parser.add_argument("--plot", default="rayleigh_plateau_anisotropic.png")
     args = parser.parse_args()
 
     x = np.linspace(0.01, 1.6, 400)
-    tension, viscosity = 1e-2, 1.0 / 6.0  # tau_phi and mu of the simulations (lattice units)
+    # tau_phi and nu of the simulations (lattice units): nu = 1/2 keeps the fluid's inertia out of
+    # the growth (sigma / (nu k^2) < 0.05, doc/rayleigh_plateau.md).
+    tension, viscosity = 1e-2, 0.5
     unit = tension / (viscosity * args.radius)  # sigma in units of tau_phi / (mu R)
     curves, points = {}, {}
     print("| tau_z/tau_phi | variant | x_max | sigma_max mu R / tau_phi | unstable band (x) |")
@@ -49,7 +52,7 @@ def main():
         for xs in args.simulate:
             m = cf.analysis.thread_growth.measure(
                 xs, radius=args.radius, resolution=args.resolution, width_ratio=max(12.0, 7.0 / xs),
-                tension_axial=ratio * tension, tension_azimuthal=tension)
+                viscosity=viscosity, tension_axial=ratio * tension, tension_azimuthal=tension)
             points.setdefault(ratio, []).append((m["x"], m["rate"] / unit, m["error"] / unit, m["ratio"]))
             print(f"simulated tau_z/tau_phi = {ratio:g}, x = {m['x']:.3f}: sigma mu R / tau_phi = "
                   f"{m['rate'] / unit:.5f} +- {m['error'] / unit:.5f}, theory {m['theory'] / unit:.5f} "

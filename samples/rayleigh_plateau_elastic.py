@@ -13,8 +13,10 @@ it once G_s exceeds tau (1 + C) / (2 (1 + 2C)).
 
 The runs: a periodic tube perturbed at x in a periodic LB box (cf.analysis.thread_growth.measure)
 with G_s at the given multiples of the critical modulus of that mode: below it the perturbation
-grows, above it it decays instead of pinching. The critical modulus is located by linear
-interpolation of the fitted rates and printed against the theory.
+grows, above it it decays instead of pinching (default 0.9 and 1.1 G_c: the critical modulus
+located within 10 %). With one run on either side the critical modulus is also estimated by
+linear interpolation of the fitted rates (biased: the simulated decay is slower than the
+theory's, doc/rayleigh_plateau.md).
 """
 
 import argparse
@@ -34,13 +36,13 @@ def critical_modulus(x, tension, area_dilation):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--x", type=float, default=0.6, help="the simulated mode kR")
-    parser.add_argument("--moduli", type=float, nargs="*", default=[0.5, 1.5],
+    parser.add_argument("--moduli", type=float, nargs="*", default=[0.9, 1.1],
                         help="G_s of the runs in units of the critical modulus of the mode")
     parser.add_argument("--radius", type=float, default=5.0)
-    parser.add_argument("--resolution", type=int, default=24)
+    parser.add_argument("--resolution", type=int, default=32)
     parser.add_argument("--plot", default="rayleigh_plateau_elastic.png")
     args = parser.parse_args()
-    tension, area_dilation = 1e-2, 1.0
+    tension, area_dilation = 4e-2, 1.0
 
     x = np.linspace(0.02, 1.2, 120)
     moduli = np.linspace(0.0, 0.5, 101)  # G_s / tau
@@ -57,7 +59,8 @@ def main():
     for factor in args.moduli:
         m = cf.analysis.thread_growth.measure(
             args.x, radius=args.radius, resolution=args.resolution, tension_axial=tension,
-            tension_azimuthal=tension, shear_modulus=factor * critical, area_dilation=area_dilation)
+            tension_azimuthal=tension, shear_modulus=factor * critical, area_dilation=area_dilation,
+            e_folds=1.0)
         runs.append((factor, m))
         trend = "grows" if m["rate"] > 0 else "decays"
         print(f"G_s = {factor:g} G_c: {trend}, sigma = {m['rate']:.3e} +- {m['error']:.1e} per step, theory "

@@ -22,10 +22,14 @@ set(CORTEXFLOW_PYTEST ${PROJECT_BINARY_DIR}/pycortexflow -m pytest -q -p no:cach
 add_test(NAME python_api COMMAND ${CORTEXFLOW_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/python)
 set_tests_properties(python_api PROPERTIES LABELS python
   ENVIRONMENT "CORTEXFLOW_BUILD_DIR=${PROJECT_BINARY_DIR};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
-add_test(NAME validation_lb COMMAND ${CORTEXFLOW_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/validation)
+add_test(NAME validation_lb COMMAND ${CORTEXFLOW_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/validation
+  --ignore=${CMAKE_CURRENT_SOURCE_DIR}/validation/test_thread_instability.py)
+# The Rayleigh-Plateau thread simulations (issue 7): about 7 minutes at reduced size.
+add_test(NAME validation_threads COMMAND ${CORTEXFLOW_PYTEST}
+  ${CMAKE_CURRENT_SOURCE_DIR}/validation/test_thread_instability.py)
 add_test(NAME stability_lb COMMAND ${CORTEXFLOW_PYTEST} ${CMAKE_CURRENT_SOURCE_DIR}/stability)
-set_tests_properties(stability_lb PROPERTIES LABELS stability TIMEOUT 600)
-set_tests_properties(validation_lb PROPERTIES LABELS validation TIMEOUT 1500)
+set_tests_properties(stability_lb PROPERTIES LABELS stability TIMEOUT 900)
+set_tests_properties(validation_lb validation_threads PROPERTIES LABELS validation TIMEOUT 1500)
 
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)

@@ -69,3 +69,22 @@ def test_cell_division_sample_constricts_and_plots(tmp_path):
     assert end < start  # the ring constricts
     for name in ("furrow_radius.png", "flow_inside.png", "shapes.png"):
         assert (tmp_path / "division" / name).exists()
+
+
+def test_rayleigh_plateau_anisotropic_sample_prints_the_table_and_a_simulated_point(tmp_path):
+    # Small: one simulated point (R = 4, 20 nodes around) for tau_z / tau_phi = 2; the table
+    # rows come from the dispersion relations (checked in test_rayleigh_plateau.py).
+    out = run_sample("rayleigh_plateau_anisotropic.py", "--ratios", "1", "2", "--simulate", "0.6", "--radius", "4",
+                     "--resolution", "20", "--plot", "rp.png", cwd=tmp_path)
+    assert "| 1 | full | 0.562 | 0.0355 |" in out
+    ratio = float(re.search(r"simulated tau_z/tau_phi = 2, .*\(ratio ([0-9.]+);", out).group(1))
+    assert 0.8 < ratio < 1.2  # a coarse tube: the 5 % validation is in the validation suite
+    assert (tmp_path / "rp.png").exists()
+
+
+def test_rayleigh_plateau_elastic_sample_plots_the_diagram_and_a_run(tmp_path):
+    out = run_sample("rayleigh_plateau_elastic.py", "--moduli", "0.5", "--radius", "4", "--resolution", "20",
+                     "--plot", "elastic.png", cwd=tmp_path)
+    assert "stable for every wavenumber from G_s / tau = 0.3333" in out
+    assert re.search(r"G_s = 0.5 G_c: grows", out)
+    assert (tmp_path / "elastic.png").exists()

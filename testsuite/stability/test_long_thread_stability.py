@@ -26,29 +26,37 @@ def noisy_tube(shear_modulus=0.0, seed=7, modes=24, amplitude=0.004):
     v = tube.vertices.copy()
     rng = np.random.default_rng(seed)
     phases = rng.uniform(0, 2 * math.pi, modes)
-    profile = 1 + amplitude * sum(np.cos(2 * math.pi * (m + 1) * v[:, 2] / LENGTH + phases[m]) for m in range(modes))
-    v[:, :2] *= profile[:, None]
+    z = v[:, 2].copy()
+    waves = [(2 * math.pi * (m + 1) / LENGTH, phases[m]) for m in range(modes)]
+    v[:, :2] *= (1 + amplitude * sum(np.cos(k * z + phase) for k, phase in waves))[:, None]
+    if shear_modulus > 0:
+        # Start on the static shape of each mode (no axial elastic stress, xi_z' = -nu xi_r / R,
+        # nu = C / (1 + C) = 1/2), not with a fast tangential transient that first pushes the
+        # radial amplitude up (cf.analysis.thread_growth, relaxed_start).
+        v[:, 2] -= sum(0.5 * amplitude / k * np.sin(k * z + phase) for k, phase in waves)
     cell = system.cells.add(cf.Mesh(v, tube.triangles, period=tube.period), position=(WIDTH / 2, WIDTH / 2, LENGTH / 2),
                             reference=tube if shear_modulus > 0 else None)
     cell.add(cf.interactions.ActiveStress(tension=TENSION))
-    cell.add(cf.interactions.VolumeConservation(modulus=0.1))
+    cell.add(cf.interactions.VolumeConservation(modulus=100 * TENSION))
     if shear_modulus > 0:
         cell.add(cf.interactions.Skalak(shear_modulus=shear_modulus, area_dilation=1.0))
     return system, cell
 
 
 def test_an_elastic_long_tube_above_the_critical_modulus_stays_smooth():
-    # Critical modulus of the longest waves: tau (1 + C) / (2 (1 + 2C)) = tau / 3 at C = 1.
-    system, cell = noisy_tube(shear_modulus=1.5 * TENSION / 3)
-    _, start = cf.analysis.tube_modes(cell)
+    # Critical modulus of the longest waves: tau (1 + C) / (2 (1 + 2C)) = tau / 3 at C = 1;
+    # three times that: every mode decays, the longest slowest (the theory's rate at x = 0.157
+    # is -6.7e-5 per step: 0.67 of its amplitude left after the run in theory).
+    system, cell = noisy_tube(shear_modulus=TENSION)
+    bins = 64  # 2.3 rings per slice: modes up to 32 resolved
+    _, start = cf.analysis.tube_modes(cell, bins=bins)
     system.integrator.run(6000)
-    k, end = cf.analysis.tube_modes(cell)
+    k, end = cf.analysis.tube_modes(cell, bins=bins)
     assert np.all(np.isfinite(cell.positions))
-    # Every perturbed mode decays (the slowest, the longest wave, by about 40 % here: 1/e over
-    # ~1/|sigma| = 5000 steps at x = 0.16).
     assert np.all(end[1:25] < start[1:25]), (start[1:25], end[1:25])
-    # Smooth: the modes above the perturbed ones stay at the sampling noise of the profile.
-    assert end[25:].max() < 0.2 * start[1:25].max()
+    # Smooth: the modes above the perturbed ones stay far below the perturbation (no mesh-scale
+    # mode grows on the long tube).
+    assert end[25:].max() < 0.2 * start[1:25].max(), end[25:]
 
 
 def test_a_fluid_long_tube_grows_the_unstable_band_and_stops_at_the_pinch_off(tmp_path):

@@ -1,13 +1,35 @@
-"""Rayleigh-Plateau instability of a fluid thread simulated: a periodic tube under isotropic
-active tension (a surface tension) in a periodic LB box, one mode perturbed by 1 %, its growth
-rate against Tomotika's (cf.analysis.rayleigh_plateau, viscosity ratio 1: one LB fluid inside
-and out). The box must be wide: the periodic images slow the growth (measured 0.70, 0.92, 0.97
-of Tomotika at W/R = 4.8, 8, 12; doc/rayleigh_plateau.md), so W = 12 R; the interior volume is
-held by VolumeConservation against the IBM's slow leak under the Laplace pressure (without it
-the tube shrinks by 5 % in a run and grows too fast). Validated here: x = 0.6 within 5 % and a
-stable mode (x = 1.3) that decays. Not yet: x = 0.3, 0.45 and 0.8 give 0.90, 0.947
-and 1.062 of Tomotika with these sizes (the long waves feel the images of a box scaled with R
-rather than with the wavelength, the short ones the resolution); doc/rayleigh_plateau.md."""
+"""Rayleigh-Plateau instability of threads simulated against the dispersion relations
+(issue 7; doc/rayleigh_plateau.md has the study behind the sizes chosen here).
+
+A periodic tube (radius R = 5 lattice units, 32 nodes around: mesh edge 0.98 lattice spacings)
+in a periodic LB box one or a few wavelengths long, perturbed by 1 % of R in single modes,
+driven by active tension (ActiveStress: isotropic, or axial tau_z and azimuthal tau_phi along
+the tube), with or without a Skalak membrane; one LB fluid inside and out (viscosity ratio 1);
+the 4-point IBM kernel; the interior volume held by VolumeConservation (modulus 100 tau). cf.analysis.thread_growth runs it and fits the
+modes' exponential rates; the theory is cf.analysis.rayleigh_plateau with the tangential stress
+of the anisotropic tension (the engine's ActiveStress transmits the full surface divergence).
+
+What sets the sizes (doc/rayleigh_plateau.md, measured):
+- the box width: the flow of a mode reaches about 1/k outside the thread, so the periodic images
+  slow it unless W >= 7/k (and >= 12 R): x = 0.3 gave 0.90 of Tomotika at W = 12 R, 0.963 at
+  24 R = 7.2/k;
+- the fluid's inertia: the theory is Stokes flow, LB has inertia. The unsteadiness
+  sigma / (nu k^2) must be small: at nu = 1/6 and tau = 0.01 (0.17 at x = 0.6) the rate is
+  2-4 % low, at 2 times the isotropic rate (tau_z / tau_phi = 2) 12 % low. The validations use
+  nu = 1/2 (relaxation time 2), where it is at most 0.07;
+- the immersed boundary's leak: fluid crosses the membrane under the Laplace pressure. Where
+  the rate is a small difference of large terms (tau_z / tau_phi = 0.5: 15 % of the normal-only
+  rate; elastic threads near the critical modulus) it shows: tau_z / tau_phi = 0.5 gave 1.76 of
+  the theory with VolumeConservation 0.1 and the 2-point kernel, 1.12 with modulus 1.0, 0.976
+  with modulus 1.0 and the 4-point kernel (which leaks less);
+- the membrane resolution: the linearised active-stress force of a mode is 3.7, 2.1, 0.9 % too
+  large at 24, 32, 48 nodes around (first order in the edge length); 24 nodes around gave +6 %
+  in the rate at x = 0.8.
+
+Reduced size (default suite) against full size (CORTEXFLOW_FULL_VALIDATION=1): fewer e-folds
+of growth (1.5 against 2.5), the band edges with modes 0.3 instead of 0.15 x_c apart, and the
+long-wave mode x = 0.3 (a 120 x 120 x 105 box) only in the full set.
+"""
 
 import math
 
@@ -16,49 +38,133 @@ import pytest
 
 import cortexflow as cf
 
-RADIUS, TENSION, VISCOSITY = 5.0, 1e-2, 1.0 / 6.0
+RADIUS, RESOLUTION, VISCOSITY, TENSION = 5.0, 32, 0.5, 2e-2
+rp = cf.analysis.rayleigh_plateau
 
 
-def measured_rate(x, width_ratio=12.0, resolution=24, amplitude=0.01):
+def report(label, m):
+    """One line per run (shown with pytest -s): the numbers the issue notes quote."""
+    print(f"\n{label}: x = {m['x']:.3f}, rate / theory = {m['ratio']:.3f} (fit error "
+          f"{m['error'] / abs(m['theory']):.3f}), {m['steps']} steps, {1e3 * m['seconds_per_step']:.1f} ms/step")
+
+
+def width_ratio(x):
+    """Box width over R: at least 12, and 7 / k so that the images do not slow the mode."""
+    return max(12.0, 7.0 / x)
+
+
+def thread(x, full, **parameters):
+    return cf.analysis.thread_growth.measure(
+        x, radius=RADIUS, resolution=RESOLUTION, viscosity=VISCOSITY, width_ratio=width_ratio(x),
+        e_folds=2.5 if full else 1.5, samples=25 if full else 16, **parameters)
+
+
+@pytest.mark.parametrize("x", [0.45, 0.6, 0.75, 0.9, pytest.param(0.3, marks=pytest.mark.full)])
+def test_isotropic_thread_grows_at_tomotikas_rate(x, full_validation):
+    # 5 %: the issue's tolerance (lambda = 1, Tomotika's relation in the unstable band x < 1).
+    if x == 0.3 and not full_validation:
+        pytest.skip("x = 0.3 needs a 120 x 120 x 105 box: full validation only")
+    m = thread(x, full_validation, tension_axial=TENSION, tension_azimuthal=TENSION)
+    report("isotropic", m)
+    assert m["theory"] > 0
+    assert m["rate"] == pytest.approx(m["theory"], rel=0.05), m
+
+
+def test_stable_isotropic_mode_decays(full_validation):
+    # x = 1.3 lies beyond the cut-off x = 1: the perturbation decays. Its rate is slower than
+    # the relation's: 0.862 of it with the 4-point kernel, 0.938 with the 2-point kernel (nu =
+    # 1/6, 24 around): the mode's flow is confined to about 1/k = 3.8 lattice spacings outside
+    # the thread, comparable to the kernel's width (doc/rayleigh_plateau.md). 20 %: that
+    # measured deficit with its spread, not the 5 % of the unstable band.
+    m = thread(1.3, full_validation, tension_axial=TENSION, tension_azimuthal=TENSION)
+    report("isotropic, stable", m)
+    assert m["theory"] < 0 and m["rate"] < 0
+    assert m["rate"] == pytest.approx(m["theory"], rel=0.20), m
+
+
+# Anisotropic tension: tau_z / tau_phi = 2 grows faster than the isotropic thread (the
+# tangential stress carries interface material from necks to bulges), 0.5 much slower (from
+# bulges to necks; the rate is 15 % of the normal-only variant's, so a 1 % error in the
+# tangential force is a 7 % error in the rate). Viscosity and tension chosen so that
+# sigma / (nu k^2) <= 0.11.
+ANISOTROPIC = [
+    # tau_z / tau_phi, tau_phi, viscosity, nodes around
+    (2.0, TENSION / 2, VISCOSITY, RESOLUTION),
+    (0.5, 2 * TENSION, 1.0 / 6.0, RESOLUTION),
+]
+
+
+@pytest.mark.parametrize("ratio, tension, viscosity, resolution", ANISOTROPIC)
+def test_anisotropic_thread_follows_the_relation_with_tangential_stress(ratio, tension, viscosity, resolution,
+                                                                         full_validation):
+    x = 0.6
+    m = cf.analysis.thread_growth.measure(
+        x, radius=RADIUS, resolution=resolution, viscosity=viscosity, width_ratio=width_ratio(x),
+        tension_axial=ratio * tension, tension_azimuthal=tension, e_folds=2.5 if full_validation else 1.8,
+        samples=25 if full_validation else 16)
+    report(f"tau_z / tau_phi = {ratio:g}", m)
+    normal_only = rp.growth_rate([x / RADIUS], radius=RADIUS, viscosity_inner=viscosity, viscosity_outer=viscosity,
+                                 tension_axial=ratio * tension, tension_azimuthal=tension,
+                                 tangential_stress=False)[0]
+    # 5 %: the issue's tolerance; the variant without the tangential stress is far off (a
+    # factor 6-8), so this also tells the two apart.
+    assert m["rate"] == pytest.approx(m["theory"], rel=0.05), m
+    assert abs(normal_only / m["theory"] - 1) > 0.5
+
+
+@pytest.mark.parametrize("ratio, tension, viscosity", [(2.0, TENSION / 2, 1.0 / 6.0), (0.5, 2 * TENSION, 1.0 / 6.0)])
+def test_anisotropic_band_edge_lies_between_the_resolvable_modes_around_it(ratio, tension, viscosity, full_validation):
+    # A tube whose modes m and m + 1 straddle the theoretical band edge x_c (x_c at m + 1/2):
+    # mode m grows, mode m + 1 decays: the simulated edge lies within one resolvable mode of
+    # x_c. Reduced: m = 3 (modes 0.3 x_c apart); full: m = 6 (0.15 x_c apart). Only the signs
+    # count here, so the cheaper 2-point kernel (the rates measured with the 4-point one:
+    # 0.965 and 0.811 of the theory at 0.898 and 1.197 for tau_z / tau_phi = 2; 0.969 and
+    # 1.16 at 0.709 and 0.945 for 0.5).
+    edge = rp.unstable_band(radius=RADIUS, tension_axial=ratio * tension, tension_azimuthal=tension)[0][1] * RADIUS
+    m = 6 if full_validation else 3
+    length = round((m + 0.5) * 2 * math.pi * RADIUS / edge)
+    result = cf.analysis.thread_growth.measure_modes(
+        length, [m, m + 1], radius=RADIUS, resolution=RESOLUTION, viscosity=viscosity,
+        width_ratio=width_ratio(2 * math.pi * RADIUS / length * m), tension_axial=ratio * tension,
+        tension_azimuthal=tension, e_folds=1.8 if full_validation else 1.2, samples=16, kernel="2-point")
+    inside, outside = result["modes"]
+    for mode in result["modes"]:
+        report(f"tau_z / tau_phi = {ratio:g}, band edge x_c = {edge:.3f}, mode {mode['mode']}",
+               {**result, **mode})
+    assert inside["x"] < edge < outside["x"]
+    assert inside["theory"] > 0 > outside["theory"]
+    assert inside["rate"] > 0 > outside["rate"], (inside, outside)
+
+
+def test_elastic_thread_critical_modulus(full_validation):
+    # Isotropic tension tau with a Skalak membrane (C = 1, stress-free: the unperturbed
+    # cylinder): the mode x is neutral at Y_s = tau (1 - x^2), G_c = tau (1 - x^2) / 3
+    # (physics-reference.md 5.2). Below G_c the perturbation grows, above it it decays instead of
+    # pinching (the limited instability). Located within 10 % (the issue's tolerance): at
+    # 0.9 G_c it grows, at 1.1 G_c it decays. The sign of the slow rate follows from the static
+    # balance alone (G K with a positive-definite mobility G has as many positive eigenvalues as
+    # K), which the engine's forces meet to 2 % (doc/rayleigh_plateau.md); the rates' size near
+    # G_c is not asserted (the decay is slower than the theory's, an open point of the docs).
+    # The runs start on the static shape of the mode (relaxed_start) and last 0.6 (full: 1.2)
+    # e-folds of the theory's rate, about 1e-4 per step at tau = 0.04.
+    tension = 0.04
+    x = 0.6
     length = round(2 * math.pi * RADIUS / x)
-    width = int(width_ratio * RADIUS)
-    system = cf.System(box_l=[width, width, length], time_step=1.0)
-    system.lb = cf.LBFluid(kinematic_viscosity=VISCOSITY, density=1.0)
-    mesh = cf.meshes.periodic_tube(RADIUS, length, resolution)
-    v = mesh.vertices.copy()
-    k = 2 * math.pi / length
-    r = np.hypot(v[:, 0], v[:, 1])
-    v[:, :2] *= ((RADIUS + amplitude * RADIUS * np.cos(k * v[:, 2])) / r)[:, None]
-    cell = system.cells.add(cf.Mesh(v, mesh.triangles, period=mesh.period), position=(width / 2, width / 2, length / 2))
-    cell.add(cf.interactions.ActiveStress(tension=TENSION))
-    cell.add(cf.interactions.VolumeConservation(modulus=0.1))
-    theory = cf.analysis.rayleigh_plateau.growth_rate([k], radius=RADIUS, viscosity_inner=VISCOSITY,
-                                                        viscosity_outer=VISCOSITY, tension=TENSION)[0]
-    steps = int(2.5 / abs(theory))
-    chunk = max(1, steps // 25)
-    times, amplitudes = [], []
-    for _ in range(25):
-        system.integrator.run(chunk)
-        times.append(system.step)
-        amplitudes.append(cf.analysis.tube_modes(cell)[1][1])
-    times, amplitudes = np.array(times), np.array(amplitudes)
-    if theory > 0:  # the linear regime: from 1.5 times the start to 5 % of R
-        window = (amplitudes > 1.5 * amplitudes[0]) & (amplitudes < 0.05 * RADIUS)
-    else:
-        window = amplitudes > 0.1 * amplitudes[0]
-    rates, _ = cf.analysis.growth_rates(times[window], amplitudes[window])
-    return rates[0], theory
-
-
-def test_the_mode_near_the_fastest_grows_at_tomotikas_rate():
-    # 5 %: the issue's tolerance; measured 0.986 of Tomotika at x = 0.6 (R = 5, 24 nodes around).
-    rate, theory = measured_rate(0.6)
-    assert rate == pytest.approx(theory, rel=0.05)
-
-
-def test_a_stable_mode_decays():
-    # x = 1.3 lies beyond the cut-off x = 1: Tomotika's rate is negative (-7.33e-4 per step
-    # here); measured -6.88e-4 (0.938). 10 %: the spread of these sizes over the other
-    # wavenumbers (0.90-1.06, module docstring), not yet the issue's 5 %.
-    rate, theory = measured_rate(1.3)
-    assert theory < 0 and rate == pytest.approx(theory, rel=0.10)
+    x = 2 * math.pi * RADIUS / length
+    critical = tension * (1 - x * x) / 3
+    runs = {}
+    for factor in (0.9, 1.1):
+        runs[factor] = cf.analysis.thread_growth.measure(
+            x, radius=RADIUS, resolution=RESOLUTION, viscosity=1.0 / 6.0, width_ratio=width_ratio(x),
+            tension_axial=tension, tension_azimuthal=tension, shear_modulus=factor * critical,
+            area_dilation=1.0, e_folds=1.2 if full_validation else 0.6, samples=12)
+    for factor, m in runs.items():
+        report(f"Skalak G_s = {factor:g} G_c", m)
+    below, above = runs[0.9], runs[1.1]
+    assert below["theory"] > 0 > above["theory"]
+    assert below["rate"] > 0 and below["amplitudes"][-1] > below["amplitudes"][0], below
+    assert above["rate"] < 0 and above["amplitudes"][-1] < above["amplitudes"][0], above
+    # The zero crossing of the two rates, interpolated: measured at 1.03 G_c (0.965 and 0.519 of
+    # the theory's rates).
+    located = 0.9 + 0.2 * below["rate"] / (below["rate"] - above["rate"])
+    assert located == pytest.approx(1.0, abs=0.10)

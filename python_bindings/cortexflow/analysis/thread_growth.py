@@ -5,13 +5,19 @@ in a periodic LB box of width ``width_ratio`` R and one wavelength long, perturb
 ``amplitude`` R in the mode of wavenumber k = 2 pi / L closest to x / R, drives it with active
 tension (``ActiveStress``: isotropic, or axial / azimuthal along the tube) and optionally Skalak
 elasticity (stress-free reference: the unperturbed cylinder) and bending, runs it and fits the
-exponential rate of that mode (``tube_modes``, ``growth_rates``). The theory it is compared with
+exponential rate of that mode (``tube_modes``, ``growth_rates``). ``measure_modes(length,
+modes, ...)`` perturbs several modes of a longer tube at once (the band edge between two
+resolvable modes). The theory it is compared with
 is ``rayleigh_plateau.growth_rate`` with ``tangential_stress=True``, the variant the engine's
 full surface divergence of the active stress follows (doc/rayleigh_plateau.md).
 
-One LB fluid fills the inside and the outside (viscosity ratio 1). The interior volume is held
-by ``VolumeConservation`` (the IBM lets fluid leak slowly through the membrane under the Laplace
-pressure; without it the tube shrinks by about 5 % in a run and grows too fast).
+One LB fluid fills the inside and the outside (viscosity ratio 1). The immersed boundary lets
+fluid leak slowly through the membrane under the Laplace pressure tau_phi / R: the interior
+volume is held by ``VolumeConservation`` with a modulus of 100 tau (default), which balances
+the Laplace pressure at 0.2 % volume loss for R = 5, and the 4-point kernel (default) leaks less
+than the 2-point one. Both matter where the growth rate is a small difference of large terms
+(anisotropic tension with tau_z < tau_phi, elastic threads near their critical modulus):
+doc/rayleigh_plateau.md has the measurements.
 
 The fit window: a growing mode from 1.5 times its start (the start-up transient of the fluid) to
 5 % of R (the linear regime); a decaying mode from the start down to a tenth of it.
@@ -29,7 +35,7 @@ from .. import _core  # noqa: F401  (the extension must be loaded before the cla
 from . import rayleigh_plateau
 from .tubes import growth_rates, tube_modes
 
-__all__ = ["measure"]
+__all__ = ["measure", "measure_modes"]
 
 
 def _positive(name, value):
@@ -40,38 +46,78 @@ def _positive(name, value):
 
 def measure(x, radius=5.0, width_ratio=12.0, resolution=24, tension_axial=1e-2, tension_azimuthal=1e-2,
             shear_modulus=0.0, area_dilation=1.0, bending_modulus=0.0, amplitude=0.01, viscosity=1.0 / 6.0,
-            e_folds=2.5, max_steps=200000, samples=25, volume_modulus=0.1, kernel=None):
-    """Runs the thread and returns a dict: ``x`` (the simulated kR), ``rate`` and ``error`` (the
-    fitted rate per time step and its standard error), ``theory``, ``ratio`` (rate / theory),
-    ``times``, ``amplitudes`` (the mode's amplitude series), ``steps``, ``seconds_per_step``,
-    ``lattice_nodes``, ``box``.
+            e_folds=2.5, max_steps=200000, samples=25, volume_modulus=None, kernel="4-point",
+            relaxed_start=None):
+    """Runs a tube one wavelength long (the mode closest to x = kR) and returns a dict: ``x``
+    (the simulated kR), ``rate`` and ``error`` (the fitted rate per time step and its standard
+    error), ``theory``, ``ratio`` (rate / theory), ``times``, ``amplitudes`` (the mode's amplitude
+    series), ``steps``, ``seconds_per_step``, ``lattice_nodes``, ``box``.
 
     ``e_folds``: the run lasts e_folds / |theory| steps (at most ``max_steps``); ``samples``: the
     number of amplitude samples over the run."""
+    _positive("x", x)
+    length = max(4, round(2 * math.pi * _positive("radius", radius) / x))
+    result = measure_modes(length, [1], radius=radius, width_ratio=width_ratio, resolution=resolution,
+                           tension_axial=tension_axial, tension_azimuthal=tension_azimuthal,
+                           shear_modulus=shear_modulus, area_dilation=area_dilation,
+                           bending_modulus=bending_modulus, amplitude=amplitude, viscosity=viscosity,
+                           e_folds=e_folds, max_steps=max_steps, samples=samples,
+                           volume_modulus=volume_modulus, kernel=kernel, relaxed_start=relaxed_start)
+    mode = result["modes"][0]
+    return {**{key: value for key, value in result.items() if key != "modes"}, **mode}
+
+
+def measure_modes(length, modes, radius=5.0, width_ratio=12.0, resolution=24, tension_axial=1e-2,
+                  tension_azimuthal=1e-2, shear_modulus=0.0, area_dilation=1.0, bending_modulus=0.0,
+                  amplitude=0.01, viscosity=1.0 / 6.0, e_folds=2.5, max_steps=200000, samples=25,
+                  volume_modulus=None, kernel="4-point", relaxed_start=None):
+    """Runs a tube of ``length`` (lattice units, the box length) perturbed by ``amplitude`` R in
+    each of the ``modes`` m (wavenumber k = 2 pi m / length) at once (linear: they grow
+    independently) and fits each mode's rate. The run lasts e_folds / (the largest |theory|
+    rate) steps. Returns a dict with ``modes`` (one dict per mode: ``mode``, ``x``, ``rate``,
+    ``error``, ``theory``, ``ratio``, ``amplitudes``), ``times``, ``steps``, ``seconds_per_step``,
+    ``lattice_nodes``, ``box``.
+
+    ``relaxed_start`` (default: with a Skalak membrane) also displaces the nodes along the tube
+    by xi_z = -(nu eps / k) sin(kz), nu = C / (1 + C), the displacement at which the axial
+    elastic stress of the mode vanishes: the static shape of a neutral mode, so that the run
+    starts on the slow eigenmode instead of exciting the fast tangential one."""
     import cortexflow as cf  # the package imports this module; import it at call time
 
     radius = _positive("radius", radius)
-    _positive("x", x)
+    _positive("length", length)
     _positive("width_ratio", width_ratio)
     _positive("amplitude", amplitude)
-    length = max(4, round(2 * math.pi * radius / x))
+    modes = [int(m) for m in modes]
+    if not modes or min(modes) < 1:
+        raise ValueError(f"thread_growth: modes = {modes!r} is not allowed; allowed: integers >= 1")
+    length = int(round(length))
     width = max(4, int(round(width_ratio * radius)))
-    k = 2 * math.pi / length
-    theory = float(rayleigh_plateau.growth_rate(
-        [k], radius=radius, viscosity_inner=viscosity, viscosity_outer=viscosity, tension_axial=tension_axial,
-        tension_azimuthal=tension_azimuthal, shear_modulus=shear_modulus, area_dilation=area_dilation,
-        bending_modulus=bending_modulus)[0])
-    if theory == 0.0:
-        raise ValueError("thread_growth: the mode is neutral in theory (rate 0); allowed: a mode that grows or decays")
+    wavenumbers = np.array([2 * math.pi * m / length for m in modes])
+    theory = rayleigh_plateau.growth_rate(
+        wavenumbers, radius=radius, viscosity_inner=viscosity, viscosity_outer=viscosity,
+        tension_axial=tension_axial, tension_azimuthal=tension_azimuthal, shear_modulus=shear_modulus,
+        area_dilation=area_dilation, bending_modulus=bending_modulus)
+    if np.any(theory == 0.0):
+        raise ValueError("thread_growth: a mode is neutral in theory (rate 0); allowed: modes that grow or decay")
 
     system = cf.System(box_l=[width, width, length], time_step=1.0)
     if kernel is not None:
         system.ibm_kernel = kernel
     system.lb = cf.LBFluid(kinematic_viscosity=viscosity, density=1.0)
     tube = cf.meshes.periodic_tube(radius, length, resolution)
-    perturbed = cf.meshes.periodic_tube(radius, length, resolution, perturbation=amplitude)
-    centre = (width / 2, width / 2, length / 2)
-    cell = system.cells.add(perturbed, position=centre, reference=tube if shear_modulus > 0 else None)
+    v = tube.vertices.copy()
+    z = v[:, 2].copy()
+    profile = 1.0 + amplitude * sum(np.cos(2 * math.pi * m * z / length) for m in modes)
+    v[:, :2] *= profile[:, None]
+    if relaxed_start is None:
+        relaxed_start = shear_modulus > 0
+    if relaxed_start:
+        poisson = area_dilation / (1.0 + area_dilation)
+        v[:, 2] -= sum(poisson * amplitude / k * np.sin(k * z) for k in wavenumbers)
+    perturbed = cf.Mesh(v, tube.triangles, period=tube.period)
+    cell = system.cells.add(perturbed, position=(width / 2, width / 2, length / 2),
+                            reference=tube if shear_modulus > 0 else None)
     if tension_axial == tension_azimuthal:
         cell.add(cf.interactions.ActiveStress(tension=tension_axial))
     else:
@@ -80,27 +126,36 @@ def measure(x, radius=5.0, width_ratio=12.0, resolution=24, tension_axial=1e-2, 
         cell.add(cf.interactions.Skalak(shear_modulus=shear_modulus, area_dilation=area_dilation))
     if bending_modulus > 0:
         cell.add(cf.interactions.HelfrichBending(bending_modulus=bending_modulus, method="juelicher"))
+    if volume_modulus is None:
+        volume_modulus = 100.0 * max(abs(tension_axial), abs(tension_azimuthal))
     if volume_modulus > 0:
         cell.add(cf.interactions.VolumeConservation(modulus=volume_modulus))
 
-    steps = min(max_steps, int(e_folds / abs(theory)))
+    steps = min(max_steps, int(e_folds / np.max(np.abs(theory))))
     chunk = max(1, steps // samples)
-    times, amplitudes = [0], [tube_modes(cell)[1][1]]
+    times, series = [0], [tube_modes(cell)[1]]
     start = time.perf_counter()
     for _ in range(samples):
         system.integrator.run(chunk)
         times.append(system.step)
-        amplitudes.append(tube_modes(cell)[1][1])
+        series.append(tube_modes(cell)[1])
     seconds = time.perf_counter() - start
-    times, amplitudes = np.array(times, dtype=float), np.array(amplitudes)
-    if theory > 0:
-        window = (amplitudes > 1.5 * amplitudes[0]) & (amplitudes < 0.05 * radius)
-    else:
-        window = amplitudes > 0.1 * amplitudes[0]
-    if window.sum() < 3:  # too slow to leave the start-up window: fit the whole run
-        window = amplitudes < 0.05 * radius
-    rates, errors = growth_rates(times[window], amplitudes[window])
-    return {"x": k * radius, "rate": float(rates[0]), "error": float(errors[0]), "theory": theory,
-            "ratio": float(rates[0]) / theory, "times": times, "amplitudes": amplitudes,
-            "steps": int(system.step), "seconds_per_step": seconds / max(system.step, 1),
-            "lattice_nodes": width * width * length, "box": (width, width, length)}
+    times, series = np.array(times, dtype=float), np.array(series)
+    results = []
+    for m, k, expected in zip(modes, wavenumbers, theory):
+        amplitudes = series[:, m]
+        if expected > 0:
+            window = (amplitudes > 1.5 * amplitudes[0]) & (amplitudes < 0.05 * radius)
+        else:
+            window = amplitudes > 0.1 * amplitudes[0]
+        if window.sum() < 3:  # too slow to leave the start-up window: fit the whole linear run
+            window = amplitudes < 0.05 * radius
+        if window.sum() < 3:
+            window = np.ones_like(amplitudes, dtype=bool)
+        rates, errors = growth_rates(times[window], amplitudes[window])
+        results.append({"mode": m, "x": k * radius, "rate": float(rates[0]), "error": float(errors[0]),
+                        "theory": float(expected), "ratio": float(rates[0]) / float(expected),
+                        "amplitudes": amplitudes})
+    return {"modes": results, "times": times, "steps": int(system.step),
+            "seconds_per_step": seconds / max(system.step, 1), "lattice_nodes": width * width * length,
+            "box": (width, width, length)}
