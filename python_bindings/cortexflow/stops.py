@@ -44,10 +44,12 @@ class NeckRadius:
                 or minimum <= 0:
             raise ValueError(f"NeckRadius: minimum = {minimum!r} is not allowed; allowed: a finite number > 0")
         self.cell, self.minimum, self.axis, self.write = cell, float(minimum), axis, write
-        neck_radius(cell, axis)  # validates the axis now
+        neck_radius(cell, axis)  # validates the axis and the tube now
 
     def __call__(self, system):
-        radius = neck_radius(self.cell, self.axis)
+        # During the run the tube may deform past what a mode analysis accepts (a drifting
+        # neck); the stop reports the neck instead of failing.
+        radius = neck_radius(self.cell, self.axis, check_shape=False)
         if radius < self.minimum:
             return (f"pinch-off: the neck radius {radius:.4g} fell below {self.minimum:.4g} "
                     f"at step {system.step}")

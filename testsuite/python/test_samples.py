@@ -72,10 +72,10 @@ def test_cell_division_sample_constricts_and_plots(tmp_path):
 
 
 def test_rayleigh_plateau_anisotropic_sample_prints_the_table_and_a_simulated_point(tmp_path):
-    # Small: one simulated point (R = 4, 20 nodes around) for tau_z / tau_phi = 2; the table
-    # rows come from the dispersion relations (checked in test_rayleigh_plateau.py).
-    out = run_sample("rayleigh_plateau_anisotropic.py", "--ratios", "1", "2", "--simulate", "0.6", "--radius", "4",
-                     "--resolution", "20", "--plot", "rp.png", cwd=tmp_path)
+    # Small: one simulated point (R = 4, 16 nodes around, x = 0.8) for tau_z / tau_phi = 2; the
+    # table rows come from the dispersion relations (checked in test_rayleigh_plateau.py).
+    out = run_sample("rayleigh_plateau_anisotropic.py", "--ratios", "1", "2", "--simulate", "0.8", "--radius", "4",
+                     "--resolution", "16", "--plot", "rp.png", cwd=tmp_path)
     assert "| 1 | full | 0.562 | 0.0355 |" in out
     ratio = float(re.search(r"simulated tau_z/tau_phi = 2, .*\(ratio ([0-9.]+);", out).group(1))
     assert 0.8 < ratio < 1.2  # a coarse tube: the 5 % validation is in the validation suite

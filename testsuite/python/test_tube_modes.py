@@ -100,6 +100,9 @@ def test_cells_that_are_not_tubes_along_the_axis_are_refused():
     cell = system.cells.add(cf.Mesh(bent_vertices, bent.triangles), position=(20, 20, 20))
     with pytest.raises(ValueError, match="one side of the axis"):
         cf.analysis.tube_modes(cell, axis=(0, 0, 1))
+    # A stop condition watching a deforming tube skips the checks and still gets a number.
+    assert np.isfinite(cf.analysis.neck_radius(cell, check_shape=False))
+    assert np.isfinite(cf.analysis.neck_radius(sphere, check_shape=False))
 
 
 def test_mode_series_from_an_h5md_trajectory(tmp_path):

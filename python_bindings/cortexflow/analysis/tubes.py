@@ -36,22 +36,24 @@ def _unit(axis, owner):
     return a / np.linalg.norm(a)
 
 
-def neck_radius(cell, axis=(0, 0, 1), bins=None):
+def neck_radius(cell, axis=(0, 0, 1), bins=None, check_shape=True):
     """Smallest mean distance of the nodes from the cell's axis over ``bins`` slices along it
     (the minimum of ``radius_profile``; default about sqrt(N) / 2 slices). For a mesh closed
-    through a periodic axis the slices span one period."""
+    through a periodic axis the slices span one period. ``check_shape=False`` skips the
+    tube-likeness checks: a stop condition watching a tube that pinches (whose neck may drift
+    off the axis) must report the neck, not fail."""
     _unit(axis, "neck_radius")  # errors name the function the user called
-    return float(np.min(_profile(cell.positions, cell.mesh.period, axis, bins, "neck_radius")[1]))
+    return float(np.min(_profile(cell.positions, cell.mesh.period, axis, bins, "neck_radius", check_shape)[1]))
 
 
-def radius_profile(cell, axis=(0, 0, 1), bins=None):
+def radius_profile(cell, axis=(0, 0, 1), bins=None, check_shape=True):
     """The tube's radius profile r(s): node distances from the axis (through the node centroid)
     averaged in ``bins`` equal slices along it (default about sqrt(N) / 2; one period for a mesh
     closed through a periodic axis). Returns (slice centres s, radii)."""
-    return _profile(cell.positions, cell.mesh.period, axis, bins, "radius_profile")
+    return _profile(cell.positions, cell.mesh.period, axis, bins, "radius_profile", check_shape)
 
 
-def _profile(x, period, axis, bins, owner):
+def _profile(x, period, axis, bins, owner, check_shape=True):
     a = _unit(axis, owner)
     x = np.asarray(x, dtype=float)
     period = np.asarray(period, dtype=float)
@@ -72,7 +74,7 @@ def _profile(x, period, axis, bins, owner):
         coordinate = s
     radial_vectors = offset - s[:, None] * a
     radial = np.linalg.norm(radial_vectors, axis=1)
-    if length == 0 and span < SHORTEST_TUBE_IN_DIAMETERS * 2 * radial.mean():
+    if check_shape and length == 0 and span < SHORTEST_TUBE_IN_DIAMETERS * 2 * radial.mean():
         raise ValueError(
             f"{owner}: the cell is not tube-like along axis {tuple(a.round(6))}: it extends "
             f"{span:.4g} along it but its mean diameter is {2 * radial.mean():.4g}; allowed: an "
@@ -91,7 +93,7 @@ def _profile(x, period, axis, bins, owner):
     imbalance = np.linalg.norm(np.stack([np.bincount(index, weights=directions[:, d], minlength=bins)
                                          for d in range(3)], axis=1), axis=1) / counts
     worst = int(np.argmax(imbalance))
-    if imbalance[worst] > LARGEST_RING_IMBALANCE:
+    if check_shape and imbalance[worst] > LARGEST_RING_IMBALANCE:
         raise ValueError(
             f"{owner}: the cell is not tube-like along axis {tuple(a.round(6))}: the nodes of slice "
             f"{worst} of {bins} lie on one side of the axis (mean radial direction "
@@ -108,12 +110,12 @@ def _modes(centres, radii):
     return 2 * np.pi * np.arange(len(amplitudes)) / span, amplitudes
 
 
-def tube_modes(cell, axis=(0, 0, 1), bins=None):
+def tube_modes(cell, axis=(0, 0, 1), bins=None, check_shape=True):
     """Fourier amplitudes of the radius profile: |r_m| for the modes m = 0 .. bins/2 of the
     slice profile (m = 0 the mean radius; mode m has the wavenumber 2 pi m / length), the
     amplitude of r(s) = r_0 + sum_m |r_m| cos(2 pi m s / L + phase), by FFTW. Returns
     (wavenumbers, amplitudes)."""
-    return _modes(*_profile(cell.positions, cell.mesh.period, axis, bins, "tube_modes"))
+    return _modes(*_profile(cell.positions, cell.mesh.period, axis, bins, "tube_modes", check_shape))
 
 
 def tube_mode_series(trajectory, cell=0, axis=(0, 0, 1), bins=None, periodic=None):

@@ -187,8 +187,9 @@ CELL_OBSERVABLES = {
     "taylor_deformation_xy": lambda cell: cell.taylor_deformation(plane=(0, 1))[0],
     "centroid": lambda cell: np.asarray(cell.centroid(), dtype=float),
     "velocity": lambda cell: np.asarray(cell.velocities, dtype=float).mean(axis=0),
-    "neck_radius": lambda cell: cf.analysis.neck_radius(cell),
-    "tube_modes": lambda cell: cf.analysis.tube_modes(cell)[1][1:5],
+    # Recorded during the run, when a tube may deform past what the mode analysis accepts.
+    "neck_radius": lambda cell: cf.analysis.neck_radius(cell, check_shape=False),
+    "tube_modes": lambda cell: cf.analysis.tube_modes(cell, check_shape=False)[1][1:5],
 }
 FLUID_OBSERVABLES = {
     "max_velocity": lambda lb: float(np.max(np.linalg.norm(lb.velocity, axis=-1))),
