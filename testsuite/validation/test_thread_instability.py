@@ -168,3 +168,16 @@ def test_elastic_thread_critical_modulus(full_validation):
     # the theory's rates).
     located = 0.9 + 0.2 * below["rate"] / (below["rate"] - above["rate"])
     assert located == pytest.approx(1.0, abs=0.10)
+
+
+def test_thread_with_bending_rigidity_follows_the_relation(full_validation):
+    # Isotropic tension tau = 0.02 with Helfrich bending kappa_B = 0.1 (Juelicher), beta =
+    # kappa / R^2 = 0.2 tau: bending takes tau-independent stiffness beta (x^4 - x^2/2 + 3/2)
+    # from the driving tau (1 - x^2) and slows x = 0.6 to 0.54 of the fluid thread's rate
+    # (physics-reference.md 5.2). Measured 1.003 of the relation; 5 %: the tolerance.
+    m = thread(0.6, full_validation, tension_axial=TENSION, tension_azimuthal=TENSION, bending_modulus=0.1)
+    report("Helfrich bending, kappa_B = 0.1", m)
+    fluid = rp.growth_rate([m["x"] / RADIUS], radius=RADIUS, viscosity_inner=VISCOSITY, viscosity_outer=VISCOSITY,
+                           tension=TENSION)[0]
+    assert m["theory"] < 0.6 * fluid
+    assert m["rate"] == pytest.approx(m["theory"], rel=0.05), m
