@@ -32,7 +32,7 @@ def main():
                         help="VolumeConservation modulus (default 100 tau)")
     args = parser.parse_args()
     print(f"tau_phi = {args.tension:g}, viscosity = {args.viscosity:g}, volume modulus "
-          f"{args.volume_modulus if args.volume_modulus is not None else 100 * args.tension:g}, kernel {args.kernel}")
+          f"{args.volume_modulus if args.volume_modulus is not None else '100 max(tau_z, tau_phi)'}, kernel {args.kernel}")
     print("| x = kR | tau_z/tau_phi | G_s/tau | kappa/(tau R^2) | R | W/R | nodes around | "
           "rate / theory | fit error | theory (1/step) | sigma/(nu k^2) | steps | ms/step | lattice |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")

@@ -130,3 +130,15 @@ def test_mode_series_from_an_h5md_trajectory(tmp_path):
     assert amplitudes[1, 1] == pytest.approx(2 * amplitudes[0, 1], rel=1e-3)
     with pytest.raises(ValueError, match="cell = 3"):
         cf.analysis.tube_mode_series(cf.io.read_h5md(tmp_path / "tube.h5"), cell=3)
+
+
+def test_thread_growth_refuses_bad_parameters_before_running():
+    tg = cf.analysis.thread_growth
+    for name, bad in (("x", 0.0), ("radius", -1.0), ("width_ratio", float("nan")), ("amplitude", True)):
+        kwargs = {"x": 0.6, name: bad}
+        with pytest.raises(ValueError, match=f"thread_growth: {name} = "):
+            tg.measure(**kwargs)
+    with pytest.raises(ValueError, match="thread_growth: modes = "):
+        tg.measure_modes(52, [0])
+    with pytest.raises(ValueError, match="neutral in theory"):
+        tg.measure_modes(52, [1], tension_axial=0.0, tension_azimuthal=0.0)

@@ -31,7 +31,6 @@ import time
 
 import numpy as np
 
-from .. import _core  # noqa: F401  (the extension must be loaded before the classes below)
 from . import rayleigh_plateau
 from .tubes import growth_rates, tube_modes
 
@@ -44,27 +43,16 @@ def _positive(name, value):
     return float(value)
 
 
-def measure(x, radius=5.0, width_ratio=12.0, resolution=24, tension_axial=1e-2, tension_azimuthal=1e-2,
-            shear_modulus=0.0, area_dilation=1.0, bending_modulus=0.0, amplitude=0.01, viscosity=1.0 / 6.0,
-            e_folds=2.5, max_steps=200000, samples=25, volume_modulus=None, kernel="4-point",
-            relaxed_start=None):
-    """Runs a tube one wavelength long (the mode closest to x = kR) and returns a dict: ``x``
-    (the simulated kR), ``rate`` and ``error`` (the fitted rate per time step and its standard
-    error), ``theory``, ``ratio`` (rate / theory), ``times``, ``amplitudes`` (the mode's amplitude
-    series), ``steps``, ``seconds_per_step``, ``lattice_nodes``, ``box``.
-
-    ``e_folds``: the run lasts e_folds / |theory| steps (at most ``max_steps``); ``samples``: the
-    number of amplitude samples over the run."""
+def measure(x, radius=5.0, **options):
+    """Runs a tube one wavelength long (the mode closest to x = kR; ``options`` as for
+    ``measure_modes``) and returns a dict: ``x`` (the simulated kR), ``rate`` and ``error`` (the
+    fitted rate per time step and its standard error), ``theory``, ``ratio`` (rate / theory),
+    ``times``, ``amplitudes`` (the mode's amplitude series), ``steps``, ``seconds_per_step``,
+    ``lattice_nodes``, ``box``."""
     _positive("x", x)
     length = max(4, round(2 * math.pi * _positive("radius", radius) / x))
-    result = measure_modes(length, [1], radius=radius, width_ratio=width_ratio, resolution=resolution,
-                           tension_axial=tension_axial, tension_azimuthal=tension_azimuthal,
-                           shear_modulus=shear_modulus, area_dilation=area_dilation,
-                           bending_modulus=bending_modulus, amplitude=amplitude, viscosity=viscosity,
-                           e_folds=e_folds, max_steps=max_steps, samples=samples,
-                           volume_modulus=volume_modulus, kernel=kernel, relaxed_start=relaxed_start)
-    mode = result["modes"][0]
-    return {**{key: value for key, value in result.items() if key != "modes"}, **mode}
+    result = measure_modes(length, [1], radius=radius, **options)
+    return {**{key: value for key, value in result.items() if key != "modes"}, **result["modes"][0]}
 
 
 def measure_modes(length, modes, radius=5.0, width_ratio=12.0, resolution=24, tension_axial=1e-2,
@@ -78,7 +66,8 @@ def measure_modes(length, modes, radius=5.0, width_ratio=12.0, resolution=24, te
     ``error``, ``theory``, ``ratio``, ``amplitudes``), ``times``, ``steps``, ``seconds_per_step``,
     ``lattice_nodes``, ``box``.
 
-    ``relaxed_start`` (default: with a Skalak membrane) also displaces the nodes along the tube
+    ``e_folds``: the run lasts e_folds / (the largest |theory|) steps, at most ``max_steps``;
+    ``samples``: the number of amplitude samples over the run. ``relaxed_start`` (default: with a Skalak membrane) also displaces the nodes along the tube
     by xi_z = -(nu eps / k) sin(kz), nu = C / (1 + C), the displacement at which the axial
     elastic stress of the mode vanishes: the static shape of a neutral mode, so that the run
     starts on the slow eigenmode instead of exciting the fast tangential one."""
