@@ -46,7 +46,11 @@ endif()
 add_library(cortexflow_options INTERFACE)
 # -fno-math-errno: sqrt and friends need not set errno (nothing reads it), so loops calling
 # them vectorize.
-target_compile_options(cortexflow_options INTERFACE ${CORTEXFLOW_WARNING_FLAGS} -fno-math-errno)
+# -fno-semantic-interposition: the engine is linked into the Python module (a shared object);
+# without it GCC may neither inline nor call directly a non-static function of the same
+# translation unit (each could be interposed), and small per-node helpers become PLT calls.
+target_compile_options(cortexflow_options INTERFACE ${CORTEXFLOW_WARNING_FLAGS} -fno-math-errno
+                                                    -fno-semantic-interposition)
 if(CORTEXFLOW_NATIVE)
   target_compile_options(cortexflow_options INTERFACE -march=native)
   # GCC 12 tunes newer AVX-512 CPUs (AMD Zen 4) as older ones and then prefers 256-bit vectors;

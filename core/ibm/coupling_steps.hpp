@@ -71,63 +71,67 @@ template <class T> void Coupling::begin_spread(const lb::LatticeBlock& block, T*
   }
 }
 
-template <class T>
-void Coupling::spread_point(const lb::LatticeBlock& block, const PointStencil& stencil,
-                            double scale, const std::array<double, 3>& force, T* fx, T* fy, T* fz) {
-  detail::for_each_owned_node(stencil, support(kernel_), [&](int lx, int ly, int lz, double w) {
+template <class T, class Force>
+void Coupling::spread_group(const lb::LatticeBlock& block, SupportGrid& grid,
+                            const std::vector<PointStencil>& stencils, double scale,
+                            const Force& force, T* fx, T* fy, T* fz) {
+  const int width = support(kernel_);
+  grid.reset(stencils, width);
+  if (grid.size() == 0) {
+    return;
+  }
+  for (std::size_t k = 0; k < stencils.size(); ++k) {
+    const std::array<double, 3> f = force(k);
+    const std::array<double, 3> scaled = {scale * f[0], scale * f[1], scale * f[2]};
+    detail::for_each_owned_node(stencils[k], width, [&](int lx, int ly, int lz, double w) {
+      const std::size_t q = grid.node(lx, ly, lz);
+      grid.x[q] += w * scaled[0];
+      grid.y[q] += w * scaled[1];
+      grid.z[q] += w * scaled[2];
+      grid.touched[q] = 1;
+    });
+  }
+  grid.for_each_touched([&](std::size_t q, int lx, int ly, int lz) {
     const auto slot = static_cast<std::size_t>(block.index(lx, ly, lz));
     // The value before this spread is kept once per slot (the first touch), however many
-    // membrane nodes share it.
+    // groups share it.
     if (spread_stamp_[slot] != spread_epoch_) {
       spread_stamp_[slot] = spread_epoch_;
       touched_.push_back(static_cast<std::int64_t>(slot));
       previous_.push_back({static_cast<double>(fx[slot]), static_cast<double>(fy[slot]),
                            static_cast<double>(fz[slot])});
     }
-    fx[slot] += static_cast<T>(w * scale * force[0]);
-    fy[slot] += static_cast<T>(w * scale * force[1]);
-    fz[slot] += static_cast<T>(w * scale * force[2]);
+    fx[slot] += static_cast<T>(grid.x[q]);
+    fy[slot] += static_cast<T>(grid.y[q]);
+    fz[slot] += static_cast<T>(grid.z[q]);
   });
 }
 
 template <class T>
-std::array<double, 3> Coupling::velocity_part(const FluidView& view, const PointStencil& stencil,
-                                              const T* populations, const T* fx, const T* fy,
-                                              const T* fz) const {
+void Coupling::grid_velocities(const FluidView& view, SupportGrid& grid, const T* populations,
+                               const T* fx, const T* fy, const T* fz) {
   const auto& block = *view.block;
   const lb::Index count = block.padded_count();
   const auto& solid = *view.solid;
   const auto& n = block.interior();
-  const std::uint32_t epoch = velocity_epoch_;
-  std::array<double, 3> sum{0.0, 0.0, 0.0};
-  detail::for_each_owned_node(stencil, support(kernel_), [&](int lx, int ly, int lz, double w) {
+  grid.for_each_touched([&](std::size_t q, int lx, int ly, int lz) {
     const auto interior = static_cast<std::size_t>((lb::Index{lx} * n[1] + ly) * n[2] + lz);
     if (solid[interior] != 0) {
-      return; // solid nodes are at rest
+      grid.x[q] = grid.y[q] = grid.z[q] = 0.0; // solid nodes are at rest
+      return;
     }
     const lb::Index slot = block.index(lx, ly, lz);
-    const auto q = static_cast<std::size_t>(slot);
-    // The lattice node's velocity is computed once per epoch (one fluid state) and shared by
-    // every membrane node whose kernel covers it: a fine membrane has many nodes per lattice
-    // cell, and the 19 populations are the expensive part.
-    if (velocity_stamp_[q] != epoch) {
-      const auto m = lb::node_moments(populations, count, slot);
-      // Half-force corrected velocity (j + F/2) / rho.
-      const std::array<double, 3> force = {view.uniform[0] + static_cast<double>(fx[q]),
-                                           view.uniform[1] + static_cast<double>(fy[q]),
-                                           view.uniform[2] + static_cast<double>(fz[q])};
-      for (std::size_t axis = 0; axis < 3; ++axis) {
-        velocity_cache_[q][axis] =
-            (m.momentum[axis] + 0.5 * force[axis]) / m.density * view.to_physical;
-      }
-      velocity_stamp_[q] = epoch;
-    }
-    const auto& u = velocity_cache_[q];
-    sum[0] += w * u[0];
-    sum[1] += w * u[1];
-    sum[2] += w * u[2];
+    const auto s = static_cast<std::size_t>(slot);
+    const auto m = lb::node_moments(populations, count, slot);
+    // Half-force corrected velocity (j + F/2) / rho.
+    const double to_velocity = view.to_physical / m.density;
+    grid.x[q] =
+        (m.momentum[0] + 0.5 * (view.uniform[0] + static_cast<double>(fx[s]))) * to_velocity;
+    grid.y[q] =
+        (m.momentum[1] + 0.5 * (view.uniform[1] + static_cast<double>(fy[s]))) * to_velocity;
+    grid.z[q] =
+        (m.momentum[2] + 0.5 * (view.uniform[2] + static_cast<double>(fz[s]))) * to_velocity;
   });
-  return sum;
 }
 
 } // namespace cortexflow::ibm

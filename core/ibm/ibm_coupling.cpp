@@ -73,19 +73,28 @@ void Coupling::spread(lb::LBFluid& fluid,
   const double a = fluid.units().parameters().agrid;
   const double to_lattice = fluid.units().force_density_to_lattice() / (a * a * a);
   const auto& block = fluid.block();
+  // Every stencil first: a node outside the box stops the spread before the field changes.
+  stencils_.resize(cells.size());
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const auto& p = cells[c]->positions();
+    stencils_[c].resize(cells[c]->node_count());
+    for (std::size_t n = 0; n < stencils_[c].size(); ++n) {
+      stencils_[c][n] = detail::point_stencil(kernel_, fluid, p.at(n), n, c);
+    }
+  }
+  grids_.resize(cells.size());
+  grids_routed_ = false;
   stencils_valid_ = true;
   fluid.visit_fields([&](auto* /*populations*/, auto* fx, auto* fy, auto* fz) {
     begin_spread(block, fx, fy, fz);
-    stencils_.resize(cells.size());
     for (std::size_t c = 0; c < cells.size(); ++c) {
-      const auto& cell = *cells[c];
-      const auto& p = cell.positions();
-      const auto& f = cell.forces();
-      stencils_[c].resize(cell.node_count());
-      for (std::size_t n = 0; n < cell.node_count(); ++n) {
-        stencils_[c][n] = detail::point_stencil(kernel_, fluid, p.at(n), n, c);
-        spread_point(block, stencils_[c][n], to_lattice, {f.x[n], f.y[n], f.z[n]}, fx, fy, fz);
-      }
+      const auto& f = cells[c]->forces();
+      spread_group(
+          block, grids_[c], stencils_[c], to_lattice,
+          [&](std::size_t n) {
+            return std::array<double, 3>{f.x[n], f.y[n], f.z[n]};
+          },
+          fx, fy, fz);
     }
   });
 }
@@ -97,21 +106,7 @@ interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid,
   for (std::size_t node = 0; node < cell.node_count(); ++node) {
     stencils[node] = detail::point_stencil(kernel_, fluid, p.at(node), node, 0);
   }
-  new_velocity_epoch(fluid);
-  return interpolate(fluid, cell, stencils);
-}
-
-void Coupling::new_velocity_epoch(const lb::LBFluid& fluid) const {
-  const auto count = static_cast<std::size_t>(fluid.block().padded_count());
-  if (velocity_stamp_.size() != count) {
-    velocity_stamp_.assign(count, 0);
-    velocity_cache_.resize(count);
-    velocity_epoch_ = 0;
-  }
-  if (++velocity_epoch_ == 0) { // wrapped around: forget every stamp
-    std::fill(velocity_stamp_.begin(), velocity_stamp_.end(), 0U);
-    velocity_epoch_ = 1;
-  }
+  return interpolate(fluid, cell, stencils, scratch_grid_, false);
 }
 
 Coupling::FluidView Coupling::fluid_view(const lb::LBFluid& fluid) {
@@ -123,18 +118,51 @@ Coupling::FluidView Coupling::fluid_view(const lb::LBFluid& fluid) {
           {ext[0] * force_to_lattice, ext[1] * force_to_lattice, ext[2] * force_to_lattice}};
 }
 
-interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid, const membrane::Cell& cell,
-                                               const std::vector<PointStencil>& stencils) const {
-  std::vector<double> sums(3 * cell.node_count(), 0.0);
+std::array<double, 3> Coupling::interpolate_point(const SupportGrid& grid,
+                                                  const PointStencil& stencil) const {
+  std::array<double, 3> sum{0.0, 0.0, 0.0};
+  detail::for_each_owned_node(stencil, support(kernel_), [&](int lx, int ly, int lz, double w) {
+    const std::size_t q = grid.node(lx, ly, lz);
+    sum[0] += w * grid.x[q];
+    sum[1] += w * grid.y[q];
+    sum[2] += w * grid.z[q];
+  });
+  return sum;
+}
+
+void Coupling::interpolate_group(lb::LBFluid& fluid, SupportGrid& grid,
+                                 const std::vector<PointStencil>& stencils, bool grid_marked,
+                                 std::vector<double>& sums) const {
+  const int width = support(kernel_);
+  if (!grid_marked) {
+    grid.reset(stencils, width);
+    for (const auto& stencil : stencils) {
+      detail::for_each_owned_node(stencil, width, [&](int lx, int ly, int lz, double /*w*/) {
+        grid.touched[grid.node(lx, ly, lz)] = 1;
+      });
+    }
+  }
+  sums.assign(3 * stencils.size(), 0.0);
+  if (grid.size() == 0) {
+    return;
+  }
   const FluidView view = fluid_view(fluid);
   fluid.visit_fields([&](auto* populations, auto* fx, auto* fy, auto* fz) {
-    for (std::size_t node = 0; node < cell.node_count(); ++node) {
-      const auto u = velocity_part(view, stencils[node], populations, fx, fy, fz);
-      sums[3 * node] = u[0];
-      sums[3 * node + 1] = u[1];
-      sums[3 * node + 2] = u[2];
-    }
+    grid_velocities(view, grid, populations, fx, fy, fz);
   });
+  for (std::size_t k = 0; k < stencils.size(); ++k) {
+    const auto u = interpolate_point(grid, stencils[k]);
+    sums[3 * k] = u[0];
+    sums[3 * k + 1] = u[1];
+    sums[3 * k + 2] = u[2];
+  }
+}
+
+interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid, const membrane::Cell& cell,
+                                               const std::vector<PointStencil>& stencils,
+                                               SupportGrid& grid, bool grid_marked) const {
+  std::vector<double> sums;
+  interpolate_group(fluid, grid, stencils, grid_marked, sums);
   parallel::sum_over_ranks_in_place(sums);
   interactions::NodeArrays u(cell.node_count());
   for (std::size_t node = 0; node < cell.node_count(); ++node) {
@@ -154,13 +182,15 @@ void Coupling::advect_substepped(lb::LBFluid& fluid,
                                  const std::vector<std::shared_ptr<membrane::Cell>>& cells,
                                  std::int64_t step, int substeps,
                                  const std::function<void()>& recompute_forces) {
-  const bool cached = stencils_valid_ && stencils_.size() == cells.size();
-  new_velocity_epoch(fluid);
+  const bool cached = stencils_valid_ && !grids_routed_ && stencils_.size() == cells.size() &&
+                      grids_.size() == cells.size();
   std::vector<interactions::NodeArrays> velocity(cells.size());
   for (std::size_t c = 0; c < cells.size(); ++c) {
     const auto& cell = *cells[c];
+    // After a spread the cell's support box is marked already: its velocities come out of
+    // the same box the forces went in through.
     velocity[c] = cached && stencils_[c].size() == cell.node_count()
-                      ? interpolate(fluid, cell, stencils_[c])
+                      ? interpolate(fluid, cell, stencils_[c], grids_[c], true)
                       : interpolate(fluid, cell);
   }
   stencils_valid_ = false;

@@ -20,6 +20,7 @@
 // advect() with every rank holding every cell) serves the standalone coupling steps.
 
 #include "ibm/kernels.hpp"
+#include "ibm/support_grid.hpp"
 #include "lb/lb_fluid.hpp"
 #include "membrane/cell.hpp"
 
@@ -30,14 +31,6 @@
 #include <vector>
 
 namespace cortexflow::ibm {
-
-/// The support of the kernel around one membrane node: per axis the first global node and the
-/// weights; local[a][k] is the node's local interior coordinate, or -1 where this rank does not
-/// own it.
-struct PointStencil {
-  std::array<AxisStencil, 3> axes;
-  std::array<std::array<int, 4>, 3> local{};
-};
 
 class Coupling {
 public:
@@ -87,10 +80,12 @@ private:
                   const std::function<void()>& recompute_forces, bool collective);
   /// Restores the force field values the previous spread changed and starts a new spread.
   template <class T> void begin_spread(const lb::LatticeBlock& block, T* fx, T* fy, T* fz);
-  /// Adds force * phi phi phi * scale to the owned lattice nodes of the stencil.
-  template <class T>
-  void spread_point(const lb::LatticeBlock& block, const PointStencil& stencil, double scale,
-                    const std::array<double, 3>& force, T* fx, T* fy, T* fz);
+  /// Spreads force(k) * scale of every point k of `stencils` into the box `grid`, then adds the
+  /// box into the owned lattice nodes (keeping each slot's first value for the restore).
+  template <class T, class Force>
+  void spread_group(const lb::LatticeBlock& block, SupportGrid& grid,
+                    const std::vector<PointStencil>& stencils, double scale, const Force& force,
+                    T* fx, T* fy, T* fz);
   /// What the interpolation needs of the fluid, looked up once per fluid state (not per
   /// membrane node): the block, the solid mask, the unit conversion and the uniform force.
   struct FluidView {
@@ -100,29 +95,33 @@ private:
     std::array<double, 3> uniform{}; ///< uniform force density, lattice units
   };
   [[nodiscard]] static FluidView fluid_view(const lb::LBFluid& fluid);
-  /// This rank's part of sum_x u(x) phi phi phi for one stencil (physical units), through the
-  /// velocity cache of the current epoch.
+  /// The half-force corrected velocity (physical units) of every touched node of `grid`,
+  /// stored in the grid (solid nodes are at rest).
   template <class T>
-  std::array<double, 3> velocity_part(const FluidView& view, const PointStencil& stencil,
-                                      const T* populations, const T* fx, const T* fy,
-                                      const T* fz) const;
+  static void grid_velocities(const FluidView& view, SupportGrid& grid, const T* populations,
+                              const T* fx, const T* fy, const T* fz);
+  /// This rank's part of sum_x u(x) phi phi phi for one stencil, from the grid's velocities.
+  [[nodiscard]] std::array<double, 3> interpolate_point(const SupportGrid& grid,
+                                                        const PointStencil& stencil) const;
+  /// This rank's parts of the interpolated velocity of every point of `stencils` (physical
+  /// units), through `grid` (sized and marked for these stencils here).
+  void interpolate_group(lb::LBFluid& fluid, SupportGrid& grid,
+                         const std::vector<PointStencil>& stencils, bool grid_marked,
+                         std::vector<double>& sums) const;
 
-  [[nodiscard]] interactions::NodeArrays
-  interpolate(lb::LBFluid& fluid, const membrane::Cell& cell,
-              const std::vector<PointStencil>& stencils) const;
-
-  /// Starts a new fluid state for the velocity cache (sized to the fluid's block on first use).
-  void new_velocity_epoch(const lb::LBFluid& fluid) const;
+  [[nodiscard]] interactions::NodeArrays interpolate(lb::LBFluid& fluid, const membrane::Cell& cell,
+                                                     const std::vector<PointStencil>& stencils,
+                                                     SupportGrid& grid, bool grid_marked) const;
 
   Kernel kernel_;
-  /// Per lattice slot: the interpolation velocity computed in the epoch velocity_stamp_ says
-  /// (one fluid state: an advect call, or one standalone interpolation).
-  mutable std::vector<std::array<double, 3>> velocity_cache_;
-  mutable std::vector<std::uint32_t> velocity_stamp_;
-  mutable std::uint32_t velocity_epoch_ = 0;
   /// Stencils of every node of every cell at the last spread: the nodes do not move between
   /// spreading and interpolation within a step, so advect reuses them.
   std::vector<std::vector<PointStencil>> stencils_;
+  /// The support boxes of the last spread, one per cell (replicated) or per sending rank
+  /// (routed): the interpolation after the LB step walks the same boxes.
+  std::vector<SupportGrid> grids_;
+  mutable SupportGrid scratch_grid_; ///< for interpolate() outside a step
+  bool grids_routed_ = false;        ///< grids_ are per sending rank (spread_routed)
   bool stencils_valid_ = false;
   /// Routed coupling: the points received from each rank at the last spread (their stencils,
   /// in arrival order), and per destination rank the (cell, node) of each point sent there.

@@ -106,18 +106,30 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
   const double to_lattice = fluid.units().force_density_to_lattice() / (a * a * a);
   const auto& block = fluid.block();
   received_stencils_.assign(static_cast<std::size_t>(ranks), {});
+  for (std::size_t r = 0; r < received.size(); ++r) {
+    const auto& in = received[r];
+    auto& stencils = received_stencils_[r];
+    stencils.resize(in.size() / values_per_sent_node);
+    for (std::size_t k = 0; k < stencils.size(); ++k) {
+      const double* v = in.data() + k * values_per_sent_node;
+      stencils[k] = detail::point_stencil(kernel_, fluid, {v[0], v[1], v[2]}, k, r);
+    }
+  }
+  // One support box per sending rank, walked again by advect_routed.
+  grids_.resize(received.size());
+  grids_routed_ = true;
   stencils_valid_ = false;
   fluid.visit_fields([&](auto* /*populations*/, auto* fx, auto* fy, auto* fz) {
     begin_spread(block, fx, fy, fz);
     for (std::size_t r = 0; r < received.size(); ++r) {
-      const auto& in = received[r];
-      auto& stencils = received_stencils_[r];
-      stencils.resize(in.size() / values_per_sent_node);
-      for (std::size_t k = 0; k < stencils.size(); ++k) {
-        const double* v = in.data() + k * values_per_sent_node;
-        stencils[k] = detail::point_stencil(kernel_, fluid, {v[0], v[1], v[2]}, k, r);
-        spread_point(block, stencils[k], to_lattice, {v[3], v[4], v[5]}, fx, fy, fz);
-      }
+      const double* in = received[r].data();
+      spread_group(
+          block, grids_[r], received_stencils_[r], to_lattice,
+          [&](std::size_t k) {
+            const double* v = in + k * values_per_sent_node;
+            return std::array<double, 3>{v[3], v[4], v[5]};
+          },
+          fx, fy, fz);
     }
   });
 }
@@ -128,19 +140,14 @@ void Coupling::advect_routed(lb::LBFluid& fluid,
                              const std::function<void()>& recompute_forces) {
   const int ranks = parallel::world_size();
   const int rank = parallel::world_rank();
-  new_velocity_epoch(fluid);
   std::vector<std::vector<double>> parts(static_cast<std::size_t>(ranks));
-  const FluidView view = fluid_view(fluid);
-  fluid.visit_fields([&](auto* populations, auto* fx, auto* fy, auto* fz) {
-    for (std::size_t r = 0; r < received_stencils_.size(); ++r) {
-      auto& out = parts[r];
-      out.reserve(values_per_returned_node * received_stencils_[r].size());
-      for (const auto& stencil : received_stencils_[r]) {
-        const auto u = velocity_part(view, stencil, populations, fx, fy, fz);
-        out.insert(out.end(), u.begin(), u.end());
-      }
-    }
-  });
+  const bool marked = grids_routed_ && grids_.size() == received_stencils_.size();
+  if (!marked) {
+    grids_.resize(received_stencils_.size());
+  }
+  for (std::size_t r = 0; r < received_stencils_.size(); ++r) {
+    interpolate_group(fluid, grids_[r], received_stencils_[r], marked, parts[r]);
+  }
   const auto returned = parallel::exchange(parts);
   std::vector<interactions::NodeArrays> velocity(cells.size());
   for (std::size_t c = 0; c < cells.size(); ++c) {

@@ -29,6 +29,29 @@ inline double dot3(const Vec3& a, const Vec3& b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
+/// atan2(s, c), the dihedral angle from its sine and cosine. The angles of a smooth membrane
+/// are small, and libm's atan2 was half the Juelicher bending time; for |theta| <= pi/4 (c > 0,
+/// |s| <= c) two half-angle steps, tan(x/2) = t / (1 + sqrt(1 + t^2)), bring the argument to
+/// |t| <= tan(pi/16) < 0.2, where the Taylor series of atan, sum (-1)^k t^(2k+1) / (2k+1), to
+/// k = 11 is below half an ulp (0.04^11 / 23 < 1e-16); other angles take std::atan2. The
+/// difference to std::atan2 is a few ulp (testsuite/unit/test_dihedral_angle.cpp).
+inline double dihedral_atan2(double s, double c) {
+  if (!(c > 0.0 && std::abs(s) <= c)) {
+    return std::atan2(s, c);
+  }
+  const double half = s / (std::sqrt(s * s + c * c) + c);             // tan(theta / 2)
+  const double quarter = half / (1.0 + std::sqrt(1.0 + half * half)); // tan(theta / 4)
+  const double t2 = quarter * quarter;
+  // Horner: 1/1 - t2 (1/3 - t2 (1/5 - ... t2 (1/21 - t2 / 23))), the alternating signs
+  // coming from the subtractions.
+  double series = 1.0 / 23.0;
+#pragma GCC unroll 11
+  for (int k = 10; k >= 0; --k) {
+    series = 1.0 / (2 * k + 1) - t2 * series;
+  }
+  return 4.0 * quarter * series;
+}
+
 struct DihedralAngle {
   double theta;           ///< signed angle, > 0 convex
   double edge_length;     ///< |E|
@@ -46,7 +69,7 @@ inline DihedralAngle dihedral_angle(const Vec3& a, const Vec3& b, const Vec3& c,
   const double cos_theta = dot3(n1, n2) / std::sqrt(q1 * q2);
   const double sin_theta = dot3(cross3(n1, n2), e) / (length * std::sqrt(q1 * q2));
   DihedralAngle result{};
-  result.theta = std::atan2(sin_theta, cos_theta);
+  result.theta = dihedral_atan2(sin_theta, cos_theta);
   result.edge_length = length;
   const double s1 = dot3(sub(c, b), e) / length;
   const double s2 = dot3(sub(d, b), e) / length;

@@ -129,38 +129,73 @@ private:
 
   template <bool with_forces>
   double juelicher(const membrane::Mesh& mesh, const NodeArrays& p, NodeArrays* f) const {
+    const auto& period = mesh.period();
+    const bool periodic = period[0] > 0.0 || period[1] > 0.0 || period[2] > 0.0;
+    // A closed cell needs no minimum images: its loops skip them (and their rounding).
+    return periodic ? juelicher_pass<with_forces, true>(mesh, p, f)
+                    : juelicher_pass<with_forces, false>(mesh, p, f);
+  }
+
+  /// Juelicher's energy and its exact gradient in five flat passes over contiguous data:
+  /// triangles (unit normal, 1/|N|, vertex areas), edges (dihedral angle from the two stored
+  /// normals, M_i), vertices (dE/dM, dE/dA), edges (the angle and length gradients), triangles
+  /// (the area gradient). Each triangle's normal is computed once, not once per edge.
+  template <bool with_forces, bool periodic>
+  double juelicher_pass(const membrane::Mesh& mesh, const NodeArrays& p, NodeArrays* f) const {
     const auto n = static_cast<std::size_t>(mesh.vertex_count());
-    // Scratch buffers kept between calls (no allocation per step); the angles of the first
-    // pass are reused by the force pass.
+    const auto& triangles = mesh.triangles();
+    const auto& flaps = mesh.dihedrals();
+    const auto& sides = mesh.edge_triangles();
+    const auto at = [&](int i, const Vec3& origin) {
+      if constexpr (periodic) {
+        return image_near(mesh, p, i, origin);
+      } else {
+        (void)origin;
+        return node(p, i);
+      }
+    };
+    // Scratch buffers kept between calls (no allocation per step).
     auto& m = scratch_m_;
     auto& area = scratch_area_;
-    auto& angles = scratch_angles_;
+    auto& normal = scratch_triangle_normal_; // unit normal n and 1/|N| per triangle
+    auto& edge = scratch_edge_;
     m.assign(n, 0.0);
     area.assign(n, 0.0);
-    const auto& flaps = mesh.dihedrals();
-    angles.resize(flaps.size());
-    for (std::size_t e = 0; e < flaps.size(); ++e) {
-      const auto& flap = flaps[e];
-      angles[e] = flap_angle(mesh, p, flap);
-      const DihedralAngle& angle = angles[e];
-      const double contribution = 0.25 * angle.edge_length * angle.theta;
-      m[static_cast<std::size_t>(flap[1])] += contribution;
-      m[static_cast<std::size_t>(flap[2])] += contribution;
-    }
-    auto& triangle_normal = scratch_triangle_normal_; // unit normal and twice the area
-    triangle_normal.resize(with_forces ? mesh.triangles().size() : 0);
-    for (std::size_t t = 0; t < mesh.triangles().size(); ++t) {
-      const auto& tri = mesh.triangles()[t];
+    normal.resize(triangles.size());
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+      const auto& tri = triangles[t];
       const Vec3 a = node(p, tri[0]);
-      const Vec3 n3 =
-          cross3(sub(image_near(mesh, p, tri[1], a), a), sub(image_near(mesh, p, tri[2], a), a));
-      const double twice_area = std::sqrt(dot3(n3, n3));
+      const Vec3 big = cross3(sub(at(tri[1], a), a), sub(at(tri[2], a), a));
+      const double twice_area = std::sqrt(dot3(big, big));
+      const double inverse = 1.0 / twice_area;
+      normal[t] = {big[0] * inverse, big[1] * inverse, big[2] * inverse, inverse};
       const double third = twice_area / 6.0;
       for (int v : tri) {
         area[static_cast<std::size_t>(v)] += third;
       }
+    }
+    edge.resize(with_forces ? flaps.size() : 0);
+    for (std::size_t e = 0; e < flaps.size(); ++e) {
+      // Flap (c, a, b, d): the left triangle holds c (normal N1), the right one d (N2), see
+      // dihedral_geometry.hpp; theta = atan2((n1 x n2) . E/|E|, n1 . n2).
+      const auto& [c, a, b, d] = flaps[e];
+      const auto& n1 = normal[static_cast<std::size_t>(sides[e][0])];
+      const auto& n2 = normal[static_cast<std::size_t>(sides[e][1])];
+      const Vec3 xa = node(p, a);
+      const Vec3 along = sub(at(b, xa), xa);
+      const double length = std::sqrt(dot3(along, along));
+      const Vec3 unit = {along[0] / length, along[1] / length, along[2] / length};
+      const Vec3 u1 = {n1[0], n1[1], n1[2]};
+      const Vec3 u2 = {n2[0], n2[1], n2[2]};
+      const double theta = dihedral_atan2(dot3(cross3(u1, u2), unit), dot3(u1, u2));
+      const double contribution = 0.25 * length * theta;
+      m[static_cast<std::size_t>(a)] += contribution;
+      m[static_cast<std::size_t>(b)] += contribution;
       if constexpr (with_forces) {
-        triangle_normal[t] = {n3[0] / twice_area, n3[1] / twice_area, n3[2] / twice_area};
+        // Projections of c - a and d - a on the edge (those of c - b, d - b follow: minus l).
+        const double tc = dot3(sub(at(c, xa), xa), unit);
+        const double td = dot3(sub(at(d, xa), xa), unit);
+        edge[e] = {theta, length, tc, td, unit[0], unit[1], unit[2]};
       }
     }
     double total = 0.0;
@@ -179,31 +214,46 @@ private:
     }
     if constexpr (with_forces) {
       for (std::size_t e = 0; e < flaps.size(); ++e) {
-        const auto& flap = flaps[e];
-        const DihedralAngle& angle = angles[e];
-        const double w = 0.25 * (alpha[static_cast<std::size_t>(flap[1])] +
-                                 alpha[static_cast<std::size_t>(flap[2])]);
-        // d(l theta) = theta dl + l dtheta, dl/db = E/|E| = -dl/da.
-        for (std::size_t v = 0; v < 4; ++v) {
-          add(*f, flap[v], angle.dc[v], -w * angle.edge_length);
-        }
-        const Vec3 a = node(p, flap[1]);
-        const Vec3 edge = sub(image_near(mesh, p, flap[2], a), a);
-        const Vec3 unit = {edge[0] / angle.edge_length, edge[1] / angle.edge_length,
-                           edge[2] / angle.edge_length};
-        add(*f, flap[2], unit, -w * angle.theta);
-        add(*f, flap[1], unit, w * angle.theta);
+        const auto& [c, a, b, d] = flaps[e];
+        const auto& n1 = normal[static_cast<std::size_t>(sides[e][0])];
+        const auto& n2 = normal[static_cast<std::size_t>(sides[e][1])];
+        const auto& [theta, length, tc, td, ex, ey, ez] = edge[e];
+        const double w =
+            0.25 * (alpha[static_cast<std::size_t>(a)] + alpha[static_cast<std::size_t>(b)]);
+        // -w d(l theta) = -w (theta dl + l dtheta) with the gradients of dihedral_geometry.hpp:
+        // dtheta/dc = -l N1/|N1|^2, dtheta/dd = -l N2/|N2|^2,
+        // dtheta/da = -(s1 N1/|N1|^2 + s2 N2/|N2|^2), dtheta/db = t1 N1/|N1|^2 + t2 N2/|N2|^2
+        // (s = t - l), and dl/db = -dl/da = E/|E|.
+        const double g = w * length;
+        const double k1 = n1[3];
+        const double k2 = n2[3];
+        const double wc = g * length * k1;
+        const double wd = g * length * k2;
+        const double wa1 = g * (tc - length) * k1;
+        const double wa2 = g * (td - length) * k2;
+        const double wb1 = -g * tc * k1;
+        const double wb2 = -g * td * k2;
+        const double wt = w * theta;
+        add(*f, c, {n1[0], n1[1], n1[2]}, wc);
+        add(*f, d, {n2[0], n2[1], n2[2]}, wd);
+        add(*f, a,
+            {wa1 * n1[0] + wa2 * n2[0] + wt * ex, wa1 * n1[1] + wa2 * n2[1] + wt * ey,
+             wa1 * n1[2] + wa2 * n2[2] + wt * ez},
+            1.0);
+        add(*f, b,
+            {wb1 * n1[0] + wb2 * n2[0] - wt * ex, wb1 * n1[1] + wb2 * n2[1] - wt * ey,
+             wb1 * n1[2] + wb2 * n2[2] - wt * ez},
+            1.0);
       }
-      for (std::size_t t = 0; t < mesh.triangles().size(); ++t) {
-        const auto& tri = mesh.triangles()[t];
+      for (std::size_t t = 0; t < triangles.size(); ++t) {
+        const auto& tri = triangles[t];
         const double w =
             (beta[static_cast<std::size_t>(tri[0])] + beta[static_cast<std::size_t>(tri[1])] +
              beta[static_cast<std::size_t>(tri[2])]) /
             3.0;
         const Vec3 x0 = node(p, tri[0]);
-        const std::array<Vec3, 3> x = {x0, image_near(mesh, p, tri[1], x0),
-                                       image_near(mesh, p, tri[2], x0)};
-        const Vec3& unit = triangle_normal[t];
+        const std::array<Vec3, 3> x = {x0, at(tri[1], x0), at(tri[2], x0)};
+        const Vec3 unit = {normal[t][0], normal[t][1], normal[t][2]};
         // dA/dx_k = (1/2) n x (x_{k+2} - x_{k+1}) (the opposite edge, counter-clockwise).
         for (std::size_t k = 0; k < 3; ++k) {
           const Vec3 g = cross3(unit, sub(x[(k + 2) % 3], x[(k + 1) % 3]));
@@ -337,8 +387,9 @@ private:
   // Per-call scratch of the Juelicher energy (an interaction belongs to one cell, and a cell's
   // forces are computed by one thread).
   mutable std::vector<double> scratch_m_, scratch_area_, scratch_alpha_, scratch_beta_;
-  mutable std::vector<DihedralAngle> scratch_angles_;
-  mutable std::vector<Vec3> scratch_triangle_normal_;
+  mutable std::vector<std::array<double, 4>> scratch_triangle_normal_;
+  /// Per edge: theta, length, (c - a).e, (d - a).e and the unit edge vector e.
+  mutable std::vector<std::array<double, 7>> scratch_edge_;
 };
 
 } // namespace

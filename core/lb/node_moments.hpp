@@ -17,6 +17,8 @@ struct NodeMoments {
 
 template <class T> inline NodeMoments node_moments(const T* populations, Index count, Index node) {
   NodeMoments m;
+  // Unrolled, the lattice velocities are constants (no conversions in the loop).
+#pragma GCC unroll 19
   for (int i = 0; i < d3q19::q; ++i) {
     const auto f = static_cast<double>(populations[i * count + node]);
     const auto& c = d3q19::c[static_cast<std::size_t>(i)];
