@@ -51,15 +51,32 @@ inline void for_each_owned_node(const PointStencil& s, int width, Function&& fun
 
 namespace cortexflow::ibm {
 
-template <class T> void Coupling::begin_spread(const lb::LatticeBlock& block, T* fx, T* fy, T* fz) {
-  for (std::size_t k = touched_.size(); k-- > 0;) {
-    const auto slot = static_cast<std::size_t>(touched_[k]);
-    fx[slot] = static_cast<T>(previous_[k][0]);
-    fy[slot] = static_cast<T>(previous_[k][1]);
-    fz[slot] = static_cast<T>(previous_[k][2]);
+template <class T> void Coupling::begin_spread(const lb::LBFluid& fluid, T* fx, T* fy, T* fz) {
+  const auto& block = fluid.block();
+  if (fluid.force_field_generation() == spread_field_generation_) {
+    if (spread_records_) {
+      for (std::size_t k = touched_.size(); k-- > 0;) {
+        const auto slot = static_cast<std::size_t>(touched_[k]);
+        fx[slot] = static_cast<T>(previous_[k][0]);
+        fy[slot] = static_cast<T>(previous_[k][1]);
+        fz[slot] = static_cast<T>(previous_[k][2]);
+      }
+    } else {
+      for (const auto& grid : grids_) {
+        grid.for_each_touched([&](std::size_t /*q*/, int lx, int ly, int lz) {
+          const auto slot = static_cast<std::size_t>(block.index(lx, ly, lz));
+          fx[slot] = fy[slot] = fz[slot] = T(0);
+        });
+      }
+    }
   }
   touched_.clear();
   previous_.clear();
+  spread_field_generation_ = fluid.force_field_generation();
+  spread_records_ = fluid.has_user_force_field();
+  if (!spread_records_) {
+    return;
+  }
   const auto slots = static_cast<std::size_t>(block.padded_count());
   if (spread_stamp_.size() != slots) {
     spread_stamp_.assign(slots, 0);
@@ -93,9 +110,9 @@ void Coupling::spread_group(const lb::LatticeBlock& block, SupportGrid& grid,
   }
   grid.for_each_touched([&](std::size_t q, int lx, int ly, int lz) {
     const auto slot = static_cast<std::size_t>(block.index(lx, ly, lz));
-    // The value before this spread is kept once per slot (the first touch), however many
-    // groups share it.
-    if (spread_stamp_[slot] != spread_epoch_) {
+    // Over a user force field the value before this spread is kept once per slot (the first
+    // touch), however many groups share it.
+    if (spread_records_ && spread_stamp_[slot] != spread_epoch_) {
       spread_stamp_[slot] = spread_epoch_;
       touched_.push_back(static_cast<std::int64_t>(slot));
       previous_.push_back({static_cast<double>(fx[slot]), static_cast<double>(fy[slot]),
@@ -112,11 +129,11 @@ void Coupling::grid_velocities(const FluidView& view, SupportGrid& grid, const T
                                const T* fx, const T* fy, const T* fz) {
   const auto& block = *view.block;
   const lb::Index count = block.padded_count();
-  const auto& solid = *view.solid;
+  const std::uint8_t* solid = view.solid != nullptr ? view.solid->data() : nullptr;
   const auto& n = block.interior();
   grid.for_each_touched([&](std::size_t q, int lx, int ly, int lz) {
     const auto interior = static_cast<std::size_t>((lb::Index{lx} * n[1] + ly) * n[2] + lz);
-    if (solid[interior] != 0) {
+    if (solid != nullptr && solid[interior] != 0) {
       grid.x[q] = grid.y[q] = grid.z[q] = 0.0; // solid nodes are at rest
       return;
     }

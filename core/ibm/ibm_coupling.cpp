@@ -82,11 +82,11 @@ void Coupling::spread(lb::LBFluid& fluid,
       stencils_[c][n] = detail::point_stencil(kernel_, fluid, p.at(n), n, c);
     }
   }
-  grids_.resize(cells.size());
-  grids_routed_ = false;
   stencils_valid_ = true;
   fluid.visit_fields([&](auto* /*populations*/, auto* fx, auto* fy, auto* fz) {
-    begin_spread(block, fx, fy, fz);
+    begin_spread(fluid, fx, fy, fz); // undoes the last spread through the old grids_
+    grids_.resize(cells.size());
+    grids_routed_ = false;
     for (std::size_t c = 0; c < cells.size(); ++c) {
       const auto& f = cells[c]->forces();
       spread_group(
@@ -113,7 +113,7 @@ Coupling::FluidView Coupling::fluid_view(const lb::LBFluid& fluid) {
   const double force_to_lattice = fluid.units().force_density_to_lattice();
   const auto& ext = fluid.units().parameters().ext_force_density;
   return {&fluid.block(),
-          &fluid.local_solid_mask(),
+          fluid.any_local_solid() ? &fluid.local_solid_mask() : nullptr,
           1.0 / fluid.units().velocity_to_lattice(),
           {ext[0] * force_to_lattice, ext[1] * force_to_lattice, ext[2] * force_to_lattice}};
 }

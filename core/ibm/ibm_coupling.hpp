@@ -78,8 +78,9 @@ private:
   void move_cells(lb::LBFluid& fluid, const std::vector<std::shared_ptr<membrane::Cell>>& cells,
                   std::vector<interactions::NodeArrays>& velocity, std::int64_t step, int substeps,
                   const std::function<void()>& recompute_forces, bool collective);
-  /// Restores the force field values the previous spread changed and starts a new spread.
-  template <class T> void begin_spread(const lb::LatticeBlock& block, T* fx, T* fy, T* fz);
+  /// Removes what the previous spread added to the force field (unless the field was
+  /// replaced since) and starts a new spread.
+  template <class T> void begin_spread(const lb::LBFluid& fluid, T* fx, T* fy, T* fz);
   /// Spreads force(k) * scale of every point k of `stencils` into the box `grid`, then adds the
   /// box into the owned lattice nodes (keeping each slot's first value for the restore).
   template <class T, class Force>
@@ -90,9 +91,9 @@ private:
   /// membrane node): the block, the solid mask, the unit conversion and the uniform force.
   struct FluidView {
     const lb::LatticeBlock* block;
-    const std::vector<std::uint8_t>* solid;
-    double to_physical;              ///< lattice velocity to physical
-    std::array<double, 3> uniform{}; ///< uniform force density, lattice units
+    const std::vector<std::uint8_t>* solid; ///< nullptr: no solid node on this rank
+    double to_physical;                     ///< lattice velocity to physical
+    std::array<double, 3> uniform{};        ///< uniform force density, lattice units
   };
   [[nodiscard]] static FluidView fluid_view(const lb::LBFluid& fluid);
   /// The half-force corrected velocity (physical units) of every touched node of `grid`,
@@ -127,6 +128,11 @@ private:
   /// in arrival order), and per destination rank the (cell, node) of each point sent there.
   std::vector<std::vector<PointStencil>> received_stencils_;
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> sent_nodes_;
+  /// How the last spread is undone: with a user force field, by restoring the values it
+  /// overwrote (records); without, the field is zero outside the supports, and the touched
+  /// nodes of grids_ are set back to zero.
+  bool spread_records_ = false;
+  std::uint64_t spread_field_generation_ = ~std::uint64_t{0};
   /// Slots of the force field changed by the last spread and the values they held before it.
   std::vector<std::int64_t> touched_;
   std::vector<std::array<double, 3>> previous_;

@@ -116,11 +116,11 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
     }
   }
   // One support box per sending rank, walked again by advect_routed.
-  grids_.resize(received.size());
-  grids_routed_ = true;
   stencils_valid_ = false;
   fluid.visit_fields([&](auto* /*populations*/, auto* fx, auto* fy, auto* fz) {
-    begin_spread(block, fx, fy, fz);
+    begin_spread(fluid, fx, fy, fz); // undoes the last spread through the old grids_
+    grids_.resize(received.size());
+    grids_routed_ = true;
     for (std::size_t r = 0; r < received.size(); ++r) {
       const double* in = received[r].data();
       spread_group(
@@ -141,12 +141,13 @@ void Coupling::advect_routed(lb::LBFluid& fluid,
   const int ranks = parallel::world_size();
   const int rank = parallel::world_rank();
   std::vector<std::vector<double>> parts(static_cast<std::size_t>(ranks));
+  // After spread_routed the boxes of the received points are marked already; otherwise
+  // (no spread since) scratch boxes, so that grids_ keep describing the last spread.
   const bool marked = grids_routed_ && grids_.size() == received_stencils_.size();
-  if (!marked) {
-    grids_.resize(received_stencils_.size());
-  }
+  std::vector<SupportGrid> scratch(marked ? 0 : received_stencils_.size());
   for (std::size_t r = 0; r < received_stencils_.size(); ++r) {
-    interpolate_group(fluid, grids_[r], received_stencils_[r], marked, parts[r]);
+    interpolate_group(fluid, marked ? grids_[r] : scratch[r], received_stencils_[r], marked,
+                      parts[r]);
   }
   const auto returned = parallel::exchange(parts);
   std::vector<interactions::NodeArrays> velocity(cells.size());

@@ -8,6 +8,7 @@
 #include "parallel/reductions.hpp"
 #include "utils/errors.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -121,6 +122,8 @@ void LBFluid::attach(const geometry::Box& box, double time_step, std::uint64_t s
       },
       storage_);
   has_force_field_ = false;
+  user_force_field_ = false;
+  ++force_field_generation_;
   masks_.clear();
   open_faces_ = {};
   rebuild_boundaries();
@@ -292,6 +295,7 @@ void LBFluid::rebuild_boundaries() {
       }
     }
   }
+  any_solid_ = std::any_of(solid_.begin(), solid_.end(), [](std::uint8_t v) { return v != 0; });
   std::array<bool, 3> kernel_wraps = periodic;
   for (int axis = 0; axis < 3; ++axis) {
     kernel_wraps[static_cast<std::size_t>(axis)] =
@@ -453,6 +457,8 @@ void LBFluid::set_force_density_field(const std::vector<double>& values) {
       },
       storage_);
   has_force_field_ = true;
+  user_force_field_ = true;
+  ++force_field_generation_;
   ++configuration_version_;
 }
 
@@ -470,6 +476,7 @@ void LBFluid::enable_force_field() {
       },
       storage_);
   has_force_field_ = true;
+  ++force_field_generation_;
   ++configuration_version_;
 }
 
@@ -483,6 +490,8 @@ void LBFluid::clear_force_density_field() {
       },
       storage_);
   has_force_field_ = false;
+  user_force_field_ = false;
+  ++force_field_generation_;
   ++configuration_version_;
 }
 

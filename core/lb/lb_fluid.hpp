@@ -70,6 +70,8 @@ public:
   [[nodiscard]] std::vector<std::uint8_t> boundary_mask() const;
   /// One entry per interior node of this rank's block (C order), 1 where solid.
   [[nodiscard]] const std::vector<std::uint8_t>& local_solid_mask() const { return solid_; }
+  /// Whether any node of this rank's block is solid (couplings then skip the mask).
+  [[nodiscard]] bool any_local_solid() const { return any_solid_; }
   [[nodiscard]] const StreamingPlan& plan() const;
 
   // The parts of one LB step, each a separate pipeline effect (see system/effect.hpp).
@@ -99,6 +101,12 @@ public:
   /// write into it calls this when the pipeline is built.
   void enable_force_field();
   [[nodiscard]] bool has_force_density_field() const { return has_force_field_; }
+  /// Whether the force field holds values the user set (set_force_density_field); without
+  /// them it is zero wherever the couplings have not added to it.
+  [[nodiscard]] bool has_user_force_field() const { return user_force_field_; }
+  /// Changes whenever the force field is allocated, replaced or cleared: what a coupling
+  /// added to it before is then gone.
+  [[nodiscard]] std::uint64_t force_field_generation() const { return force_field_generation_; }
   [[nodiscard]] std::vector<double> force_density_field() const;
 
   /// Density per node (nx, ny, nz); solid nodes report the set density.
@@ -201,6 +209,7 @@ private:
   std::vector<std::vector<std::uint8_t>> masks_;        ///< whole-lattice voxel masks
   OpenFaces open_faces_; ///< inlets and outlets on faces of non-periodic axes (lattice units)
   std::vector<std::uint8_t> solid_; ///< per interior node of the block (C order)
+  bool any_solid_ = false;
   /// Populations (state and second buffer of the push) and the per-node force field (lattice
   /// units, per padded node), in the precision the fluid was created with.
   template <class T> struct Storage {
@@ -210,6 +219,8 @@ private:
   };
   std::variant<Storage<double>, Storage<float>> storage_;
   bool has_force_field_ = false;
+  bool user_force_field_ = false;
+  std::uint64_t force_field_generation_ = 0;
   std::int64_t configuration_version_ = 0;
   std::int64_t lb_steps_ = 0;
   std::int64_t random_numbers_drawn_ = 0;

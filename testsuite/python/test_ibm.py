@@ -76,3 +76,35 @@ def test_bad_kernel_and_walls_are_errors():
     no_fluid.cells.add(cf.meshes.icosphere(3.0, 1), position=(8, 8, 8))
     with pytest.raises(ValueError, match="cells move with a fluid"):
         no_fluid.integrator.run(1)
+
+
+def test_a_new_spread_replaces_the_last_one_and_keeps_the_user_field():
+    # Each spread first undoes the last: without a user field the touched nodes go back to
+    # zero, with one they get the user's values back bit for bit; a field the user sets
+    # between two spreads is kept (the last spread's additions went with the old field).
+    system, lb, cell = fluid_with_cell("2-point")
+    rng = np.random.default_rng(5)
+    cell.add_force(list(range(cell.node_count)), tuple(rng.normal(size=3)))
+    system.compute_forces()
+    system._core._spread_cell_forces()
+    once = lb.force_density
+    assert np.abs(once).max() > 0
+    system._core._spread_cell_forces()  # the same forces again: the same field, not twice
+    np.testing.assert_array_equal(lb.force_density, once)
+
+    user = rng.normal(size=once.shape) * 1e-3
+    for _ in range(2):  # set between spreads, then spread over twice
+        lb.force_density = user
+        system._core._spread_cell_forces()
+        np.testing.assert_allclose(lb.force_density, user + once, rtol=0, atol=1e-15)
+        system._core._spread_cell_forces()
+        np.testing.assert_allclose(lb.force_density, user + once, rtol=0, atol=1e-15)
+
+    bare = cf.System(box_l=[16] * 3, time_step=1.0)  # a cell without forces: adds exact zeros
+    bare.lb = cf.LBFluid(kinematic_viscosity=1 / 6)
+    bare.cells.add(cf.meshes.icosphere(3.0, 2), position=(8.2, 7.9, 8.3))
+    bare.lb.force_density = user
+    for _ in range(2):
+        bare.compute_forces()
+        bare._core._spread_cell_forces()
+        np.testing.assert_array_equal(bare.lb.force_density, user)

@@ -1,11 +1,23 @@
-"""Capsule in simple shear (samples/capsule_in_shear.py), reduced size: what holds at any
-resolution. The comparison with Ramanujan & Pozrikidis at full size is in doc/membranes.md
-(a = 8, walls at 18a, a 12a periodic box, Re = 0.05: D = 0.2771 from the inertia ellipsoid,
-+5.8 %, and 0.2737 from the section extent, +4.5 %, at Ca = 0.05; a 20-minute run)."""
+"""Capsule in simple shear (samples/capsule_in_shear.py) against Ramanujan & Pozrikidis (1998).
+
+Steady Taylor deformation of a neo-Hookean capsule (viscosity ratio 1, no bending, Re = 0.1) at
+a = 6 lattice spacings (642 nodes, 2-point kernel) between walls 12a apart in a 6a periodic box:
+D within 5 % of RP's 0.150, 0.262, 0.385, 0.50 at Ca = mu g a / E_s = 0.025, 0.05, 0.1, 0.2
+(E_s = 3 G_s, see the sample). The default suite runs Ca = 0.05, CORTEXFLOW_FULL_VALIDATION=1
+all four (about a minute each on one core).
+
+D is measured as the reference data are: the digitised RP curves of physics-reference.md 8.1
+come from Huet's Basilisk validation, which compares with them D = (r_max - r_min)/(r_max + r_min)
+of the membrane's section by the shear plane (`method="extent"`). The inertia-ellipsoid D is
+about 1.2 % larger at Ca = 0.05 (doc/membranes.md lists both and the box and resolution study).
+Measured here: +4.0, +4.5, +4.1, +3.3 % at Ca = 0.025, 0.05, 0.1, 0.2 (the same as a = 8 with
+walls at 18a and a 12a box at Ca = 0.05: the result is converged in resolution and box)."""
 
 import importlib.util
+import os
 import pathlib
 
+import numpy as np
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -35,3 +47,27 @@ def test_deformation_grows_and_the_capsule_aligns_with_the_flow_as_ca_grows():
     d_large, angle_large = steady(0.1)
     assert 0 < d_small < d_large < 0.6
     assert 0 < angle_large < angle_small < 0.785
+
+
+FULL = os.environ.get("CORTEXFLOW_FULL_VALIDATION") == "1"
+# Shear strain to run per Ca: RP's curves are flat after about 1.5 (Ca = 0.025) to 4 (Ca = 0.2).
+STRAINS = {0.025: 3.0, 0.05: 4.0, 0.1: 5.0, 0.2: 7.0}
+
+
+@pytest.mark.parametrize("ca", sorted(STRAINS) if FULL else [0.05])
+def test_steady_deformation_is_within_five_percent_of_ramanujan_pozrikidis(ca):
+    radius, nu, reynolds = 6.0, 1 / 6, 0.1
+    height = int(12 * radius) + 2  # walls at y = 1 and y = height - 1: 12a apart
+    shear_rate = reynolds * nu / radius**2  # Re = g a^2 / nu
+    strain = STRAINS[ca]
+    _, d, _ = capsule.run(ca, radius=radius, box=int(6 * radius), height=height, subdivisions=3,
+                          wall_velocity=shear_rate * (height - 2) / 2, strain=strain,
+                          samples=int(4 * strain), nu=nu, bending=False, volume=False,
+                          definition="extent")
+    steady = d[-4:]
+    # Steady: the last shear strain of samples varies by less than 1 % (measured 0.3 %).
+    assert np.ptp(steady) < 0.01 * steady.mean()
+    reference = capsule.REFERENCE[ca]
+    # The issue's tolerance, 5 %: the remaining difference (+3 to +4.5 %) is the spread of the
+    # published methods (Doddi & Bagchi 2008 lie 2-7 % above RP at the same Ca).
+    assert steady.mean() == pytest.approx(reference, rel=0.05)
