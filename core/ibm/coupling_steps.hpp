@@ -11,6 +11,10 @@
 
 namespace cortexflow::ibm::detail {
 
+/// How many touched lattice nodes ahead the coupling loops request their memory (measured on
+/// the 642-node benchmark cell: 8 and 16 equally good, 4 a third slower).
+inline constexpr std::size_t prefetch_distance = 16;
+
 /// The stencil of the node at `x` on this rank's block; SimulationError (naming node and cell)
 /// if its support leaves the box through a non-periodic face.
 PointStencil point_stencil(Kernel kernel, const lb::LBFluid& fluid, const membrane::Vertex& x,
@@ -63,10 +67,10 @@ template <class T> void Coupling::begin_spread(const lb::LBFluid& fluid, T* fx, 
       }
     } else {
       for (const auto& grid : grids_) {
-        grid.for_each_touched([&](std::size_t /*q*/, int lx, int ly, int lz) {
-          const auto slot = static_cast<std::size_t>(block.index(lx, ly, lz));
-          fx[slot] = fy[slot] = fz[slot] = T(0);
-        });
+        for (const auto slot : grid.slots) {
+          const auto q = static_cast<std::size_t>(slot);
+          fx[q] = fy[q] = fz[q] = T(0);
+        }
       }
     }
   }
@@ -108,8 +112,17 @@ void Coupling::spread_group(const lb::LatticeBlock& block, SupportGrid& grid,
       grid.touched[q] = 1;
     });
   }
-  grid.for_each_touched([&](std::size_t q, int lx, int ly, int lz) {
-    const auto slot = static_cast<std::size_t>(block.index(lx, ly, lz));
+  grid.collect(block);
+  const std::size_t touched = grid.slots.size();
+  for (std::size_t k = 0; k < touched; ++k) {
+    if (k + detail::prefetch_distance < touched) {
+      const auto next = static_cast<std::size_t>(grid.slots[k + detail::prefetch_distance]);
+      __builtin_prefetch(fx + next, 1);
+      __builtin_prefetch(fy + next, 1);
+      __builtin_prefetch(fz + next, 1);
+    }
+    const auto slot = static_cast<std::size_t>(grid.slots[k]);
+    const std::size_t q = grid.box_nodes[k];
     // Over a user force field the value before this spread is kept once per slot (the first
     // touch), however many groups share it.
     if (spread_records_ && spread_stamp_[slot] != spread_epoch_) {
@@ -121,7 +134,7 @@ void Coupling::spread_group(const lb::LatticeBlock& block, SupportGrid& grid,
     fx[slot] += static_cast<T>(grid.x[q]);
     fy[slot] += static_cast<T>(grid.y[q]);
     fz[slot] += static_cast<T>(grid.z[q]);
-  });
+  }
 }
 
 template <class T>
@@ -130,14 +143,26 @@ void Coupling::grid_velocities(const FluidView& view, SupportGrid& grid, const T
   const auto& block = *view.block;
   const lb::Index count = block.padded_count();
   const std::uint8_t* solid = view.solid != nullptr ? view.solid->data() : nullptr;
-  const auto& n = block.interior();
-  grid.for_each_touched([&](std::size_t q, int lx, int ly, int lz) {
-    const auto interior = static_cast<std::size_t>((lb::Index{lx} * n[1] + ly) * n[2] + lz);
-    if (solid != nullptr && solid[interior] != 0) {
-      grid.x[q] = grid.y[q] = grid.z[q] = 0.0; // solid nodes are at rest
-      return;
+  // The touched nodes in memory order (listed by collect()), with the populations of a node
+  // a few places ahead requested early: each node's 19 populations sit in 19 arrays (19
+  // cache lines), and a small cell's support is too scattered for the hardware prefetcher.
+  const std::size_t touched = grid.slots.size();
+  for (std::size_t k = 0; k < touched; ++k) {
+    if (k + detail::prefetch_distance < touched) {
+      const lb::Index next = grid.slots[k + detail::prefetch_distance];
+      for (int i = 0; i < lb::d3q19::q; ++i) {
+        __builtin_prefetch(populations + i * count + next);
+      }
+      __builtin_prefetch(fx + next);
+      __builtin_prefetch(fy + next);
+      __builtin_prefetch(fz + next);
     }
-    const lb::Index slot = block.index(lx, ly, lz);
+    const std::size_t q = grid.box_nodes[k];
+    if (solid != nullptr && solid[grid.interior_nodes[k]] != 0) {
+      grid.x[q] = grid.y[q] = grid.z[q] = 0.0; // solid nodes are at rest
+      continue;
+    }
+    const lb::Index slot = grid.slots[k];
     const auto s = static_cast<std::size_t>(slot);
     const auto m = lb::node_moments(populations, count, slot);
     // Half-force corrected velocity (j + F/2) / rho.
@@ -148,7 +173,7 @@ void Coupling::grid_velocities(const FluidView& view, SupportGrid& grid, const T
         (m.momentum[1] + 0.5 * (view.uniform[1] + static_cast<double>(fy[s]))) * to_velocity;
     grid.z[q] =
         (m.momentum[2] + 0.5 * (view.uniform[2] + static_cast<double>(fz[s]))) * to_velocity;
-  });
+  }
 }
 
 } // namespace cortexflow::ibm

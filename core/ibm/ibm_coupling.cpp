@@ -141,6 +141,7 @@ void Coupling::interpolate_group(lb::LBFluid& fluid, SupportGrid& grid,
         grid.touched[grid.node(lx, ly, lz)] = 1;
       });
     }
+    grid.collect(fluid.block());
   }
   sums.assign(3 * stencils.size(), 0.0);
   if (grid.size() == 0) {

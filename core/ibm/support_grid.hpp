@@ -36,6 +36,11 @@ struct SupportGrid {
   /// interpolation velocity (physical units).
   std::vector<double> x, y, z;
   std::vector<std::uint8_t> touched; ///< 1 where a stencil of the group has weight
+  /// The touched nodes in memory order (collect()): their lattice slots, box nodes and
+  /// interior indices (C order, for the solid mask).
+  std::vector<std::int64_t> slots;
+  std::vector<std::uint32_t> box_nodes;
+  std::vector<std::int64_t> interior_nodes;
 
   [[nodiscard]] std::size_t node(int lx, int ly, int lz) const {
     return (static_cast<std::size_t>(lx - origin[0]) * static_cast<std::size_t>(shape[1]) +
@@ -78,6 +83,23 @@ struct SupportGrid {
     y.assign(n, 0.0);
     z.assign(n, 0.0);
     touched.assign(n, 0);
+    slots.clear();
+    box_nodes.clear();
+    interior_nodes.clear();
+  }
+
+  /// Lists the touched nodes (slots, box_nodes, interior_nodes) for a block whose slot of
+  /// (x, y, z) is index(x, y, z) and whose interior extents are `interior`.
+  template <class Block> void collect(const Block& block) {
+    slots.clear();
+    box_nodes.clear();
+    interior_nodes.clear();
+    const auto& n = block.interior();
+    for_each_touched([&](std::size_t q, int lx, int ly, int lz) {
+      slots.push_back(block.index(lx, ly, lz));
+      box_nodes.push_back(static_cast<std::uint32_t>(q));
+      interior_nodes.push_back((std::int64_t{lx} * n[1] + ly) * n[2] + lz);
+    });
   }
 
   /// Calls function(box node, lx, ly, lz) for every touched node, in memory order.
