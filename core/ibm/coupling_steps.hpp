@@ -15,10 +15,19 @@ namespace cortexflow::ibm::detail {
 /// the 642-node benchmark cell: 8 and 16 equally good, 4 a third slower).
 inline constexpr std::size_t prefetch_distance = 16;
 
-/// The stencil of the node at `x` on this rank's block; SimulationError (naming node and cell)
-/// if its support leaves the box through a non-periodic face.
-PointStencil point_stencil(Kernel kernel, const lb::LBFluid& fluid, const membrane::Vertex& x,
-                           std::size_t node, std::size_t cell);
+/// What a stencil needs of the fluid, looked up once per spread rather than per node.
+struct StencilGeometry {
+  StencilGeometry(Kernel kernel, const lb::LBFluid& fluid);
+  /// The stencil of the node at `x` on this rank's block; SimulationError (naming node and
+  /// cell) if its support leaves the box through a non-periodic face.
+  [[nodiscard]] PointStencil operator()(const membrane::Vertex& x, std::size_t node,
+                                        std::size_t cell) const;
+
+  Kernel kernel;
+  double agrid;
+  std::array<int, 3> global, offset, extent;
+  std::array<bool, 3> periodic;
+};
 
 /// Empty if every node of `u` moves by less than half a lattice spacing in dt; otherwise the
 /// message (cell, node, step) of the first that does not.

@@ -12,19 +12,19 @@ namespace cortexflow::ibm {
 
 namespace detail {
 
-PointStencil point_stencil(Kernel kernel, const lb::LBFluid& fluid, const membrane::Vertex& x,
-                           std::size_t node, std::size_t cell) {
-  const auto& block = fluid.block();
-  const auto& global = block.global_shape();
-  const auto& offset = block.offset();
-  const auto& extent = block.interior();
-  const double a = fluid.units().parameters().agrid;
-  const auto& periodic = fluid.box().periodic();
+StencilGeometry::StencilGeometry(Kernel kernel_, const lb::LBFluid& fluid)
+    : kernel(kernel_), agrid(fluid.units().parameters().agrid),
+      global(fluid.block().global_shape()), offset(fluid.block().offset()),
+      extent(fluid.block().interior()), periodic(fluid.box().periodic()) {}
+
+PointStencil StencilGeometry::operator()(const membrane::Vertex& x, std::size_t node,
+                                         std::size_t cell) const {
   PointStencil s;
+  const int width = support(kernel);
   for (std::size_t axis = 0; axis < 3; ++axis) {
     // Lattice nodes sit at (i + 1/2) agrid.
-    s.axes[axis] = axis_stencil(kernel, x[axis] / a - 0.5);
-    for (int k = 0; k < support(kernel); ++k) {
+    s.axes[axis] = axis_stencil(kernel, x[axis] / agrid - 0.5);
+    for (int k = 0; k < width; ++k) {
       int g = s.axes[axis].first + k;
       if (g < 0 || g >= global[axis]) {
         if (!periodic[axis]) {
@@ -33,7 +33,7 @@ PointStencil point_stencil(Kernel kernel, const lb::LBFluid& fluid, const membra
                   << " along axis " << axis
                   << " has kernel support outside the box (a non-periodic face); keep cells at "
                      "least "
-                  << support(kernel) / 2.0 << " lattice spacings from the box faces";
+                  << width / 2.0 << " lattice spacings from the box faces";
           throw SimulationError(message.str());
         }
         g = ((g % global[axis]) + global[axis]) % global[axis];
@@ -74,12 +74,13 @@ void Coupling::spread(lb::LBFluid& fluid,
   const double to_lattice = fluid.units().force_density_to_lattice() / (a * a * a);
   const auto& block = fluid.block();
   // Every stencil first: a node outside the box stops the spread before the field changes.
+  const detail::StencilGeometry stencil(kernel_, fluid);
   stencils_.resize(cells.size());
   for (std::size_t c = 0; c < cells.size(); ++c) {
     const auto& p = cells[c]->positions();
     stencils_[c].resize(cells[c]->node_count());
     for (std::size_t n = 0; n < stencils_[c].size(); ++n) {
-      stencils_[c][n] = detail::point_stencil(kernel_, fluid, p.at(n), n, c);
+      stencils_[c][n] = stencil({p.x[n], p.y[n], p.z[n]}, n, c);
     }
   }
   stencils_valid_ = true;
@@ -103,8 +104,9 @@ interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid,
                                                const membrane::Cell& cell) const {
   std::vector<PointStencil> stencils(cell.node_count());
   const auto& p = cell.positions();
+  const detail::StencilGeometry stencil(kernel_, fluid);
   for (std::size_t node = 0; node < cell.node_count(); ++node) {
-    stencils[node] = detail::point_stencil(kernel_, fluid, p.at(node), node, 0);
+    stencils[node] = stencil({p.x[node], p.y[node], p.z[node]}, node, 0);
   }
   return interpolate(fluid, cell, stencils, scratch_grid_, false);
 }

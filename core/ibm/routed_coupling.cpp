@@ -37,7 +37,7 @@ void touched_ranks(Kernel kernel, const lb::LBFluid& fluid, const membrane::Vert
     const AxisStencil s = axis_stencil(kernel, x[axis] / a - 0.5);
     int count = 0;
     for (int k = 0; k < width; ++k) {
-      // Outside the box along a non-periodic axis was refused by point_stencil on the owner.
+      // Outside the box along a non-periodic axis was refused by the stencil on the owner.
       const int g = ((s.first + k) % global[axis] + global[axis]) % global[axis];
       const int b = decomposition.block_coordinate(static_cast<int>(axis), g);
       bool seen = false;
@@ -73,6 +73,7 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
   sent_nodes_.assign(static_cast<std::size_t>(ranks), {});
   std::string failure;
   std::vector<int> destinations;
+  const detail::StencilGeometry stencil(kernel_, fluid);
   for (std::size_t c = 0; c < cells.size() && failure.empty(); ++c) {
     if (owners[c] != rank) {
       continue;
@@ -84,7 +85,7 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
       try {
         // The box check of the replicated coupling, on the owner (the only rank that knows
         // the node's current position).
-        static_cast<void>(detail::point_stencil(kernel_, fluid, p.at(n), n, c));
+        static_cast<void>(stencil(p.at(n), n, c));
       } catch (const SimulationError& error) {
         failure = error.what();
         break;
@@ -112,7 +113,7 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
     stencils.resize(in.size() / values_per_sent_node);
     for (std::size_t k = 0; k < stencils.size(); ++k) {
       const double* v = in.data() + k * values_per_sent_node;
-      stencils[k] = detail::point_stencil(kernel_, fluid, {v[0], v[1], v[2]}, k, r);
+      stencils[k] = stencil({v[0], v[1], v[2]}, k, r);
     }
   }
   // One support box per sending rank, walked again by advect_routed.

@@ -14,6 +14,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 
 namespace cortexflow::interactions {
 
@@ -29,27 +30,57 @@ inline double dot3(const Vec3& a, const Vec3& b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-/// atan2(s, c), the dihedral angle from its sine and cosine. The angles of a smooth membrane
-/// are small, and libm's atan2 was half the Juelicher bending time; for |theta| <= pi/4 (c > 0,
-/// |s| <= c) two half-angle steps, tan(x/2) = t / (1 + sqrt(1 + t^2)), bring the argument to
-/// |t| <= tan(pi/16) < 0.2, where the Taylor series of atan, sum (-1)^k t^(2k+1) / (2k+1), to
-/// k = 11 is below half an ulp (0.04^11 / 23 < 1e-16); other angles take std::atan2. The
-/// difference to std::atan2 is a few ulp (testsuite/unit/test_dihedral_angle.cpp).
-inline double dihedral_atan2(double s, double c) {
-  if (!(c > 0.0 && std::abs(s) <= c)) {
-    return std::atan2(s, c);
-  }
+/// atan2(s, c) of a dihedral angle from its sine and cosine, for |theta| <= pi/4 (c > 0,
+/// |s| <= c); other arguments give a wrong value and are handled by the callers. The angles
+/// of a smooth membrane are small, and libm's atan2 was half the Juelicher bending time: two
+/// half-angle steps, tan(x/2) = t / (1 + sqrt(1 + t^2)), bring the argument to |t| <=
+/// tan(pi/16) < 0.2, where the Taylor series of atan, sum (-1)^k t^(2k+1) / (2k+1), to k = 11
+/// is below half an ulp (0.04^11 / 23 < 1e-16). The difference to std::atan2 is a few ulp
+/// (testsuite/unit/test_dihedral_angle.cpp). Branch-free, so that loops over it vectorise.
+inline double small_angle_atan2(double s, double c) {
   const double half = s / (std::sqrt(s * s + c * c) + c);             // tan(theta / 2)
   const double quarter = half / (1.0 + std::sqrt(1.0 + half * half)); // tan(theta / 4)
   const double t2 = quarter * quarter;
-  // Horner: 1/1 - t2 (1/3 - t2 (1/5 - ... t2 (1/21 - t2 / 23))), the alternating signs
-  // coming from the subtractions.
-  double series = 1.0 / 23.0;
-#pragma GCC unroll 11
-  for (int k = 10; k >= 0; --k) {
-    series = 1.0 / (2 * k + 1) - t2 * series;
+  const double t4 = t2 * t2;
+  // sum_k (-1)^k t2^k / (2k + 1), k = 0..11, as pairs (1/(4j+1) - t2/(4j+3)) t4^j by Estrin's
+  // scheme (a short dependency chain: the pairs are independent).
+  std::array<double, 6> pair{};
+  for (int j = 0; j < 6; ++j) {
+    pair[static_cast<std::size_t>(j)] = 1.0 / (4 * j + 1) - t2 / (4 * j + 3);
   }
-  return 4.0 * quarter * series;
+  const double t8 = t4 * t4;
+  const double low = pair[0] + t4 * pair[1] + t8 * (pair[2] + t4 * pair[3]);
+  const double high = pair[4] + t4 * pair[5];
+  return 4.0 * quarter * (low + t8 * t8 * high);
+}
+
+/// Whether small_angle_atan2 applies.
+inline bool is_small_angle(double s, double c) {
+  return c > 0.0 && std::abs(s) <= c;
+}
+
+/// atan2(s, c) for any arguments: small_angle_atan2 where it applies, else std::atan2.
+inline double dihedral_atan2(double s, double c) {
+  return is_small_angle(s, c) ? small_angle_atan2(s, c) : std::atan2(s, c);
+}
+
+/// theta[e] = dihedral_atan2(sine[e], cosine[e]) for n edges: one vectorisable pass, then
+/// std::atan2 for the few large angles.
+inline void dihedral_atan2(const double* sine, const double* cosine, double* theta, std::size_t n) {
+  bool any_large = false;
+  for (std::size_t e = 0; e < n; ++e) {
+    const bool small = is_small_angle(sine[e], cosine[e]);
+    // Harmless arguments where the angle is large (recomputed below).
+    theta[e] = small_angle_atan2(small ? sine[e] : 0.0, small ? cosine[e] : 1.0);
+    any_large = any_large || !small;
+  }
+  if (any_large) {
+    for (std::size_t e = 0; e < n; ++e) {
+      if (!is_small_angle(sine[e], cosine[e])) {
+        theta[e] = std::atan2(sine[e], cosine[e]);
+      }
+    }
+  }
 }
 
 struct DihedralAngle {

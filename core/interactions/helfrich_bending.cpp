@@ -174,7 +174,11 @@ private:
         area[static_cast<std::size_t>(v)] += third;
       }
     }
-    edge.resize(with_forces ? flaps.size() : 0);
+    edge.resize(flaps.size());
+    auto& sine = scratch_sine_;
+    auto& cosine = scratch_cosine_;
+    sine.resize(flaps.size());
+    cosine.resize(flaps.size());
     for (std::size_t e = 0; e < flaps.size(); ++e) {
       // Flap (c, a, b, d): the left triangle holds c (normal N1), the right one d (N2), see
       // dihedral_geometry.hpp; theta = atan2((n1 x n2) . E/|E|, n1 . n2).
@@ -187,16 +191,22 @@ private:
       const Vec3 unit = {along[0] / length, along[1] / length, along[2] / length};
       const Vec3 u1 = {n1[0], n1[1], n1[2]};
       const Vec3 u2 = {n2[0], n2[1], n2[2]};
-      const double theta = dihedral_atan2(dot3(cross3(u1, u2), unit), dot3(u1, u2));
-      const double contribution = 0.25 * length * theta;
-      m[static_cast<std::size_t>(a)] += contribution;
-      m[static_cast<std::size_t>(b)] += contribution;
-      if constexpr (with_forces) {
-        // Projections of c - a and d - a on the edge (those of c - b, d - b follow: minus l).
-        const double tc = dot3(sub(at(c, xa), xa), unit);
-        const double td = dot3(sub(at(d, xa), xa), unit);
-        edge[e] = {theta, length, tc, td, unit[0], unit[1], unit[2]};
-      }
+      sine[e] = dot3(cross3(u1, u2), unit);
+      cosine[e] = dot3(u1, u2);
+      // Projections of c - a and d - a on the edge (those of c - b, d - b follow: minus l).
+      const double tc = dot3(sub(at(c, xa), xa), unit);
+      const double td = dot3(sub(at(d, xa), xa), unit);
+      edge[e] = {0.0, length, tc, td, unit[0], unit[1], unit[2]};
+    }
+    // The angles in one vectorised loop (dihedral_geometry.hpp), then M_i.
+    auto& angle = scratch_theta_;
+    angle.resize(flaps.size());
+    dihedral_atan2(sine.data(), cosine.data(), angle.data(), flaps.size());
+    for (std::size_t e = 0; e < flaps.size(); ++e) {
+      edge[e][0] = angle[e];
+      const double contribution = 0.25 * edge[e][1] * angle[e];
+      m[static_cast<std::size_t>(flaps[e][1])] += contribution;
+      m[static_cast<std::size_t>(flaps[e][2])] += contribution;
     }
     double total = 0.0;
     auto& alpha = scratch_alpha_;
@@ -390,6 +400,7 @@ private:
   mutable std::vector<std::array<double, 4>> scratch_triangle_normal_;
   /// Per edge: theta, length, (c - a).e, (d - a).e and the unit edge vector e.
   mutable std::vector<std::array<double, 7>> scratch_edge_;
+  mutable std::vector<double> scratch_sine_, scratch_cosine_, scratch_theta_;
 };
 
 } // namespace

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 namespace {
 
@@ -39,6 +40,20 @@ TEST(DihedralAngle, LargeAnglesAreStdAtan2) {
   }
   EXPECT_EQ(dihedral_atan2(1.0, -1.0), std::atan2(1.0, -1.0));
   EXPECT_EQ(dihedral_atan2(0.0, -1.0), std::numbers::pi);
+}
+
+TEST(DihedralAngle, BatchEqualsTheScalarFunctionForSmallAndLargeAngles) {
+  std::vector<double> sine, cosine;
+  for (int i = 0; i < 1000; ++i) {
+    const double theta = -3.1 + 6.2 * i / 999.0; // every quadrant
+    sine.push_back(std::sin(theta));
+    cosine.push_back(std::cos(theta));
+  }
+  std::vector<double> theta(sine.size());
+  cortexflow::interactions::dihedral_atan2(sine.data(), cosine.data(), theta.data(), theta.size());
+  for (std::size_t e = 0; e < theta.size(); ++e) {
+    EXPECT_EQ(theta[e], dihedral_atan2(sine[e], cosine[e])) << "edge " << e;
+  }
 }
 
 } // namespace
