@@ -23,18 +23,17 @@ constexpr std::size_t values_per_sent_node = 6;     // position, force
 constexpr std::size_t values_per_returned_node = 3; // velocity part
 
 /// Appends to `ranks` every rank whose block holds a lattice node of the kernel support of the
-/// point at `x` (no duplicates; at most 2 x 2 blocks as long as the support is narrower than a
-/// block, which the halo rule of the decomposition guarantees).
-void touched_ranks(Kernel kernel, const lb::LBFluid& fluid, const membrane::Vertex& x,
+/// point of `stencil` (its global first nodes; no duplicates; at most 2 x 2 blocks as long as the
+/// support is narrower than a block, which the halo rule of the decomposition guarantees).
+void touched_ranks(Kernel kernel, const lb::LBFluid& fluid, const PointStencil& stencil,
                    std::vector<int>& ranks) {
   const auto& decomposition = fluid.decomposition();
   const auto& global = decomposition.global_shape;
-  const double a = fluid.units().parameters().agrid;
   const int width = support(kernel);
   std::array<std::array<int, 4>, 3> blocks{};
   std::array<int, 3> block_count{};
   for (std::size_t axis = 0; axis < 3; ++axis) {
-    const AxisStencil s = axis_stencil(kernel, x[axis] / a - 0.5);
+    const AxisStencil& s = stencil.axes[axis];
     int count = 0;
     for (int k = 0; k < width; ++k) {
       // Outside the box along a non-periodic axis was refused by the stencil on the owner.
@@ -82,15 +81,16 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
     const auto& p = cell.positions();
     const auto& f = cell.forces();
     for (std::size_t n = 0; n < cell.node_count(); ++n) {
+      PointStencil support_of_node;
       try {
-        // The box check of the replicated coupling, on the owner (the only rank that knows
-        // the node's current position).
-        static_cast<void>(stencil(p.at(n), n, c));
+        // With the box check of the replicated coupling, on the owner (the only rank that
+        // knows the node's current position).
+        support_of_node = stencil(p.at(n), n, c);
       } catch (const SimulationError& error) {
         failure = error.what();
         break;
       }
-      touched_ranks(kernel_, fluid, p.at(n), destinations);
+      touched_ranks(kernel_, fluid, support_of_node, destinations);
       for (const int d : destinations) {
         auto& out = send[static_cast<std::size_t>(d)];
         out.insert(out.end(), {p.x[n], p.y[n], p.z[n], f.x[n], f.y[n], f.z[n]});

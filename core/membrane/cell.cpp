@@ -137,25 +137,50 @@ double Cell::energy() const {
   return total;
 }
 
-void Cell::write_state(double* out) const {
+namespace {
+
+/// The node arrays of a state part, in the order of write_state().
+template <class Arrays>
+std::vector<Arrays*> state_arrays(Cell::StatePart part, Arrays& positions, Arrays& velocities,
+                                  Arrays& forces) {
+  switch (part) {
+  case Cell::StatePart::positions:
+    return {&positions};
+  case Cell::StatePart::forces:
+    return {&forces};
+  case Cell::StatePart::all:
+    break;
+  }
+  return {&positions, &velocities, &forces};
+}
+
+} // namespace
+
+void Cell::write_state(double* out, StatePart part) const {
   const std::size_t n = node_count();
-  for (const NodeArrays* nodes : {&positions_, &velocities_, &forces_}) {
+  for (const NodeArrays* nodes : state_arrays(part, positions_, velocities_, forces_)) {
     out = std::copy_n(nodes->x.begin(), n, out);
     out = std::copy_n(nodes->y.begin(), n, out);
     out = std::copy_n(nodes->z.begin(), n, out);
+  }
+  if (part == StatePart::positions) {
+    return;
   }
   for (std::size_t k = 0; k < interactions_.size(); ++k) {
     out[k] = k < energies_.size() ? energies_[k].second : 0.0;
   }
 }
 
-void Cell::read_state(const double* in) {
+void Cell::read_state(const double* in, StatePart part) {
   const std::size_t n = node_count();
-  for (NodeArrays* nodes : {&positions_, &velocities_, &forces_}) {
+  for (NodeArrays* nodes : state_arrays(part, positions_, velocities_, forces_)) {
     std::copy_n(in, n, nodes->x.begin());
     std::copy_n(in + n, n, nodes->y.begin());
     std::copy_n(in + 2 * n, n, nodes->z.begin());
     in += 3 * n;
+  }
+  if (part == StatePart::positions) {
+    return;
   }
   energies_.clear();
   for (std::size_t k = 0; k < interactions_.size(); ++k) {

@@ -55,13 +55,21 @@ public:
     return energies_;
   }
   [[nodiscard]] double energy() const;
+  /// Which part of the dynamic state: all of it, the positions alone (what the neighbours'
+  /// repulsion needs) or the forces with the energies (what a force evaluation produces).
+  enum class StatePart { all, positions, forces };
   /// The cell's dynamic state as state_size() values: positions, velocities and forces (x, y,
   /// z blocks of node_count() values each) and one energy per interaction (0 before the first
-  /// compute_forces()). Under MPI the rank that owns a cell sends it to the others.
-  [[nodiscard]] std::size_t state_size() const { return 9 * node_count() + interactions_.size(); }
-  void write_state(double* out) const;
-  /// Takes a state written by write_state() of a cell with the same mesh and interactions.
-  void read_state(const double* in);
+  /// compute_forces()), or the part of it `part` names, in that order. Under MPI the rank that
+  /// owns a cell sends it to the others.
+  [[nodiscard]] std::size_t state_size(StatePart part = StatePart::all) const {
+    const std::size_t energies = part == StatePart::positions ? 0 : interactions_.size();
+    return (part == StatePart::all ? 9 : 3) * node_count() + energies;
+  }
+  void write_state(double* out, StatePart part = StatePart::all) const;
+  /// Takes a state written by write_state() (the same part) of a cell with the same mesh and
+  /// interactions.
+  void read_state(const double* in, StatePart part = StatePart::all);
   /// The in-plane elastic Cauchy tension of every triangle at the current positions, summed
   /// over the interactions that define one (xx, yy, zz, xy, xz, yz); all zero without any.
   [[nodiscard]] std::vector<std::array<double, 6>> triangle_tensions() const;

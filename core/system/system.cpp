@@ -182,8 +182,8 @@ void System::compute_owned_forces(const std::vector<int>& owners) {
   }
 }
 
-void System::share_cell_state(const std::vector<int>& owners,
-                              const std::vector<std::size_t>& which) {
+void System::share_cell_state(const std::vector<int>& owners, const std::vector<std::size_t>& which,
+                              membrane::Cell::StatePart part) {
   if (parallel::world_size() == 1 || which.empty()) {
     return;
   }
@@ -192,18 +192,18 @@ void System::share_cell_state(const std::vector<int>& owners,
   const int rank = parallel::world_rank();
   std::vector<std::size_t> offsets(which.size() + 1, 0);
   for (std::size_t k = 0; k < which.size(); ++k) {
-    offsets[k + 1] = offsets[k] + cells_[which[k]]->state_size();
+    offsets[k + 1] = offsets[k] + cells_[which[k]]->state_size(part);
   }
   std::vector<double> shared(offsets.back(), 0.0);
   for (std::size_t k = 0; k < which.size(); ++k) {
     if (owners[which[k]] == rank) {
-      cells_[which[k]]->write_state(shared.data() + offsets[k]);
+      cells_[which[k]]->write_state(shared.data() + offsets[k], part);
     }
   }
   parallel::sum_over_ranks_in_place(shared);
   for (std::size_t k = 0; k < which.size(); ++k) {
     if (owners[which[k]] != rank) {
-      cells_[which[k]]->read_state(shared.data() + offsets[k]);
+      cells_[which[k]]->read_state(shared.data() + offsets[k], part);
     }
   }
 }
@@ -232,7 +232,9 @@ void System::compute_forces() {
     owners[c] = static_cast<int>(c % static_cast<std::size_t>(ranks));
   }
   compute_owned_forces(owners);
-  share_cell_state(owners, all_cells());
+  // Every rank holds every cell's positions already (they only change in a run, which shares
+  // them at its end): the forces and energies are what is new.
+  share_cell_state(owners, all_cells(), membrane::Cell::StatePart::forces);
   add_repulsion_forces();
 }
 
@@ -255,9 +257,11 @@ int System::owner_of(const membrane::Cell& cell) const {
 void System::routed_forces() {
   compute_owned_forces(owners_);
   if (repulsion_) {
-    // Repulsion needs the nodes of neighbouring cells: for now every rank gets every cell's
-    // positions and evaluates it (a halo of all nodes; correct, not yet economical).
-    share_cell_state(owners_, all_cells());
+    // Repulsion needs the nodes of neighbouring cells: every rank gets every cell's positions
+    // (3 values per node, not the whole state) and evaluates it; each owner keeps the
+    // repulsion of its own cells (a halo of all nodes: correct, economical only for a few
+    // ranks).
+    share_cell_state(owners_, all_cells(), membrane::Cell::StatePart::positions);
     add_repulsion_forces();
   }
 }

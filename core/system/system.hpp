@@ -99,7 +99,8 @@ private:
   /// every rank with the owner's message.
   void compute_owned_forces(const std::vector<int>& owners);
   /// Copies the state of the cells listed in `which` from their owners to every rank.
-  void share_cell_state(const std::vector<int>& owners, const std::vector<std::size_t>& which);
+  void share_cell_state(const std::vector<int>& owners, const std::vector<std::size_t>& which,
+                        membrane::Cell::StatePart part = membrane::Cell::StatePart::all);
   [[nodiscard]] std::vector<std::size_t> all_cells() const;
   void add_repulsion_forces();
   /// The owned cells' forces under the routed coupling (and the repulsion, if on).

@@ -113,6 +113,33 @@ def build(case):
             p = cell.positions
             p[cell.mesh.one_ring(7)] = p[7]
             cell.positions = p
+    elif case == "repelling":
+        # Two capsules pushed against each other by opposite flows across the block boundary
+        # x = 8 (2 ranks) keep apart by SoftRepulsion: the routed step shares the positions of
+        # every cell for it.
+        system = cf.System(box_l=[16, 12, 12], time_step=1.0)
+        lb = cf.LBFluid(kinematic_viscosity=1 / 6)
+        system.lb = lb
+        system.repulsion = cf.interactions.SoftRepulsion(strength=1e-3, cutoff=1.5)
+        velocity = np.zeros((16, 12, 12, 3))
+        velocity[:8, ..., 0] = 0.01
+        velocity[8:, ..., 0] = -0.01
+        lb.velocity = velocity
+        for x in (5.3, 10.9):
+            cell = system.cells.add(cf.meshes.icosphere(2.2, 2), position=(x, 6.1, 5.9))
+            cell.add(cf.interactions.Skalak(shear_modulus=2e-3, area_dilation=1.0))
+    elif case == "relaxing":
+        # Equilibrium without fluid (integrator.relax): three randomly perturbed capsules, each
+        # cell's forces computed by one rank and shared (forces and energies only).
+        system = cf.System(box_l=[24, 12, 12], time_step=1.0)
+        lb = None
+        rng = np.random.default_rng(11)
+        for x in (4.1, 12.2, 19.9):
+            cell = system.cells.add(cf.meshes.icosphere(2.5, 2), position=(x, 6.1, 5.9))
+            cell.add(cf.interactions.Skalak(shear_modulus=2e-3, area_dilation=1.0))
+            cell.add(cf.interactions.HelfrichBending(bending_modulus=1e-4))
+            cell.add(cf.interactions.VolumeConservation(modulus=0.1))
+            cell.positions = cell.positions + 0.05 * rng.normal(size=cell.positions.shape)
     elif case == "unsplittable":
         # 2 x 1 nodes across x and y cannot be split into 3 blocks (z is never split).
         system = cf.System(box_l=[2, 1, 8], time_step=1.0)
@@ -144,6 +171,13 @@ def main():
         return
     system, lb = build(case)
     start = np.array([c.positions for c in system.cells]) if len(system.cells) else np.zeros(0)
+    if case == "relaxing":
+        converged = system.integrator.relax(max_steps=steps, force_tolerance=1e-12)
+        if cf.mpi_rank() == 0:
+            np.savez(out, cells=np.array([c.positions for c in system.cells]), cells_start=start,
+                     energies=np.array([[v for v in c.energies().values()] for c in system.cells]),
+                     converged=converged)
+        return
     system.integrator.run(steps, progress=False)
     density, velocity, mask = lb.density, lb.velocity, lb.boundary_mask
     mass, momentum = lb.total_mass(), np.asarray(lb.total_momentum())

@@ -140,6 +140,37 @@ def test_cells_that_cross_block_boundaries_migrate_and_move_as_on_one_rank(singl
     np.testing.assert_array_equal(parallel["owners"], expected)
 
 
+def test_repulsion_between_cells_on_two_ranks_moves_them_as_on_one_rank(single_rank, tmp_path):
+    # The routed step gives every rank every cell's positions for the repulsion; the owner
+    # keeps its cell's part. Same tolerance argument as above (interpolation sum order).
+    reference = single_rank("repelling")
+    out = tmp_path / "parallel.npz"
+    run_scene("repelling", 2, out)
+    parallel = np.load(out)
+    gap = reference["cells"][1][:, 0].min() - reference["cells"][0][:, 0].max()
+    start_gap = reference["cells_start"][1][:, 0].min() - reference["cells_start"][0][:, 0].max()
+    # The flows push them together; the repulsion (cutoff 1.5 > the gap of 1.2) wins.
+    assert gap > start_gap
+    moved = np.abs(reference["cells"] - reference["cells_start"]).max()
+    assert np.abs(reference["cells"] - parallel["cells"]).max() < 1e-12 * max(1.0, moved)
+
+
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_relaxation_on_several_ranks_gives_the_single_rank_shapes(single_rank, tmp_path, ranks):
+    # compute_forces under MPI: each cell's forces by one rank, shared (forces and energies
+    # only; every rank moves every cell alike). The sums are the same as on one rank: equal to
+    # round-off of the positions.
+    reference = single_rank("relaxing")
+    out = tmp_path / "parallel.npz"
+    run_scene("relaxing", ranks, out)
+    parallel = np.load(out)
+    moved = np.abs(reference["cells"] - reference["cells_start"]).max()
+    assert moved > 1e-2
+    assert np.abs(reference["cells"] - parallel["cells"]).max() < 1e-12
+    np.testing.assert_allclose(parallel["energies"], reference["energies"], rtol=1e-10,
+                               atol=1e-14)
+
+
 def test_a_node_that_moves_too_far_stops_every_rank_with_its_owners_message(tmp_path):
     run_scene("move-failure", 1, tmp_path / "serial", steps=5)
     run_scene("move-failure", 2, tmp_path / "parallel", steps=5)
