@@ -256,14 +256,86 @@ int System::owner_of(const membrane::Cell& cell) const {
 
 void System::routed_forces() {
   compute_owned_forces(owners_);
-  if (repulsion_) {
-    // Repulsion needs the nodes of neighbouring cells: every rank gets every cell's positions
-    // (3 values per node, not the whole state) and evaluates it; each owner keeps the
-    // repulsion of its own cells (a halo of all nodes: correct, economical only for a few
-    // ranks).
-    share_cell_state(owners_, all_cells(), membrane::Cell::StatePart::positions);
-    add_repulsion_forces();
+  if (repulsion_ && !cells_.empty()) {
+    // Repulsion needs the nodes of neighbouring cells: the cells within the cutoff of a cell
+    // of another rank send their positions (3 values per node), and each rank evaluates the
+    // repulsion of its own cells with their neighbours; the owner keeps its cells' part.
+    const auto near = repulsion_neighbourhood(repulsion_->cutoff());
+    share_cell_state(owners_, near.shared, membrane::Cell::StatePart::positions);
+    std::vector<std::shared_ptr<membrane::Cell>> local;
+    for (const std::size_t c : near.local) {
+      local.push_back(cells_[c]);
+    }
+    static_cast<void>(repulsion_->add_forces(box_, local, boundary_shapes(lb_)));
   }
+}
+
+System::Neighbourhood System::repulsion_neighbourhood(double cutoff) const {
+  // Bounding boxes of the owned cells, summed over the ranks (exact: the others add zeros),
+  // so that every rank knows every box; then one test per pair of cells (cheap next to the
+  // nodes: 6 values per cell).
+  const int rank = parallel::world_rank();
+  const std::size_t n = cells_.size();
+  std::vector<double> boxes(6 * n, 0.0);
+  for (std::size_t c = 0; c < n; ++c) {
+    if (owners_[c] != rank) {
+      continue;
+    }
+    const auto& p = cells_[c]->positions();
+    const std::array<const std::vector<double>*, 3> axes = {&p.x, &p.y, &p.z};
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      const auto [low, high] = std::minmax_element(axes[axis]->begin(), axes[axis]->end());
+      boxes[6 * c + 2 * axis] = *low;
+      boxes[6 * c + 2 * axis + 1] = *high;
+    }
+  }
+  parallel::sum_over_ranks_in_place(boxes);
+  const auto& lengths = box_.lengths();
+  // Whether the boxes of cells c and d come within the cutoff (minimum image along periodic
+  // axes: the centre distance wrapped, then the half extents and the cutoff).
+  const auto near = [&](std::size_t c, std::size_t d) {
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      const double low_c = boxes[6 * c + 2 * axis];
+      const double high_c = boxes[6 * c + 2 * axis + 1];
+      const double low_d = boxes[6 * d + 2 * axis];
+      const double high_d = boxes[6 * d + 2 * axis + 1];
+      double distance = 0.5 * (low_d + high_d) - 0.5 * (low_c + high_c);
+      if (box_.is_periodic(static_cast<int>(axis))) {
+        distance -= lengths[axis] * std::round(distance / lengths[axis]);
+      }
+      if (std::abs(distance) > 0.5 * (high_c - low_c) + 0.5 * (high_d - low_d) + cutoff) {
+        return false;
+      }
+    }
+    return true;
+  };
+  std::vector<std::uint8_t> shared(n, 0);
+  std::vector<std::uint8_t> local(n, 0);
+  for (std::size_t c = 0; c < n; ++c) {
+    local[c] = static_cast<std::uint8_t>(local[c] | (owners_[c] == rank ? 1 : 0));
+    for (std::size_t d = c + 1; d < n; ++d) {
+      if (owners_[c] == owners_[d] || !near(c, d)) {
+        continue;
+      }
+      shared[c] = shared[d] = 1;
+      if (owners_[c] == rank) {
+        local[d] = 1;
+      }
+      if (owners_[d] == rank) {
+        local[c] = 1;
+      }
+    }
+  }
+  Neighbourhood result;
+  for (std::size_t c = 0; c < n; ++c) {
+    if (shared[c] != 0) {
+      result.shared.push_back(c);
+    }
+    if (local[c] != 0) {
+      result.local.push_back(c);
+    }
+  }
+  return result;
 }
 
 void System::migrate_cells() {

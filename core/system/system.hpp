@@ -105,6 +105,13 @@ private:
   void add_repulsion_forces();
   /// The owned cells' forces under the routed coupling (and the repulsion, if on).
   void routed_forces();
+  /// For the routed repulsion (collective): the cells within `cutoff` of a cell of another
+  /// rank (their positions are shared), and the cells this rank evaluates (its own and their
+  /// neighbours on other ranks); cell indices, ascending.
+  struct Neighbourhood {
+    std::vector<std::size_t> shared, local;
+  };
+  [[nodiscard]] Neighbourhood repulsion_neighbourhood(double cutoff) const;
   /// The rank whose lattice block holds the centroid of `cell`.
   [[nodiscard]] int owner_of(const membrane::Cell& cell) const;
   /// Hands cells whose centroid crossed into another block to that block's rank.

@@ -113,19 +113,20 @@ def build(case):
             p = cell.positions
             p[cell.mesh.one_ring(7)] = p[7]
             cell.positions = p
-    elif case == "repelling":
+    elif case in ("repelling", "repelling-periodic"):
         # Two capsules pushed against each other by opposite flows across the block boundary
-        # x = 8 (2 ranks) keep apart by SoftRepulsion: the routed step shares the positions of
-        # every cell for it.
+        # x = 8 (2 ranks), or across the periodic face x = 0, keep apart by SoftRepulsion: the
+        # routed step shares the positions of the cells near another rank's cells for it.
         system = cf.System(box_l=[16, 12, 12], time_step=1.0)
         lb = cf.LBFluid(kinematic_viscosity=1 / 6)
         system.lb = lb
         system.repulsion = cf.interactions.SoftRepulsion(strength=1e-3, cutoff=1.5)
         velocity = np.zeros((16, 12, 12, 3))
-        velocity[:8, ..., 0] = 0.01
-        velocity[8:, ..., 0] = -0.01
+        sign = 1.0 if case == "repelling" else -1.0
+        velocity[:8, ..., 0] = 0.01 * sign
+        velocity[8:, ..., 0] = -0.01 * sign
         lb.velocity = velocity
-        for x in (5.3, 10.9):
+        for x in (5.3, 10.9) if case == "repelling" else (2.7, 13.3):
             cell = system.cells.add(cf.meshes.icosphere(2.2, 2), position=(x, 6.1, 5.9))
             cell.add(cf.interactions.Skalak(shear_modulus=2e-3, area_dilation=1.0))
     elif case == "relaxing":

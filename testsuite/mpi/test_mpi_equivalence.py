@@ -140,15 +140,23 @@ def test_cells_that_cross_block_boundaries_migrate_and_move_as_on_one_rank(singl
     np.testing.assert_array_equal(parallel["owners"], expected)
 
 
-def test_repulsion_between_cells_on_two_ranks_moves_them_as_on_one_rank(single_rank, tmp_path):
-    # The routed step gives every rank every cell's positions for the repulsion; the owner
-    # keeps its cell's part. Same tolerance argument as above (interpolation sum order).
-    reference = single_rank("repelling")
+@pytest.mark.parametrize("case", ["repelling", "repelling-periodic"])
+def test_repulsion_between_cells_on_two_ranks_moves_them_as_on_one_rank(single_rank, tmp_path,
+                                                                        case):
+    # The cells near a cell of another rank share their positions for the repulsion (across
+    # the block boundary x = 8, or the periodic face); the owner keeps its cell's part. Same
+    # tolerance argument as above (interpolation sum order).
+    reference = single_rank(case)
     out = tmp_path / "parallel.npz"
-    run_scene("repelling", 2, out)
+    run_scene(case, 2, out)
     parallel = np.load(out)
-    gap = reference["cells"][1][:, 0].min() - reference["cells"][0][:, 0].max()
-    start_gap = reference["cells_start"][1][:, 0].min() - reference["cells_start"][0][:, 0].max()
+
+    def gap(cells):
+        if case == "repelling":
+            return cells[1][:, 0].min() - cells[0][:, 0].max()
+        return cells[0][:, 0].min() + 16.0 - cells[1][:, 0].max()  # through x = 0
+
+    gap, start_gap = gap(reference["cells"]), gap(reference["cells_start"])
     # The flows push them together; the repulsion (cutoff 1.5 > the gap of 1.2) wins.
     assert gap > start_gap
     moved = np.abs(reference["cells"] - reference["cells_start"]).max()
