@@ -301,7 +301,8 @@ System::Neighbourhood System::repulsion_neighbourhood(double cutoff) const {
       const double high_d = boxes[6 * d + 2 * axis + 1];
       double distance = 0.5 * (low_d + high_d) - 0.5 * (low_c + high_c);
       if (box_.is_periodic(static_cast<int>(axis))) {
-        distance -= lengths[axis] * std::round(distance / lengths[axis]);
+        const double period = lengths[static_cast<int>(axis)];
+        distance -= period * std::round(distance / period);
       }
       if (std::abs(distance) > 0.5 * (high_c - low_c) + 0.5 * (high_d - low_d) + cutoff) {
         return false;
