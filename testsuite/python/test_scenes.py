@@ -411,3 +411,18 @@ every = 10
     bad = write(tmp_path, text.replace('"neck_radius"', '"neck_radius", "volumes"'), "bad.toml")
     with pytest.raises(ValueError, match=r"observables.cells: 'volumes' is not allowed \(did you mean 'volume'\?\)"):
         runner.load(bad)
+
+
+def test_equal_mesh_tables_share_one_mesh_and_a_changed_file_is_read_again(tmp_path):
+    make_mesh = build.make_mesh
+    spec = {"type": "icosphere", "radius": 3.0, "subdivisions": 2}
+    assert make_mesh(dict(spec), tmp_path) is make_mesh(dict(spec), tmp_path)
+    assert make_mesh({**spec, "radius": 4.0}, tmp_path) is not make_mesh(spec, tmp_path)
+    path = tmp_path / "cell.off"
+    cf.meshes.write(str(path), cf.meshes.icosphere(2.0, 1))
+    file_spec = {"type": "file", "path": "cell.off", "scale": 1.0}
+    first = make_mesh(file_spec, tmp_path)
+    assert make_mesh(file_spec, tmp_path) is first
+    cf.meshes.write(str(path), cf.meshes.icosphere(2.0, 2))
+    os.utime(path, ns=(path.stat().st_atime_ns, path.stat().st_mtime_ns + 10**9))
+    assert make_mesh(file_spec, tmp_path).vertex_count == 162 != first.vertex_count

@@ -1,5 +1,7 @@
 """Builds a System from a validated scene (schema.py): exactly the effects the scene names."""
 
+import functools
+import json
 import math
 import pathlib
 
@@ -14,6 +16,24 @@ _INTERACTION_CLASSES = {
 
 
 def make_mesh(spec, base_dir):
+    """The mesh a scene's [cells.mesh] table describes. Meshes are immutable, so equal tables
+    (many cells of one kind; the run's report and its system) share one mesh, built once; a
+    mesh file is read again when it changed (its modification time is part of the key)."""
+    stamp = None
+    if spec["type"] == "file":
+        path = pathlib.Path(spec["path"])
+        path = path if path.is_absolute() else pathlib.Path(base_dir) / path
+        stamp = path.stat().st_mtime_ns if path.exists() else None
+    return _cached_mesh(json.dumps(spec, sort_keys=True, default=str), str(base_dir), stamp)
+
+
+@functools.lru_cache(maxsize=32)
+def _cached_mesh(key, base_dir, stamp):
+    del stamp  # only part of the cache key
+    return _build_mesh(json.loads(key), base_dir)
+
+
+def _build_mesh(spec, base_dir):
     kind = spec["type"]
     if kind == "icosphere":
         return cf.meshes.icosphere(spec["radius"], spec["subdivisions"])
