@@ -1,7 +1,7 @@
 """Capsule in simple shear (samples/capsule_in_shear.py) against Ramanujan & Pozrikidis (1998).
 
 Steady Taylor deformation of a neo-Hookean capsule (viscosity ratio 1, no bending, Re = 0.1) at
-a = 6 lattice spacings (642 nodes, 2-point kernel) between walls 12a apart in a 6a periodic box:
+a = 6 lattice spacings (2562 nodes, 2-point kernel) between walls 12a apart in a 6a periodic box:
 D within 5 % of RP's 0.150, 0.262, 0.385, 0.50 at Ca = mu g a / E_s = 0.025, 0.05, 0.1, 0.2
 (E_s = 3 G_s, see the sample). The default suite runs Ca = 0.05, CORTEXFLOW_FULL_VALIDATION=1
 all four (about a minute each on one core).
@@ -10,8 +10,9 @@ D is measured as the reference data are: the digitised RP curves of physics-refe
 come from Huet's Basilisk validation, which compares with them D = (r_max - r_min)/(r_max + r_min)
 of the membrane's section by the shear plane (`method="extent"`). The inertia-ellipsoid D is
 about 1.2 % larger at Ca = 0.05 (doc/membranes.md lists both and the box and resolution study).
-Measured here: +4.0, +4.5, +4.1, +3.3 % at Ca = 0.025, 0.05, 0.1, 0.2 (the same as a = 8 with
-walls at 18a and a 12a box at Ca = 0.05: the result is converged in resolution and box)."""
+Measured here: -0.5, +2.9, +3.3, +3.0 % at Ca = 0.025, 0.05, 0.1, 0.2 (with 642 nodes +4.0,
++4.5, +4.1, +3.3 %; at Ca = 0.05 a = 8 with walls at 18a and a 12a box gives the 642-node
+value again: converged in lattice resolution and box)."""
 
 import importlib.util
 import os
@@ -60,7 +61,7 @@ def test_steady_deformation_is_within_five_percent_of_ramanujan_pozrikidis(ca):
     height = int(12 * radius) + 2  # walls at y = 1 and y = height - 1: 12a apart
     shear_rate = reynolds * nu / radius**2  # Re = g a^2 / nu
     strain = STRAINS[ca]
-    _, d, _ = capsule.run(ca, radius=radius, box=int(6 * radius), height=height, subdivisions=3,
+    _, d, _ = capsule.run(ca, radius=radius, box=int(6 * radius), height=height, subdivisions=4,
                           wall_velocity=shear_rate * (height - 2) / 2, strain=strain,
                           samples=int(4 * strain), nu=nu, bending=False, volume=False,
                           definition="extent")
@@ -68,6 +69,6 @@ def test_steady_deformation_is_within_five_percent_of_ramanujan_pozrikidis(ca):
     # Steady: the last shear strain of samples varies by less than 1 % (measured 0.3 %).
     assert np.ptp(steady) < 0.01 * steady.mean()
     reference = capsule.REFERENCE[ca]
-    # The issue's tolerance, 5 %: the remaining difference (+3 to +4.5 %) is the spread of the
-    # published methods (Doddi & Bagchi 2008 lie 2-7 % above RP at the same Ca).
+    # The issue's tolerance, 5 %: the remaining difference (up to +3.3 %) is within the spread
+    # of the published methods (Doddi & Bagchi 2008 lie 2-7 % above RP at the same Ca).
     assert steady.mean() == pytest.approx(reference, rel=0.05)
