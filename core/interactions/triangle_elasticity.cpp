@@ -30,8 +30,9 @@ double TriangleElasticity<Law>::run(const membrane::Mesh& mesh, const NodeArrays
   double total = 0.0;
   std::array<double, 3> ga{};
   std::array<double, 3> gb{};
+  const bool periodic = closed_through_period(mesh);
   for (std::size_t t = 0; t < triangles.size(); ++t) {
-    const TriangleEdges e = triangle_edges(mesh, positions, triangles[t]);
+    const TriangleEdges e = triangle_edges(mesh, positions, triangles[t], periodic);
     if constexpr (!with_forces) {
       total += triangle_energy(law_, reference_[t], e);
     } else {

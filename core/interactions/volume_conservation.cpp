@@ -9,8 +9,8 @@
 
 namespace cortexflow::interactions {
 
-void add_volume_gradient(const membrane::Mesh& mesh, const NodeArrays& p, double scale,
-                         NodeArrays& out) {
+double add_volume_gradient(const membrane::Mesh& mesh, const NodeArrays& p, double scale,
+                           NodeArrays& out) {
   // V = (1/(2d)) sum_t w_t . N_t with N = a x b (a = x1 - x0, b = x2 - x0), w = the centroid
   // (x0 + x1 + x2)/3 masked to the d non-periodic axes. Per triangle
   //   dV/dx0 = (1/(2d)) (keep N / 3 + (a - b) x w),  dV/dx1 = (1/(2d)) (keep N / 3 + b x w),
@@ -20,17 +20,20 @@ void add_volume_gradient(const membrane::Mesh& mesh, const NodeArrays& p, double
   const double ky = period[1] > 0.0 ? 0.0 : 1.0;
   const double kz = period[2] > 0.0 ? 0.0 : 1.0;
   const double c = scale / (2.0 * (kx + ky + kz));
+  const bool periodic = closed_through_period(mesh);
+  double volume = 0.0;
   for (const auto& tri : mesh.triangles()) {
     const auto i = static_cast<std::size_t>(tri[0]);
     const auto j = static_cast<std::size_t>(tri[1]);
     const auto k = static_cast<std::size_t>(tri[2]);
-    const auto [ax, ay, az, bx, by, bz] = triangle_edges(mesh, p, tri);
+    const auto [ax, ay, az, bx, by, bz] = triangle_edges(mesh, p, tri, periodic);
     const double nx = ay * bz - az * by;
     const double ny = az * bx - ax * bz;
     const double nz = ax * by - ay * bx;
     const double wx = kx * (p.x[i] + (ax + bx) / 3.0);
     const double wy = ky * (p.y[i] + (ay + by) / 3.0);
     const double wz = kz * (p.z[i] + (az + bz) / 3.0);
+    volume += wx * nx + wy * ny + wz * nz;
     const double tx = kx * nx / 3.0;
     const double ty = ky * ny / 3.0;
     const double tz = kz * nz / 3.0;
@@ -47,6 +50,7 @@ void add_volume_gradient(const membrane::Mesh& mesh, const NodeArrays& p, double
     out.y[k] += c * (ty + wz * ax - wx * az);
     out.z[k] += c * (tz + wx * ay - wy * ax);
   }
+  return volume / (2.0 * (kx + ky + kz));
 }
 
 VolumeConservation::VolumeConservation(double modulus) : modulus_(modulus) {
@@ -63,10 +67,11 @@ double enclosed_volume(const membrane::Mesh& mesh, const NodeArrays& p) {
   const double kx = period[0] > 0.0 ? 0.0 : 1.0;
   const double ky = period[1] > 0.0 ? 0.0 : 1.0;
   const double kz = period[2] > 0.0 ? 0.0 : 1.0;
+  const bool periodic = closed_through_period(mesh);
   double sum = 0.0;
   for (const auto& tri : mesh.triangles()) {
     const auto i = static_cast<std::size_t>(tri[0]);
-    const auto [ax, ay, az, bx, by, bz] = triangle_edges(mesh, p, tri);
+    const auto [ax, ay, az, bx, by, bz] = triangle_edges(mesh, p, tri, periodic);
     sum += kx * (p.x[i] + (ax + bx) / 3.0) * (ay * bz - az * by) +
            ky * (p.y[i] + (ay + by) / 3.0) * (az * bx - ax * bz) +
            kz * (p.z[i] + (az + bz) / 3.0) * (ax * by - ay * bx);
@@ -81,8 +86,21 @@ double VolumeConservation::energy(const membrane::Mesh& mesh, const NodeArrays& 
 
 double VolumeConservation::add_forces(const membrane::Mesh& mesh, const NodeArrays& positions,
                                       NodeArrays& forces) const {
-  const double dv = enclosed_volume(mesh, positions) - volume0_;
-  add_volume_gradient(mesh, positions, -modulus_ * dv / volume0_, forces);
+  // One pass over the triangles for the volume and its gradient (the gradient does not depend
+  // on the volume), then the scaled gradient added to the forces.
+  auto& gradient = scratch_gradient_;
+  if (gradient.size() != positions.size()) {
+    gradient = NodeArrays(positions.size());
+  } else {
+    gradient.fill(0.0);
+  }
+  const double dv = add_volume_gradient(mesh, positions, 1.0, gradient) - volume0_;
+  const double scale = -modulus_ * dv / volume0_;
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    forces.x[i] += scale * gradient.x[i];
+    forces.y[i] += scale * gradient.y[i];
+    forces.z[i] += scale * gradient.z[i];
+  }
   return 0.5 * modulus_ * dv * dv / volume0_;
 }
 

@@ -27,13 +27,15 @@ public:
 private:
   double modulus_;
   double volume0_ = 0.0;
+  mutable NodeArrays scratch_gradient_; ///< dV/dx per call (a cell's forces run on one thread)
 };
 
 /// The enclosed volume of `positions` (Mesh::volume on node arrays).
 [[nodiscard]] double enclosed_volume(const membrane::Mesh& mesh, const NodeArrays& positions);
 
-/// The gradient dV/dx_i of the enclosed volume (same conventions as Mesh::volume).
-void add_volume_gradient(const membrane::Mesh& mesh, const NodeArrays& positions, double scale,
-                         NodeArrays& out);
+/// Adds scale * dV/dx_i of the enclosed volume to `out` (same conventions as Mesh::volume)
+/// and returns the volume, from the same pass over the triangles.
+double add_volume_gradient(const membrane::Mesh& mesh, const NodeArrays& positions, double scale,
+                           NodeArrays& out);
 
 } // namespace cortexflow::interactions
