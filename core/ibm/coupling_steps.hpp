@@ -1,7 +1,8 @@
 #pragma once
-// The per-point steps of the immersed-boundary coupling (ibm_coupling.hpp), shared by the
-// replicated and the routed variant: the kernel stencil of a membrane node, spreading one
-// node's force, one node's part of the interpolated velocity, the check of a step's moves.
+// The steps of the immersed-boundary coupling (ibm_coupling.hpp) shared by the replicated and
+// the routed variant: the kernel stencil of a membrane node, undoing the last spread,
+// spreading a group of nodes through its support box (support_grid.hpp), the velocities of a
+// box's lattice nodes, the check of a step's moves.
 
 #include "ibm/ibm_coupling.hpp"
 #include "lb/node_moments.hpp"
@@ -33,32 +34,6 @@ struct StencilGeometry {
 /// message (cell, node, step) of the first that does not.
 std::string check_moves(const interactions::NodeArrays& u, double dt, double agrid,
                         std::size_t cell, std::int64_t step);
-
-/// Calls function(lx, ly, lz, weight) for every lattice node of the stencil that this rank
-/// owns, with the 3D kernel weight phi(dx) phi(dy) phi(dz).
-template <class Function>
-inline void for_each_owned_node(const PointStencil& s, int width, Function&& function) {
-  for (int i = 0; i < width; ++i) {
-    const int lx = s.local[0][static_cast<std::size_t>(i)];
-    if (lx < 0) {
-      continue;
-    }
-    for (int j = 0; j < width; ++j) {
-      const int ly = s.local[1][static_cast<std::size_t>(j)];
-      if (ly < 0) {
-        continue;
-      }
-      const double wxy = s.axes[0].weight[static_cast<std::size_t>(i)] *
-                         s.axes[1].weight[static_cast<std::size_t>(j)];
-      for (int k = 0; k < width; ++k) {
-        const int lz = s.local[2][static_cast<std::size_t>(k)];
-        if (lz >= 0) {
-          function(lx, ly, lz, wxy * s.axes[2].weight[static_cast<std::size_t>(k)]);
-        }
-      }
-    }
-  }
-}
 
 } // namespace cortexflow::ibm::detail
 
@@ -103,18 +78,17 @@ template <class T> void Coupling::begin_spread(const lb::LBFluid& fluid, T* fx, 
 
 template <class T, class Force>
 void Coupling::spread_group(const lb::LatticeBlock& block, SupportGrid& grid,
-                            const std::vector<PointStencil>& stencils, double scale,
+                            std::span<const PointStencil> stencils, double scale,
                             const Force& force, T* fx, T* fy, T* fz) {
   const int width = support(kernel_);
-  grid.reset(stencils, width);
+  grid.reset(stencils, width, block.global_shape(), block.offset());
   if (grid.size() == 0) {
     return;
   }
   for (std::size_t k = 0; k < stencils.size(); ++k) {
     const std::array<double, 3> f = force(k);
     const std::array<double, 3> scaled = {scale * f[0], scale * f[1], scale * f[2]};
-    detail::for_each_owned_node(stencils[k], width, [&](int lx, int ly, int lz, double w) {
-      const std::size_t q = grid.node(lx, ly, lz);
+    grid.for_each_owned(stencils[k], width, [&](std::size_t q, double w) {
       grid.x[q] += w * scaled[0];
       grid.y[q] += w * scaled[1];
       grid.z[q] += w * scaled[2];

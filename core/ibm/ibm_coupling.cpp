@@ -73,7 +73,9 @@ void Coupling::spread(lb::LBFluid& fluid,
   const double a = fluid.units().parameters().agrid;
   const double to_lattice = fluid.units().force_density_to_lattice() / (a * a * a);
   const auto& block = fluid.block();
-  // Every stencil first: a node outside the box stops the spread before the field changes.
+  // Every stencil first: a node outside the box stops the spread before the field changes
+  // (and the stencils kept for the interpolation are not valid until the spread is done).
+  stencils_valid_ = false;
   const detail::StencilGeometry stencil(kernel_, fluid);
   stencils_.resize(cells.size());
   for (std::size_t c = 0; c < cells.size(); ++c) {
@@ -123,8 +125,7 @@ Coupling::FluidView Coupling::fluid_view(const lb::LBFluid& fluid) {
 std::array<double, 3> Coupling::interpolate_point(const SupportGrid& grid,
                                                   const PointStencil& stencil) const {
   std::array<double, 3> sum{0.0, 0.0, 0.0};
-  detail::for_each_owned_node(stencil, support(kernel_), [&](int lx, int ly, int lz, double w) {
-    const std::size_t q = grid.node(lx, ly, lz);
+  grid.for_each_owned(stencil, support(kernel_), [&](std::size_t q, double w) {
     sum[0] += w * grid.x[q];
     sum[1] += w * grid.y[q];
     sum[2] += w * grid.z[q];
@@ -133,19 +134,19 @@ std::array<double, 3> Coupling::interpolate_point(const SupportGrid& grid,
 }
 
 void Coupling::interpolate_group(lb::LBFluid& fluid, SupportGrid& grid,
-                                 const std::vector<PointStencil>& stencils, bool grid_marked,
-                                 std::vector<double>& sums) const {
+                                 std::span<const PointStencil> stencils, bool grid_marked,
+                                 double* sums) const {
   const int width = support(kernel_);
   if (!grid_marked) {
-    grid.reset(stencils, width);
+    const auto& block = fluid.block();
+    grid.reset(stencils, width, block.global_shape(), block.offset());
     for (const auto& stencil : stencils) {
-      detail::for_each_owned_node(stencil, width, [&](int lx, int ly, int lz, double /*w*/) {
-        grid.touched[grid.node(lx, ly, lz)] = 1;
-      });
+      grid.for_each_owned(stencil, width,
+                          [&](std::size_t q, double /*w*/) { grid.touched[q] = 1; });
     }
-    grid.collect(fluid.block());
+    grid.collect(block);
   }
-  sums.assign(3 * stencils.size(), 0.0);
+  std::fill(sums, sums + 3 * stencils.size(), 0.0);
   if (grid.size() == 0) {
     return;
   }
@@ -164,8 +165,8 @@ void Coupling::interpolate_group(lb::LBFluid& fluid, SupportGrid& grid,
 interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid, const membrane::Cell& cell,
                                                const std::vector<PointStencil>& stencils,
                                                SupportGrid& grid, bool grid_marked) const {
-  std::vector<double> sums;
-  interpolate_group(fluid, grid, stencils, grid_marked, sums);
+  std::vector<double> sums(3 * stencils.size());
+  interpolate_group(fluid, grid, stencils, grid_marked, sums.data());
   parallel::sum_over_ranks_in_place(sums);
   interactions::NodeArrays u(cell.node_count());
   for (std::size_t node = 0; node < cell.node_count(); ++node) {

@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -36,6 +37,13 @@ class Coupling {
 public:
   explicit Coupling(Kernel kernel) : kernel_(kernel) {}
   [[nodiscard]] Kernel kernel() const { return kernel_; }
+  /// Another kernel for the next spread (the stencils of the last one are dropped; what it
+  /// added to the force field is still removed by the next spread).
+  void set_kernel(Kernel kernel) {
+    kernel_ = kernel;
+    stencils_valid_ = false;
+    received_stencils_.clear();
+  }
 
   /// Removes the previous spread and spreads the current forces of `cells`.
   void spread(lb::LBFluid& fluid, const std::vector<std::shared_ptr<membrane::Cell>>& cells);
@@ -85,8 +93,8 @@ private:
   /// box into the owned lattice nodes (keeping each slot's first value for the restore).
   template <class T, class Force>
   void spread_group(const lb::LatticeBlock& block, SupportGrid& grid,
-                    const std::vector<PointStencil>& stencils, double scale, const Force& force,
-                    T* fx, T* fy, T* fz);
+                    std::span<const PointStencil> stencils, double scale, const Force& force, T* fx,
+                    T* fy, T* fz);
   /// What the interpolation needs of the fluid, looked up once per fluid state (not per
   /// membrane node): the block, the solid mask, the unit conversion and the uniform force.
   struct FluidView {
@@ -107,8 +115,8 @@ private:
   /// This rank's parts of the interpolated velocity of every point of `stencils` (physical
   /// units), through `grid` (sized and marked for these stencils here).
   void interpolate_group(lb::LBFluid& fluid, SupportGrid& grid,
-                         const std::vector<PointStencil>& stencils, bool grid_marked,
-                         std::vector<double>& sums) const;
+                         std::span<const PointStencil> stencils, bool grid_marked,
+                         double* sums) const;
 
   [[nodiscard]] interactions::NodeArrays interpolate(lb::LBFluid& fluid, const membrane::Cell& cell,
                                                      const std::vector<PointStencil>& stencils,
@@ -127,6 +135,11 @@ private:
   /// Routed coupling: the points received from each rank at the last spread (their stencils,
   /// in arrival order), and per destination rank the (cell, node) of each point sent there.
   std::vector<std::vector<PointStencil>> received_stencils_;
+  /// The received points by (sending rank, cell): grids_[g] is group g's support box.
+  struct RoutedGroup {
+    std::size_t rank, first, count;
+  };
+  std::vector<RoutedGroup> routed_groups_;
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> sent_nodes_;
   /// How the last spread is undone: with a user force field, by restoring the values it
   /// overwrote (records); without, the field is zero outside the supports, and the touched

@@ -19,7 +19,7 @@ namespace cortexflow::ibm {
 
 namespace {
 
-constexpr std::size_t values_per_sent_node = 6;     // position, force
+constexpr std::size_t values_per_sent_node = 7;     // position, force, cell
 constexpr std::size_t values_per_returned_node = 3; // velocity part
 
 /// Appends to `ranks` every rank whose block holds a lattice node of the kernel support of the
@@ -93,7 +93,8 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
       touched_ranks(kernel_, fluid, support_of_node, destinations);
       for (const int d : destinations) {
         auto& out = send[static_cast<std::size_t>(d)];
-        out.insert(out.end(), {p.x[n], p.y[n], p.z[n], f.x[n], f.y[n], f.z[n]});
+        out.insert(out.end(),
+                   {p.x[n], p.y[n], p.z[n], f.x[n], f.y[n], f.z[n], static_cast<double>(c)});
         sent_nodes_[static_cast<std::size_t>(d)].emplace_back(static_cast<std::uint32_t>(c),
                                                               static_cast<std::uint32_t>(n));
       }
@@ -107,6 +108,7 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
   const double to_lattice = fluid.units().force_density_to_lattice() / (a * a * a);
   const auto& block = fluid.block();
   received_stencils_.assign(static_cast<std::size_t>(ranks), {});
+  routed_groups_.clear();
   for (std::size_t r = 0; r < received.size(); ++r) {
     const auto& in = received[r];
     auto& stencils = received_stencils_[r];
@@ -114,18 +116,26 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
     for (std::size_t k = 0; k < stencils.size(); ++k) {
       const double* v = in.data() + k * values_per_sent_node;
       stencils[k] = stencil({v[0], v[1], v[2]}, k, r);
+      // A sender's nodes come cell by cell: one support box per (sending rank, cell), so that
+      // each box stays as compact as the cell (one box for all of a rank's cells would span
+      // the space between them).
+      if (k == 0 || v[6] != v[6 - static_cast<std::ptrdiff_t>(values_per_sent_node)]) {
+        routed_groups_.push_back({r, k, 0});
+      }
+      ++routed_groups_.back().count;
     }
   }
-  // One support box per sending rank, walked again by advect_routed.
   stencils_valid_ = false;
   fluid.visit_fields([&](auto* /*populations*/, auto* fx, auto* fy, auto* fz) {
     begin_spread(fluid, fx, fy, fz); // undoes the last spread through the old grids_
-    grids_.resize(received.size());
+    grids_.resize(routed_groups_.size());
     grids_routed_ = true;
-    for (std::size_t r = 0; r < received.size(); ++r) {
-      const double* in = received[r].data();
+    for (std::size_t g = 0; g < routed_groups_.size(); ++g) {
+      const auto [r, first, count] = routed_groups_[g];
+      const double* in = received[r].data() + first * values_per_sent_node;
       spread_group(
-          block, grids_[r], received_stencils_[r], to_lattice,
+          block, grids_[g],
+          std::span<const PointStencil>(received_stencils_[r]).subspan(first, count), to_lattice,
           [&](std::size_t k) {
             const double* v = in + k * values_per_sent_node;
             return std::array<double, 3>{v[3], v[4], v[5]};
@@ -142,13 +152,18 @@ void Coupling::advect_routed(lb::LBFluid& fluid,
   const int ranks = parallel::world_size();
   const int rank = parallel::world_rank();
   std::vector<std::vector<double>> parts(static_cast<std::size_t>(ranks));
-  // After spread_routed the boxes of the received points are marked already; otherwise
-  // (no spread since) scratch boxes, so that grids_ keep describing the last spread.
-  const bool marked = grids_routed_ && grids_.size() == received_stencils_.size();
-  std::vector<SupportGrid> scratch(marked ? 0 : received_stencils_.size());
   for (std::size_t r = 0; r < received_stencils_.size(); ++r) {
-    interpolate_group(fluid, marked ? grids_[r] : scratch[r], received_stencils_[r], marked,
-                      parts[r]);
+    parts[r].assign(values_per_returned_node * received_stencils_[r].size(), 0.0);
+  }
+  // The boxes of spread_routed, marked already; should another spread have come in between,
+  // scratch boxes (grids_ must keep describing the last spread, which the next one undoes).
+  const bool marked = grids_routed_ && grids_.size() == routed_groups_.size();
+  std::vector<SupportGrid> scratch(marked ? 0 : routed_groups_.size());
+  for (std::size_t g = 0; g < routed_groups_.size(); ++g) {
+    const auto [r, first, count] = routed_groups_[g];
+    interpolate_group(fluid, marked ? grids_[g] : scratch[g],
+                      std::span<const PointStencil>(received_stencils_[r]).subspan(first, count),
+                      marked, parts[r].data() + values_per_returned_node * first);
   }
   const auto returned = parallel::exchange(parts);
   std::vector<interactions::NodeArrays> velocity(cells.size());

@@ -1,7 +1,9 @@
 #pragma once
-// The kernel supports of a group of membrane nodes (one cell, or the points one rank received
-// under the routed coupling) as a small dense box of this rank's lattice: the bounding box of
-// the owned lattice nodes the group's stencils touch, in local interior coordinates.
+// The kernel supports of a group of membrane nodes (one cell, or the nodes of one cell that
+// one rank received under the routed coupling) as a small dense box: the bounding box of the
+// owned lattice nodes the group's stencils touch, in unwrapped global coordinates (a box
+// longer than a periodic axis, as a periodic tube's, holds some lattice nodes twice: they are
+// then listed, added to and read twice, which changes nothing).
 //
 // Why: spreading node by node adds into the fluid's force field at scattered lattice slots and
 // must remember each slot's first value (a cache miss per contribution on a large lattice);
@@ -17,6 +19,9 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
+#include <span>
+#include <stdexcept>
 #include <vector>
 
 namespace cortexflow::ibm {
@@ -30,8 +35,11 @@ struct PointStencil {
 };
 
 struct SupportGrid {
-  std::array<int, 3> origin{}; ///< local interior coordinates of the box's first node
-  std::array<int, 3> shape{};  ///< nodes per axis (0: the group touches nothing here)
+  /// Global lattice coordinates of the box's first node, not wrapped: a cell that crosses a
+  /// periodic face keeps a compact box (its nodes' coordinates run on past the face).
+  std::array<int, 3> origin{};
+  std::array<int, 3> shape{};            ///< nodes per axis (0: the group touches nothing here)
+  std::array<int, 3> global{}, offset{}; ///< the lattice and this rank's block
   /// Per box node: the spread force (lattice units) and then, after the LB step, the
   /// interpolation velocity (physical units).
   std::vector<double> x, y, z;
@@ -42,43 +50,43 @@ struct SupportGrid {
   std::vector<std::uint32_t> box_nodes;
   std::vector<std::int64_t> interior_nodes;
 
-  [[nodiscard]] std::size_t node(int lx, int ly, int lz) const {
-    return (static_cast<std::size_t>(lx - origin[0]) * static_cast<std::size_t>(shape[1]) +
-            static_cast<std::size_t>(ly - origin[1])) *
-               static_cast<std::size_t>(shape[2]) +
-           static_cast<std::size_t>(lz - origin[2]);
-  }
   [[nodiscard]] std::size_t size() const {
     return static_cast<std::size_t>(shape[0]) * static_cast<std::size_t>(shape[1]) *
            static_cast<std::size_t>(shape[2]);
   }
 
-  /// The box of the owned support nodes of `stencils` (kernel width `width`), zeroed and
-  /// with no node touched.
-  void reset(const std::vector<PointStencil>& stencils, int width) {
+  /// The box of the owned support nodes of `stencils` (kernel width `width`) on a lattice of
+  /// `global_shape` nodes whose block starts at `block_offset`, zeroed, no node touched.
+  void reset(std::span<const PointStencil> stencils, int width,
+             const std::array<int, 3>& global_shape, const std::array<int, 3>& block_offset) {
+    global = global_shape;
+    offset = block_offset;
     std::array<int, 3> low{};
     std::array<int, 3> high{};
-    low.fill(1 << 30);
-    high.fill(-1);
+    low.fill(std::numeric_limits<int>::max());
+    high.fill(std::numeric_limits<int>::min());
     for (const auto& s : stencils) {
       for (std::size_t axis = 0; axis < 3; ++axis) {
         for (int k = 0; k < width; ++k) {
-          const int l = s.local[axis][static_cast<std::size_t>(k)];
-          if (l >= 0) {
-            low[axis] = std::min(low[axis], l);
-            high[axis] = std::max(high[axis], l);
+          if (s.local[axis][static_cast<std::size_t>(k)] >= 0) {
+            low[axis] = std::min(low[axis], s.axes[axis].first + k);
+            high[axis] = std::max(high[axis], s.axes[axis].first + k);
           }
         }
       }
     }
     for (std::size_t axis = 0; axis < 3; ++axis) {
-      origin[axis] = high[axis] < 0 ? 0 : low[axis];
-      shape[axis] = high[axis] < 0 ? 0 : high[axis] - low[axis] + 1;
+      const bool empty = high[axis] < low[axis];
+      origin[axis] = empty ? 0 : low[axis];
+      shape[axis] = empty ? 0 : high[axis] - low[axis] + 1;
     }
     if (shape[0] == 0 || shape[1] == 0 || shape[2] == 0) {
       shape = {0, 0, 0};
     }
     const std::size_t n = size();
+    if (n > std::numeric_limits<std::uint32_t>::max()) {
+      throw std::length_error("IBM: a support box of more than 2^32 lattice nodes");
+    }
     x.assign(n, 0.0);
     y.assign(n, 0.0);
     z.assign(n, 0.0);
@@ -88,28 +96,57 @@ struct SupportGrid {
     interior_nodes.clear();
   }
 
-  /// Lists the touched nodes (slots, box_nodes, interior_nodes) for a block whose slot of
-  /// (x, y, z) is index(x, y, z) and whose interior extents are `interior`.
+  /// Calls function(box node, weight phi phi phi) for every support node of `s` that this
+  /// rank owns.
+  template <class Function>
+  void for_each_owned(const PointStencil& s, int width, Function&& function) const {
+    const auto box = [&](std::size_t axis, int k) {
+      return static_cast<std::size_t>(s.axes[axis].first + k - origin[axis]);
+    };
+    const auto ny = static_cast<std::size_t>(shape[1]);
+    const auto nz = static_cast<std::size_t>(shape[2]);
+    for (int i = 0; i < width; ++i) {
+      if (s.local[0][static_cast<std::size_t>(i)] < 0) {
+        continue;
+      }
+      for (int j = 0; j < width; ++j) {
+        if (s.local[1][static_cast<std::size_t>(j)] < 0) {
+          continue;
+        }
+        const double wxy = s.axes[0].weight[static_cast<std::size_t>(i)] *
+                           s.axes[1].weight[static_cast<std::size_t>(j)];
+        const std::size_t row = (box(0, i) * ny + box(1, j)) * nz;
+        for (int k = 0; k < width; ++k) {
+          if (s.local[2][static_cast<std::size_t>(k)] >= 0) {
+            function(row + box(2, k), wxy * s.axes[2].weight[static_cast<std::size_t>(k)]);
+          }
+        }
+      }
+    }
+  }
+
+  /// Lists the touched nodes (slots, box_nodes, interior_nodes) for `block` (slot of the
+  /// local interior node (x, y, z): index(x, y, z); extents interior()).
   template <class Block> void collect(const Block& block) {
     slots.clear();
     box_nodes.clear();
     interior_nodes.clear();
     const auto& n = block.interior();
-    for_each_touched([&](std::size_t q, int lx, int ly, int lz) {
-      slots.push_back(block.index(lx, ly, lz));
-      box_nodes.push_back(static_cast<std::uint32_t>(q));
-      interior_nodes.push_back((std::int64_t{lx} * n[1] + ly) * n[2] + lz);
-    });
-  }
-
-  /// Calls function(box node, lx, ly, lz) for every touched node, in memory order.
-  template <class Function> void for_each_touched(Function&& function) const {
+    const auto local = [&](std::size_t axis, int g) {
+      const int wrapped = ((g % global[axis]) + global[axis]) % global[axis];
+      return wrapped - offset[axis];
+    };
     std::size_t q = 0;
     for (int i = 0; i < shape[0]; ++i) {
+      const int lx = local(0, origin[0] + i);
       for (int j = 0; j < shape[1]; ++j) {
+        const int ly = local(1, origin[1] + j);
         for (int k = 0; k < shape[2]; ++k, ++q) {
           if (touched[q] != 0) {
-            function(q, origin[0] + i, origin[1] + j, origin[2] + k);
+            const int lz = local(2, origin[2] + k);
+            slots.push_back(block.index(lx, ly, lz));
+            box_nodes.push_back(static_cast<std::uint32_t>(q));
+            interior_nodes.push_back((std::int64_t{lx} * n[1] + ly) * n[2] + lz);
           }
         }
       }

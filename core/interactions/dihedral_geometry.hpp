@@ -34,9 +34,10 @@ inline double dot3(const Vec3& a, const Vec3& b) {
 /// |s| <= c); other arguments give a wrong value and are handled by the callers. The angles
 /// of a smooth membrane are small, and libm's atan2 was half the Juelicher bending time: two
 /// half-angle steps, tan(x/2) = t / (1 + sqrt(1 + t^2)), bring the argument to |t| <=
-/// tan(pi/16) < 0.2, where the Taylor series of atan, sum (-1)^k t^(2k+1) / (2k+1), to k = 11
-/// is below half an ulp (0.04^11 / 23 < 1e-16). The difference to std::atan2 is a few ulp
-/// (testsuite/unit/test_dihedral_angle.cpp). Branch-free, so that loops over it vectorise.
+/// tan(pi/16) < 0.2, where the Taylor series of atan, sum (-1)^k t^(2k+1) / (2k+1), summed to
+/// k = 11 leaves a relative error of at most its next term, t^24 / 25 < 0.04^12 / 25 < 1e-18. The
+/// difference to std::atan2 is a few ulp (testsuite/unit/test_dihedral_angle.cpp). Branch-free, so
+/// that loops over it vectorise.
 inline double small_angle_atan2(double s, double c) {
   const double half = s / (std::sqrt(s * s + c * c) + c);             // tan(theta / 2)
   const double quarter = half / (1.0 + std::sqrt(1.0 + half * half)); // tan(theta / 4)

@@ -9,11 +9,24 @@
 #include "utils/errors.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
 namespace cortexflow::lb {
+
+namespace {
+
+/// Generations of force fields, unique over every fluid of the process: a coupling that
+/// remembers one never mistakes another fluid's field (or a new field of the same fluid) for
+/// the one it added to.
+std::uint64_t next_force_field_generation() {
+  static std::atomic<std::uint64_t> counter{0};
+  return ++counter;
+}
+
+} // namespace
 
 namespace {
 
@@ -123,7 +136,7 @@ void LBFluid::attach(const geometry::Box& box, double time_step, std::uint64_t s
       storage_);
   has_force_field_ = false;
   user_force_field_ = false;
-  ++force_field_generation_;
+  force_field_generation_ = next_force_field_generation();
   masks_.clear();
   open_faces_ = {};
   rebuild_boundaries();
@@ -458,7 +471,7 @@ void LBFluid::set_force_density_field(const std::vector<double>& values) {
       storage_);
   has_force_field_ = true;
   user_force_field_ = true;
-  ++force_field_generation_;
+  force_field_generation_ = next_force_field_generation();
   ++configuration_version_;
 }
 
@@ -476,7 +489,7 @@ void LBFluid::enable_force_field() {
       },
       storage_);
   has_force_field_ = true;
-  ++force_field_generation_;
+  force_field_generation_ = next_force_field_generation();
   ++configuration_version_;
 }
 
@@ -491,7 +504,7 @@ void LBFluid::clear_force_density_field() {
       storage_);
   has_force_field_ = false;
   user_force_field_ = false;
-  ++force_field_generation_;
+  force_field_generation_ = next_force_field_generation();
   ++configuration_version_;
 }
 

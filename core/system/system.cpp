@@ -78,7 +78,9 @@ void System::set_membrane_substeps(int substeps) {
 }
 
 void System::set_ibm_kernel(ibm::Kernel kernel) {
-  coupling_ = ibm::Coupling(kernel);
+  // The same coupling with another kernel: it still knows what its last spread added to the
+  // force field, and the next spread removes it.
+  coupling_.set_kernel(kernel);
   built_for_version_ = -1;
 }
 
@@ -224,8 +226,8 @@ void System::add_repulsion_forces() {
 
 void System::compute_forces() {
   // Cell-owned mechanics without routing (the forces are asked for on every rank): each
-  // cell's forces are computed by one rank, round-robin by cell index (balances the load of a
-  // relaxation), and shared with the others.
+  // cell's forces are computed by one rank, round-robin by cell index (balances the load over
+  // the ranks), and shared with the others.
   const int ranks = parallel::world_size();
   std::vector<int> owners(cells_.size());
   for (std::size_t c = 0; c < owners.size(); ++c) {

@@ -130,8 +130,9 @@ def build(case):
             cell = system.cells.add(cf.meshes.icosphere(2.2, 2), position=(x, 6.1, 5.9))
             cell.add(cf.interactions.Skalak(shear_modulus=2e-3, area_dilation=1.0))
     elif case == "relaxing":
-        # Equilibrium without fluid (integrator.relax): three randomly perturbed capsules, each
-        # cell's forces computed by one rank and shared (forces and energies only).
+        # Three randomly perturbed capsules without fluid: the forces of system.compute_forces()
+        # (each cell's by one rank, forces and energies shared) and the equilibrium of
+        # integrator.relax (every rank relaxes every cell).
         system = cf.System(box_l=[24, 12, 12], time_step=1.0)
         lb = None
         rng = np.random.default_rng(11)
@@ -173,11 +174,15 @@ def main():
     system, lb = build(case)
     start = np.array([c.positions for c in system.cells]) if len(system.cells) else np.zeros(0)
     if case == "relaxing":
+        # system.compute_forces(): each cell's forces by one rank (round-robin), shared.
+        system.compute_forces()
+        forces = np.array([c.forces for c in system.cells])
+        force_energies = np.array([[v for v in c.energies().values()] for c in system.cells])
         converged = system.integrator.relax(max_steps=steps, force_tolerance=1e-12)
         if cf.mpi_rank() == 0:
             np.savez(out, cells=np.array([c.positions for c in system.cells]), cells_start=start,
                      energies=np.array([[v for v in c.energies().values()] for c in system.cells]),
-                     converged=converged)
+                     converged=converged, forces=forces, force_energies=force_energies)
         return
     system.integrator.run(steps, progress=False)
     density, velocity, mask = lb.density, lb.velocity, lb.boundary_mask

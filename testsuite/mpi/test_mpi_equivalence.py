@@ -157,21 +157,25 @@ def test_repulsion_between_cells_on_two_ranks_moves_them_as_on_one_rank(single_r
         return cells[0][:, 0].min() + 16.0 - cells[1][:, 0].max()  # through x = 0
 
     gap, start_gap = gap(reference["cells"]), gap(reference["cells_start"])
-    # The flows push them together; the repulsion (cutoff 1.5 > the gap of 1.2) wins.
+    # The flows push them together; the repulsion (cutoff 1.5 > the start gap, 1.2 or 1.0
+    # through the face) wins.
     assert gap > start_gap
     moved = np.abs(reference["cells"] - reference["cells_start"]).max()
     assert np.abs(reference["cells"] - parallel["cells"]).max() < 1e-12 * max(1.0, moved)
 
 
 @pytest.mark.parametrize("ranks", [2, 3])
-def test_relaxation_on_several_ranks_gives_the_single_rank_shapes(single_rank, tmp_path, ranks):
-    # compute_forces under MPI: each cell's forces by one rank, shared (forces and energies
-    # only; every rank moves every cell alike). The sums are the same as on one rank: equal to
-    # round-off of the positions.
+def test_forces_and_relaxation_on_several_ranks_equal_one_ranks(single_rank, tmp_path, ranks):
+    # system.compute_forces() under MPI: each cell's forces computed by one rank with the same
+    # code and sent exactly (the other ranks add zeros): bit for bit the single rank's. The
+    # relaxation then runs on every rank alike: equal to round-off of the positions.
     reference = single_rank("relaxing")
     out = tmp_path / "parallel.npz"
     run_scene("relaxing", ranks, out)
     parallel = np.load(out)
+    assert np.abs(reference["forces"]).max() > 0
+    np.testing.assert_array_equal(parallel["forces"], reference["forces"])
+    np.testing.assert_array_equal(parallel["force_energies"], reference["force_energies"])
     moved = np.abs(reference["cells"] - reference["cells_start"]).max()
     assert moved > 1e-2
     assert np.abs(reference["cells"] - parallel["cells"]).max() < 1e-12

@@ -108,3 +108,30 @@ def test_a_new_spread_replaces_the_last_one_and_keeps_the_user_field():
         bare.compute_forces()
         bare._core._spread_cell_forces()
         np.testing.assert_array_equal(bare.lb.force_density, user)
+
+
+def test_a_new_kernel_or_a_new_fluid_leaves_no_stale_spread():
+    # Changing the kernel keeps the coupling's memory of its last spread (which the next spread
+    # removes); a new fluid starts clean and its own force field is left alone.
+    system, lb, cell = fluid_with_cell("2-point")
+    cell.add_force(list(range(cell.node_count)), (1e-3, -2e-3, 5e-4))
+    system.compute_forces()
+    total = cell.forces.sum(axis=0)
+    system._core._spread_cell_forces()
+    for kernel in ("4-point", "3-point"):
+        system.ibm_kernel = kernel
+        system._core._spread_cell_forces()
+        # Each kernel conserves the force: the field holds one spread, not two.
+        np.testing.assert_allclose(lb.force_density.sum(axis=(0, 1, 2)), total, rtol=1e-12)
+    fresh = cf.LBFluid(kinematic_viscosity=1 / 6)
+    system.lb = fresh
+    rng = np.random.default_rng(9)
+    user = rng.normal(size=fresh.force_density.shape) * 1e-3
+    fresh.force_density = user
+    system._core._spread_cell_forces()
+    field = fresh.force_density
+    np.testing.assert_allclose(field.sum(axis=(0, 1, 2)), user.sum(axis=(0, 1, 2)) + total,
+                               rtol=1e-12)
+    far = np.ones(field.shape[:3], dtype=bool)
+    far[3:14, 3:14, 3:14] = False  # outside the cell's support: the user's values, exactly
+    np.testing.assert_array_equal(field[far], user[far])

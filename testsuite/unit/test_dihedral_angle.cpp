@@ -16,7 +16,7 @@ using cortexflow::interactions::dihedral_atan2;
 
 TEST(DihedralAngle, FastPathAgreesWithStdAtan2ToAFewUlp) {
   // The truncation error of the series is below 1e-16 relative; rounding in the half-angle
-  // steps and the Horner sum adds a few ulp: 1e-15 relative is 4.5 ulp.
+  // steps and the series' sum adds a few ulp: 1e-15 relative is 4.5 ulp.
   constexpr int samples = 200001;
   for (int i = 0; i < samples; ++i) {
     const double theta = -std::numbers::pi / 4 + (std::numbers::pi / 2) * i / (samples - 1);

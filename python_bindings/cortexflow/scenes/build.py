@@ -18,12 +18,15 @@ _INTERACTION_CLASSES = {
 def make_mesh(spec, base_dir):
     """The mesh a scene's [cells.mesh] table describes. Meshes are immutable, so equal tables
     (many cells of one kind; the run's report and its system) share one mesh, built once; a
-    mesh file is read again when it changed (its modification time is part of the key)."""
+    mesh file is read again when it changed (its inode, size and modification time are part
+    of the key)."""
     stamp = None
     if spec["type"] == "file":
         path = pathlib.Path(spec["path"])
         path = path if path.is_absolute() else pathlib.Path(base_dir) / path
-        stamp = path.stat().st_mtime_ns if path.exists() else None
+        if path.exists():
+            status = path.stat()
+            stamp = (status.st_ino, status.st_size, status.st_mtime_ns)
     return _cached_mesh(json.dumps(spec, sort_keys=True, default=str), str(base_dir), stamp)
 
 
