@@ -196,15 +196,14 @@ private:
       // Projections of c - a and d - a on the edge (those of c - b, d - b follow: minus l).
       const double tc = dot3(sub(at(c, xa), xa), unit);
       const double td = dot3(sub(at(d, xa), xa), unit);
-      edge[e] = {0.0, length, tc, td, unit[0], unit[1], unit[2]};
+      edge[e] = {length, tc, td, unit[0], unit[1], unit[2]};
     }
     // The angles in one vectorised loop (dihedral_geometry.hpp), then M_i.
     auto& angle = scratch_theta_;
     angle.resize(flaps.size());
     dihedral_atan2(sine.data(), cosine.data(), angle.data(), flaps.size());
     for (std::size_t e = 0; e < flaps.size(); ++e) {
-      edge[e][0] = angle[e];
-      const double contribution = 0.25 * edge[e][1] * angle[e];
+      const double contribution = 0.25 * edge[e][0] * angle[e];
       m[static_cast<std::size_t>(flaps[e][1])] += contribution;
       m[static_cast<std::size_t>(flaps[e][2])] += contribution;
     }
@@ -227,7 +226,8 @@ private:
         const auto& [c, a, b, d] = flaps[e];
         const auto& n1 = normal[static_cast<std::size_t>(sides[e][0])];
         const auto& n2 = normal[static_cast<std::size_t>(sides[e][1])];
-        const auto& [theta, length, tc, td, ex, ey, ez] = edge[e];
+        const auto& [length, tc, td, ex, ey, ez] = edge[e];
+        const double theta = angle[e];
         const double w =
             0.25 * (alpha[static_cast<std::size_t>(a)] + alpha[static_cast<std::size_t>(b)]);
         // -w d(l theta) = -w (theta dl + l dtheta) with the gradients of dihedral_geometry.hpp:
@@ -398,8 +398,9 @@ private:
   // forces are computed by one thread).
   mutable std::vector<double> scratch_m_, scratch_area_, scratch_alpha_, scratch_beta_;
   mutable std::vector<std::array<double, 4>> scratch_triangle_normal_;
-  /// Per edge: theta, length, (c - a).e, (d - a).e and the unit edge vector e.
-  mutable std::vector<std::array<double, 7>> scratch_edge_;
+  /// Per edge: length, (c - a).e, (d - a).e and the unit edge vector e (theta is in
+  /// scratch_theta_).
+  mutable std::vector<std::array<double, 6>> scratch_edge_;
   mutable std::vector<double> scratch_sine_, scratch_cosine_, scratch_theta_;
 };
 
