@@ -171,9 +171,28 @@ void bind_cells(py::module_& module) {
                                }
                                return out;
                              })
-      .def("energy", &Cell::energy, "Total energy of the last force computation.")
+      .def(
+          "energy",
+          [](const Cell& cell) {
+            double total = 0.0;
+            for (const auto& [name, value] : cell.current_energies()) {
+              total += value;
+            }
+            return total;
+          },
+          "Total energy of the interactions at the current positions (evaluated now).")
       .def(
           "energies",
+          [](const Cell& cell) {
+            py::dict out;
+            for (const auto& [name, value] : cell.current_energies()) {
+              out[py::str(name)] = value;
+            }
+            return out;
+          },
+          "Energy per interaction at the current positions (dict, evaluated now).")
+      .def(
+          "last_energies",
           [](const Cell& cell) {
             py::dict out;
             for (const auto& [name, value] : cell.energies()) {
@@ -181,7 +200,8 @@ void bind_cells(py::module_& module) {
             }
             return out;
           },
-          "Energy per interaction of the last force computation (dict).")
+          "Energy per interaction of the last force computation (dict; empty before the "
+          "first), as the forces of that computation (cell.forces).")
       .def(
           "membrane_tension",
           [](const Cell& cell) {

@@ -123,6 +123,14 @@ void bind_io(py::module_& module) {
            }),
            py::kw_only(), py::arg("path"), py::arg("author"), py::arg("scene"), py::arg("units"),
            py::arg("box"), py::arg("periodic"), py::arg("group"))
+      .def(py::init([](const std::string& path, const std::string& scene, std::int64_t after_step,
+                       const std::string& group) {
+             io::H5mdMetadata metadata;
+             metadata.scene = scene;
+             return std::make_unique<io::H5mdWriter>(path, metadata, after_step, group);
+           }),
+           py::kw_only(), py::arg("path"), py::arg("scene"), py::arg("after_step"),
+           py::arg("group"))
       .def("write_cells",
            [](io::H5mdWriter& w, const system::System& s) {
              w.write_cells(s.cells(), s.step(), s.time());

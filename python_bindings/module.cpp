@@ -6,6 +6,7 @@
 
 #include "io/hdf5_file.hpp"
 #include "parallel/communicator.hpp"
+#include "parallel/reductions.hpp"
 #include "system/build_info.hpp"
 #include "utils/errors.hpp"
 
@@ -40,6 +41,12 @@ PYBIND11_MODULE(_core, module) {
   module.def("mpi_size", []() {
     cortexflow::parallel::ensure_initialized();
     return cortexflow::parallel::world_size();
+  });
+  // The largest value over the ranks (e.g. whether a signal reached any, the slowest time per
+  // step): every rank gets the same answer, so all stop at the same step.
+  module.def("_mpi_max", [](double value) {
+    cortexflow::parallel::ensure_initialized();
+    return cortexflow::parallel::max_over_ranks(value);
   });
   module.def("set_num_threads", [](int threads) { omp_set_num_threads(threads); });
   module.def("get_num_threads", []() { return omp_get_max_threads(); });

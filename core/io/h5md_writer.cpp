@@ -32,6 +32,54 @@ H5mdWriter::H5mdWriter(const std::string& path, const H5mdMetadata& metadata,
   file_.set_attribute("/parameters/cortexflow", "units", metadata.units);
 }
 
+H5mdWriter::H5mdWriter(const std::string& path, const H5mdMetadata& metadata, std::int64_t step,
+                       std::string group)
+    : file_(path, Hdf5File::Mode::append), group_(std::move(group)) {
+  const std::string particles = "/particles/" + group_;
+  if (!file_.exists("/h5md") || !file_.exists(particles + "/box/edges")) {
+    throw IoError("H5MD file " + path + ": not a cortexflow H5MD trajectory (no /h5md or " +
+                  particles + "/box); cannot continue it");
+  }
+  truncate_after(particles, step);
+  truncate_after("/observables", step);
+  if (file_.exists(particles + "/position/step")) {
+    frames_ = static_cast<std::int64_t>(file_.read_int(particles + "/position/step").values.size());
+    // The node counts per cell come back from the fixed node-to-cell map.
+    for (const auto c : file_.read_int(particles + "/cell").values) {
+      const auto cell = static_cast<std::size_t>(c);
+      if (cell >= node_counts_.size()) {
+        node_counts_.resize(cell + 1, 0);
+      }
+      ++node_counts_[cell];
+    }
+  }
+  file_.set_attribute("/parameters/cortexflow", "scene", metadata.scene);
+}
+
+void H5mdWriter::truncate_after(const std::string& element, std::int64_t step) {
+  if (!file_.exists(element)) {
+    return;
+  }
+  if (file_.exists(element + "/step") && file_.exists(element + "/value")) {
+    const auto steps = file_.read_int(element + "/step").values;
+    std::uint64_t keep = 0;
+    while (keep < steps.size() && steps[keep] <= step) {
+      ++keep;
+    }
+    for (const char* part : {"/value", "/step", "/time"}) {
+      if (file_.exists(element + part)) {
+        file_.truncate(element + part, keep);
+      }
+    }
+    return;
+  }
+  for (const auto& member : file_.members(element)) {
+    if (file_.is_group(element + "/" + member)) {
+      truncate_after(element + "/" + member, step);
+    }
+  }
+}
+
 void H5mdWriter::append_element(const std::string& element, std::int64_t step, double time,
                                 const std::vector<double>& values,
                                 const std::vector<std::uint64_t>& shape) {

@@ -36,6 +36,12 @@ public:
   H5mdWriter(const std::string& path, const H5mdMetadata& metadata,
              const std::array<double, 3>& box, const std::array<bool, 3>& periodic,
              std::string group = "membranes");
+  /// Opens the H5MD file `path` written by an earlier part of the same run to continue it
+  /// after `step` (a restart from the checkpoint of that step): frames after `step` are
+  /// dropped (the restart writes them again), later frames are appended. The scene of the
+  /// parameters group becomes metadata.scene. IoError if the file is not such an H5MD file.
+  H5mdWriter(const std::string& path, const H5mdMetadata& metadata, std::int64_t step,
+             std::string group = "membranes");
 
   /// One frame of the nodes of `cells` (positions, velocities, forces); the first call also
   /// writes the node-to-cell map and the connectivity. IoError if the cells or their node
@@ -51,6 +57,8 @@ public:
   [[nodiscard]] const std::string& path() const { return file_.path(); }
 
 private:
+  /// Drops the frames after `step` of the time series under `element` (and its children).
+  void truncate_after(const std::string& element, std::int64_t step);
   void append_element(const std::string& element, std::int64_t step, double time,
                       const std::vector<double>& values, const std::vector<std::uint64_t>& shape);
 

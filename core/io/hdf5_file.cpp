@@ -132,6 +132,17 @@ bool Hdf5File::exists(const std::string& object) const {
   return true;
 }
 
+bool Hdf5File::is_group(const std::string& object) const {
+  if (!exists(object)) {
+    return false;
+  }
+  H5O_info_t info;
+  if (H5Oget_info_by_name2(file_, object.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
+    return false;
+  }
+  return info.type == H5O_TYPE_GROUP;
+}
+
 void Hdf5File::require_group(const std::string& group) {
   std::size_t position = 0;
   while (position != std::string::npos) {
@@ -279,6 +290,26 @@ void Hdf5File::append(const std::string& dataset, const std::vector<std::uint64_
 void Hdf5File::append(const std::string& dataset, const std::vector<std::uint64_t>& frame_shape,
                       const std::int64_t* values) {
   append_frame(dataset, frame_shape, values);
+}
+
+void Hdf5File::truncate(const std::string& dataset, std::uint64_t frames) {
+  if (!exists(dataset)) {
+    fail("missing dataset", dataset);
+  }
+  Handle set(H5Dopen2(file_, dataset.c_str(), H5P_DEFAULT), H5Dclose);
+  Handle space(H5Dget_space(set.get()), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 1) {
+    fail("is not a time series", dataset);
+  }
+  std::vector<hsize_t> extent(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), extent.data(), nullptr);
+  if (frames < extent[0]) {
+    extent[0] = frames;
+    if (H5Dset_extent(set.get(), extent.data()) < 0) {
+      fail("cannot shorten the time series", dataset);
+    }
+  }
 }
 
 template <class T> Array<T> Hdf5File::read_dataset(const std::string& dataset) const {

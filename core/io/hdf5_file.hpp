@@ -37,6 +37,8 @@ public:
   [[nodiscard]] const std::string& path() const { return path_; }
   /// Whether the group or dataset at `object` (absolute path) exists.
   [[nodiscard]] bool exists(const std::string& object) const;
+  /// Whether `object` exists and is a group.
+  [[nodiscard]] bool is_group(const std::string& object) const;
   /// Creates the group and its parents if missing.
   void require_group(const std::string& group);
   /// Names of the members of a group, sorted.
@@ -53,6 +55,9 @@ public:
               const double* values);
   void append(const std::string& dataset, const std::vector<std::uint64_t>& frame_shape,
               const std::int64_t* values);
+
+  /// Keeps the first `frames` frames of a growing dataset (append()) and drops the rest.
+  void truncate(const std::string& dataset, std::uint64_t frames);
 
   [[nodiscard]] Array<double> read_double(const std::string& dataset) const;
   [[nodiscard]] Array<std::int64_t> read_int(const std::string& dataset) const;

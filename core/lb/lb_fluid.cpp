@@ -11,8 +11,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <limits>
 #include <sstream>
+#include <string>
 
 namespace cortexflow::lb {
 
@@ -84,6 +87,42 @@ std::vector<std::uint8_t> LBFluid::boundary_mask() const {
   return parallel::gather_blocks(solid_, decomposition_, 1);
 }
 
+namespace {
+
+/// Bytes of memory this process may still allocate: MemAvailable of /proc/meminfo shared by
+/// the ranks on this machine (Open MPI's OMPI_COMM_WORLD_LOCAL_SIZE); 0 when unknown.
+double available_memory_per_rank() {
+  std::ifstream meminfo("/proc/meminfo");
+  std::string key;
+  double kibibytes = 0.0;
+  std::string unit;
+  while (meminfo >> key >> kibibytes >> unit) {
+    if (key == "MemAvailable:") {
+      double ranks_here = 1.0;
+      if (const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE")) {
+        ranks_here = std::max(1.0, std::atof(local));
+      }
+      return kibibytes * 1024.0 / ranks_here;
+    }
+  }
+  return 0.0;
+}
+
+std::string format_bytes(double bytes) {
+  static constexpr std::array<const char*, 6> units = {"B", "KiB", "MiB", "GiB", "TiB", "PiB"};
+  std::size_t unit = 0;
+  while (bytes >= 1024.0 && unit + 1 < units.size()) {
+    bytes /= 1024.0;
+    ++unit;
+  }
+  std::ostringstream out;
+  out.precision(3);
+  out << bytes << " " << units[unit];
+  return out.str();
+}
+
+} // namespace
+
 void LBFluid::attach(const geometry::Box& box, double time_step, std::uint64_t system_seed) {
   seed_ = units_.parameters().seed.value_or(system_seed);
   require_positive("System", "time_step", time_step);
@@ -109,6 +148,33 @@ void LBFluid::attach(const geometry::Box& box, double time_step, std::uint64_t s
   // a ParameterError on all of them.
   auto decomposition =
       parallel::decompose(nodes, box.periodic(), parallel::world_size(), parallel::world_rank());
+  {
+    // Refuse a lattice this machine cannot hold before allocating it (a std::bad_alloc, or
+    // the kernel's out-of-memory killer, would lose the session): two population arrays, the
+    // force field and the boundary data per node of this rank's block with its halo.
+    const int bytes_per_value = units_.single_precision() ? 4 : 8;
+    double block_nodes = 1.0;
+    double lattice_nodes = 1.0;
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      block_nodes *= decomposition.extent[axis] + 2.0;
+      lattice_nodes *= nodes[axis];
+    }
+    const double per_node = (2.0 * d3q19::q + 3.0) * bytes_per_value + 2.0;
+    const double needed = block_nodes * per_node;
+    const double available = available_memory_per_rank();
+    if (available > 0.0 && needed > available) {
+      std::ostringstream message;
+      message << "LBFluid: the lattice " << nodes[0] << " x " << nodes[1] << " x " << nodes[2]
+              << " (" << lattice_nodes << " nodes, " << units_.parameters().precision
+              << " precision) needs about " << format_bytes(needed)
+              << (parallel::world_size() > 1 ? " on this rank" : "") << ", but only "
+              << format_bytes(available)
+              << " of memory is available; coarsen agrid (the memory falls as agrid^-3), shrink "
+                 "the box, use precision = \"single\", or spread the lattice over more "
+                 "machines (mpiexec)";
+      throw ParameterError(message.str());
+    }
+  }
   box_ = box;
   steps_per_lb_step_ = static_cast<int>(rounded);
   decomposition_ = decomposition;
@@ -764,6 +830,17 @@ void LBFluid::check_state(std::int64_t step) {
       message << "peak velocity " << std::sqrt(max_speed_sq) * to_physical << " (lattice "
               << std::sqrt(max_speed_sq) << ", Mach " << mach << " >= " << mach_limit << ") at "
               << location(peak_node);
+    }
+    if (units_.thermal()) {
+      // With fluctuations the thermal speed sqrt(kT / (rho a^3)) per node is part of the
+      // velocity (physics-reference: fluctuating LB); it alone may exceed what LB can carry.
+      const double thermal_speed =
+          std::sqrt(units_.parameters().kT / (units_.parameters().density * units_.node_volume()));
+      message << "; the thermal fluctuations at kT = " << units_.parameters().kT
+              << " give each node a thermal speed sqrt(kT / (rho agrid^3)) = " << thermal_speed
+              << " (lattice " << thermal_speed * units_.velocity_to_lattice() << ", Mach "
+              << std::sqrt(3.0) * thermal_speed * units_.velocity_to_lattice()
+              << "): lower kT, or raise the density or agrid, if that is what drives it";
     }
     message << "; lower the driving force or the velocity (Mach number u/c_s well below 0.1), "
                "or raise the lattice viscosity (kinematic_viscosity * tau / agrid^2 = "

@@ -129,6 +129,15 @@ std::pair<int, double> Cell::sharpest_fold() const {
   return {worst, std::acos(std::clamp(smallest_cos, -1.0, 1.0))};
 }
 
+std::vector<std::pair<std::string, double>> Cell::current_energies() const {
+  std::vector<std::pair<std::string, double>> result;
+  result.reserve(interactions_.size());
+  for (std::size_t k = 0; k < interactions_.size(); ++k) {
+    result.emplace_back(names_[k], interactions_[k]->energy(*mesh_, positions_));
+  }
+  return result;
+}
+
 double Cell::energy() const {
   double total = 0.0;
   for (const auto& [name, value] : energies_) {

@@ -55,6 +55,9 @@ public:
     return energies_;
   }
   [[nodiscard]] double energy() const;
+  /// Energies at the current positions, one per interaction (the names of energies()):
+  /// evaluated now, not taken from the last force computation.
+  [[nodiscard]] std::vector<std::pair<std::string, double>> current_energies() const;
   /// Which part of the dynamic state: all of it, the positions alone (what the neighbours'
   /// repulsion needs) or the forces with the energies (what a force evaluation produces).
   enum class StatePart { all, positions, forces };

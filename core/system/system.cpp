@@ -167,18 +167,25 @@ void System::compute_owned_forces(const std::vector<int>& owners) {
     first_failure = parallel::min_over_ranks(first_failure);
   }
   if (first_failure < count) {
+    // The message names the cell and the step: an interaction only knows its nodes.
     const auto& failure = failures[static_cast<std::size_t>(first_failure)];
     std::string message;
+    bool parameter_error = false;
     if (failure) {
       try {
         std::rethrow_exception(failure);
+      } catch (const ParameterError& error) {
+        message = error.what();
+        parameter_error = true;
       } catch (const std::exception& error) {
         message = error.what();
       }
+      message = "cell " + std::to_string(first_failure) + " at step " + std::to_string(step_) +
+                ": " + message;
     }
     parallel::broadcast_from(message, owners[static_cast<std::size_t>(first_failure)]);
-    if (failure) {
-      std::rethrow_exception(failure);
+    if (parameter_error) {
+      throw ParameterError(message);
     }
     throw SimulationError(message);
   }
@@ -482,21 +489,29 @@ void System::integrate(std::int64_t steps) {
       owners_[c] = owner_of(*cells_[c]);
     }
   }
+  std::size_t running = 0; // the effect being applied
   try {
     for (std::int64_t n = 0; n < steps; ++n) {
-      for (std::size_t e = 0; e < pipeline_.size(); ++e) {
-        const auto& effect = pipeline_[e];
+      for (running = 0; running < pipeline_.size(); ++running) {
+        const auto& effect = pipeline_[running];
         if (step_ % effect.period != effect.phase) {
           continue;
         }
         const auto start = AccumulatingTimer::Clock::now();
         effect.apply(step_);
-        pipeline_timers_[e]->add(AccumulatingTimer::Clock::now() - start);
+        pipeline_timers_[running]->add(AccumulatingTimer::Clock::now() - start);
       }
       ++step_;
       ++steps_since_reset_;
     }
   } catch (const SimulationError&) {
+    // The checks run after the step's last update: the step is complete, and the counter
+    // says so (the fluid holds it already). A failure earlier in the step leaves the counter
+    // at the step being made; lb_steps tells how far the fluid got.
+    if (running < pipeline_.size() && pipeline_[running].name.ends_with("_check")) {
+      ++step_;
+      ++steps_since_reset_;
+    }
     if (routed) {
       share_cell_state(owners_, all_cells());
     }

@@ -45,6 +45,9 @@ class CellList:
                                  f"against {mesh.vertex_count}, {mesh.triangle_count}, or other triangles); "
                                  "allowed: a mesh with the same triangles")
             reference_vertices = reference.vertices
+        from .preflight import check_new_cell
+
+        check_new_cell(self._system, vertices + position, np.asarray(mesh.period, dtype=float))
         return self._system._core._add_cell(mesh, vertices + position, reference_vertices)
 
     def __len__(self):

@@ -37,22 +37,40 @@ class H5MDWriter:
     ``observables``: a dict name -> callable(system) returning a number or array, written
     every frame under ``/observables/<name>``; by default per-cell volume, area, centroid and
     Taylor deformation. ``scene`` (TOML text) and ``units`` (a ``cf.units.Units`` or dict) go to
-    ``/parameters/cortexflow``. The file is created at the first frame (replacing one there)."""
+    ``/parameters/cortexflow``. The file is created at the first frame.
+
+    An existing file is never replaced silently: ``H5MDWriter(path)`` refuses one
+    (FileExistsError) unless ``overwrite=True``, or ``append_after_step=N``, which continues
+    the trajectory of an earlier part of the same run (a restart from step N): its frames
+    after step N are dropped and the new frames appended."""
 
     name = "h5md_writer"
 
     def __init__(self, path, observables=None, scene="", units=None, author="cortexflow user",
-                 group="membranes"):
+                 group="membranes", overwrite=False, append_after_step=None):
         self.path = pathlib.Path(path)
+        if overwrite and append_after_step is not None:
+            raise ValueError("H5MDWriter: overwrite=True and append_after_step are exclusive; allowed: one of them")
+        if append_after_step is not None and not self.path.is_file():
+            raise FileNotFoundError(f"H5MDWriter: append_after_step = {append_after_step!r} needs the trajectory "
+                                    f"of the earlier part, but {str(self.path)!r} does not exist")
+        if self.path.exists() and not overwrite and append_after_step is None:
+            raise FileExistsError(f"H5MDWriter: {str(self.path)!r} exists; allowed: a new file, overwrite=True to "
+                                  "replace it, or append_after_step=<step> to continue it after a restart")
         self.observables = observables
         self.scene = scene
         self.units = units
         self.author = author
         self.group = group
+        self.append_after_step = append_after_step
         self._writer = None
 
     def _open(self, system):
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        if self.append_after_step is not None:
+            self._writer = _core.H5mdWriter(path=str(self.path), scene=self.scene,
+                                            after_step=int(self.append_after_step), group=self.group)
+            return
         units = self.units.table() if hasattr(self.units, "table") else (self.units or {})
         self._writer = _core.H5mdWriter(path=str(self.path), author=self.author, scene=self.scene,
                                         units=json.dumps(units), box=list(system.box_l),
@@ -130,16 +148,50 @@ def read_h5md(path, group="membranes"):
 class VTKWriter:
     """Writes VTK XML files for ParaView into ``folder``: the membranes as PolyData and the
     fluid as ImageData, each with a ``.pvd`` series. ``fluid=False`` or ``membranes=False``
-    leave one out; ``curvature=True`` adds the mean curvature of the thin-shell fit."""
+    leave one out; ``curvature=True`` adds the mean curvature of the thin-shell fit.
+    ``append_after_step=N`` continues the series of an earlier part of the same run (a restart
+    from step N): the entries and files after step N are dropped, new ones appended."""
 
     name = "vtk_writer"
 
-    def __init__(self, folder, fluid=True, membranes=True, curvature=True):
+    def __init__(self, folder, fluid=True, membranes=True, curvature=True, append_after_step=None):
         self.folder = pathlib.Path(folder)
         self.fluid = fluid
         self.membranes = membranes
         self.curvature = curvature
         self._series = {"membranes": [], "fluid": []}
+        if append_after_step is not None:
+            for series in self._series:
+                self._series[series] = self._resume(series, int(append_after_step))
+
+    def _resume(self, series, after_step):
+        """The entries (time, file) of an existing .pvd series up to ``after_step``; the files of
+        later steps are removed (the restart writes them again)."""
+        import xml.etree.ElementTree as ElementTree
+
+        from . import mpi_rank
+
+        pvd = self.folder / f"{series}.pvd"
+        if not pvd.exists():
+            return []
+        try:
+            root = ElementTree.parse(pvd).getroot()
+        except ElementTree.ParseError as error:
+            raise OSError(f"VTKWriter: {pvd} is not a readable .pvd series ({error}); cannot continue it") from None
+        entries = []
+        for item in root.iter("DataSet"):
+            name = item.get("file", "")
+            try:
+                step = int(pathlib.Path(name).stem.rsplit("_", 1)[1])
+                time = float(item.get("timestep"))
+            except (IndexError, TypeError, ValueError):
+                raise OSError(f"VTKWriter: {pvd} has an entry {name!r} that this writer did not write; "
+                              "cannot continue it") from None
+            if step <= after_step:
+                entries.append((time, name))
+            elif mpi_rank() == 0:
+                (self.folder / name).unlink(missing_ok=True)
+        return entries
 
     def __call__(self, system):
         from . import mpi_rank

@@ -5,11 +5,86 @@ Parameters are in simulation units: ``agrid`` (lattice spacing), ``tau`` (LB tim
 Lambda, default 3/16) and ``ext_force_density`` (a uniform body force per volume).
 """
 
+import math
+import warnings
+
 import numpy as np
 
 from . import _core
 
 __all__ = ["LBFluid"]
+
+# Where LB stops meaning what the user asked for (doc/reliability.md). Relaxation time
+# tau_lb = 3 nu_lb + 1/2 (physics-reference.md, LB section):
+RELAXATION_TIME_CLOSE_TO_HALF = 0.51  # below: BGK diverges, TRT/MRT only at small Mach numbers
+RELAXATION_TIME_LARGE = 3.5  # above: viscous diffusion per step exceeds a lattice spacing
+RELAXATION_TIME_LIMIT = 1000.0  # above: the collision relaxes less than 1e-3 per step
+# Thermal fluctuations: each node's velocity fluctuates by sqrt(kT / (rho a^3)); its Mach number
+THERMAL_MACH_WARNING = 0.1  # compressibility errors of the noise itself
+THERMAL_MACH_LIMIT = 0.3  # the fluid is driven to Mach 1 by the noise alone within a few steps
+# Single precision: a population near w_i rho is resolved to float's epsilon (1.19e-7)
+# relative; a body force adds about 3 w_i c_i.F tau^2 / agrid per step (Guo forcing).
+FLOAT_EPSILON = float(np.finfo(np.float32).eps)
+FORCE_ULPS_LIMIT = 2.0  # below: the increment rounds away, the flow never develops
+FORCE_ULPS_WARNING = 100.0  # below: each step's increment is rounded by more than 0.5 %
+
+
+def judge_parameters(params):
+    """Warnings (list of strings) for LB parameters that work but lose accuracy, and a
+    ValueError for those that cannot mean what the user wants; the same rules for scripts and
+    scenes (a scene's [fluid] becomes an LBFluid). ``params``: ``LBFluid.get_params()``."""
+    agrid, tau, density = params["agrid"], params["tau"], params["density"]
+    lattice_viscosity = params["kinematic_viscosity"] * tau / (agrid * agrid)
+    relaxation = 3.0 * lattice_viscosity + 0.5
+    found = []
+    if relaxation > RELAXATION_TIME_LIMIT:
+        raise ValueError(f"LBFluid: kinematic_viscosity = {params['kinematic_viscosity']:.6g} gives the LB relaxation "
+                         f"time 3 nu tau / agrid^2 + 1/2 = {relaxation:.6g} > {RELAXATION_TIME_LIMIT:g}: the collision "
+                         f"relaxes the stress by less than 1e-3 per step and the fluid answers only after ~{relaxation:.3g} "
+                         "steps; allowed: a relaxation time <= 1000 - lower tau (the LB time step) or refine agrid")
+    if relaxation < RELAXATION_TIME_CLOSE_TO_HALF:
+        found.append(f"LBFluid: the relaxation time {relaxation:.6g} (kinematic_viscosity * tau / agrid^2 = "
+                     f"{lattice_viscosity:.3g}) is close to 1/2: BGK is unstable there, TRT and MRT hold only at small "
+                     "Mach numbers; raise the viscosity or tau / agrid^2, or check the stability")
+    elif relaxation > RELAXATION_TIME_LARGE:
+        found.append(f"LBFluid: the relaxation time {relaxation:.6g} is large (> {RELAXATION_TIME_LARGE:g}): momentum "
+                     "diffuses more than a lattice spacing per step, so transients are not resolved (steady Stokes "
+                     "flows with TRT stay right); lower tau (the LB time step) or refine agrid for time-dependent flows")
+    if params["kT"] > 0:
+        thermal_mach = math.sqrt(3.0 * params["kT"] / (density * agrid ** 3)) * tau / agrid
+        text = (f"LBFluid: kT = {params['kT']:.6g} gives each node a thermal velocity sqrt(kT / (rho agrid^3)) of "
+                f"Mach {thermal_mach:.3g}")
+        if thermal_mach > THERMAL_MACH_LIMIT:
+            raise ValueError(f"{text} > {THERMAL_MACH_LIMIT:g}: the noise alone drives the fluid beyond what LB can "
+                             "carry; allowed: kT with a thermal Mach number <= 0.3 - lower kT, or raise the density "
+                             "or agrid")
+        if thermal_mach > THERMAL_MACH_WARNING:
+            found.append(f"{text} > {THERMAL_MACH_WARNING:g}: compressibility errors of the fluctuations; lower kT "
+                         "or raise the density or agrid")
+    if params["precision"] == "single":
+        force = float(np.linalg.norm(params["ext_force_density"])) * tau * tau / agrid
+        if force > 0:
+            ulps = 3.0 * force / density / FLOAT_EPSILON
+            text = (f"LBFluid: in single precision the body force ext_force_density = {params['ext_force_density']} "
+                    f"adds {3.0 * force / density:.3g} of a population per step (3 f tau^2 / (agrid rho)), "
+                    f"{ulps:.3g} times float's resolution {FLOAT_EPSILON:.3g}")
+            if ulps < FORCE_ULPS_LIMIT:
+                raise ValueError(f"{text}: it rounds away and the flow never develops; allowed: a force of at least "
+                                 f"{FORCE_ULPS_LIMIT:g} resolution steps - use precision = \"double\" or a larger force")
+            if ulps < FORCE_ULPS_WARNING:
+                found.append(f"{text}: each step's increment is rounded by more than 0.5 %; use precision = \"double\"")
+    return found
+
+
+def warn_once(message):
+    """A RuntimeWarning shown once per message (on rank 0 only under MPI)."""
+    if message in _WARNED or _core.mpi_rank() != 0:
+        return
+    _WARNED.add(message)
+    warnings.warn(message, RuntimeWarning, stacklevel=3)
+
+
+_WARNED = set()
 
 
 class LBFluid(_core.LBFluid):
@@ -18,7 +93,58 @@ class LBFluid(_core.LBFluid):
     ``lb.velocity`` and ``lb.density`` are NumPy arrays of shape (nx, ny, nz, 3) and
     (nx, ny, nz). Assigning ``lb.velocity`` accepts anything that broadcasts to (nx, ny, nz, 3),
     e.g. ``lb.velocity = (0.01, 0, 0)``.
+
+    Parameters that cannot mean what the user wants are refused, those that lose accuracy are
+    warned about once (``judge_parameters``; doc/reliability.md).
     """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        for message in judge_parameters(self.get_params()):
+            warn_once(message)
+
+    @property
+    def ext_force_density(self):
+        return _core.LBFluid.ext_force_density.fget(self)
+
+    @ext_force_density.setter
+    def ext_force_density(self, value):
+        previous = _core.LBFluid.ext_force_density.fget(self)
+        _core.LBFluid.ext_force_density.fset(self, value)
+        try:
+            messages = judge_parameters(self.get_params())
+        except ValueError:
+            _core.LBFluid.ext_force_density.fset(self, previous)
+            raise
+        for message in messages:
+            warn_once(message)
+
+    @property
+    def peak_mach(self):
+        """The largest Mach number of the fluid so far: the stability checks' peak (every 100
+        steps) and the current state, read now (a collective call under MPI)."""
+        checked = _core.LBFluid.peak_mach.fget(self)
+        if not self.attached:
+            return checked
+        speed = float(np.max(np.linalg.norm(self.velocity, axis=-1), initial=0.0))
+        return max(checked, speed * self.tau / self.agrid * math.sqrt(3.0))
+
+    def add_boundary(self, shape, velocity=(0.0, 0.0, 0.0)):
+        """Marks the nodes inside ``shape`` solid (a moving wall with ``velocity``). Added after
+        the fluid has run, the fluid in the new solid nodes is removed: a warning says how much
+        mass and momentum went."""
+        ran = self.attached and self.lb_steps > 0
+        if ran:
+            mass, momentum = float(self.total_mass()), np.asarray(self.total_momentum(), dtype=float)
+        _core.LBFluid.add_boundary(self, shape, velocity=velocity)
+        if ran:
+            lost_mass = mass - float(self.total_mass())
+            lost_momentum = momentum - np.asarray(self.total_momentum(), dtype=float)
+            if lost_mass != 0.0 or np.any(lost_momentum != 0.0):
+                warn_once(f"LBFluid: add_boundary after {self.lb_steps} LB steps removed the fluid of the new solid "
+                          f"nodes: mass {lost_mass:.6g} ({100.0 * lost_mass / mass:.3g} % of the fluid) and momentum "
+                          f"{np.array2string(lost_momentum, precision=4)}; add boundaries before the first run to "
+                          "start from a consistent state")
 
     @property
     def velocity(self):

@@ -46,17 +46,25 @@ class ObserverList:
             return None
         return min(every - step % every if step % every else every for _, every, _ in self._entries)
 
-    def notify(self, force=False):
+    def notify(self, force=False, exclude=(), errors=None):
         """Calls the observers due at the current step (every one with ``force``, e.g. at the
-        end of a run that stopped early), at most once per step each."""
+        end of a run that stopped early), at most once per step each, except those in
+        ``exclude``. ``errors``: a list that collects (name, exception) of observers that fail
+        instead of raising (the record of a failed run is written as far as it can be)."""
         step = self._system.step
         for entry in self._entries:
             observer, every, last = entry
-            if last == step or not (force or step % every == 0):
+            if last == step or not (force or step % every == 0) or any(observer is e for e in exclude):
                 continue
             name = getattr(observer, "name", type(observer).__name__)
             start = time.perf_counter()
-            observer(self._system)
+            if errors is None:
+                observer(self._system)
+            else:
+                try:
+                    observer(self._system)
+                except Exception as error:  # noqa: BLE001 - collected for the failure report
+                    errors.append((name, error))
             self._seconds[name] = self._seconds.get(name, 0.0) + time.perf_counter() - start
             self._calls[name] = self._calls.get(name, 0) + 1
             entry[2] = step

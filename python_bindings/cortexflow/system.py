@@ -9,6 +9,7 @@ effect since ``system.reset_timings()``.
 import math
 import numbers
 import sys
+import time
 import warnings
 
 import numpy as np
@@ -34,13 +35,33 @@ def _stop_event(step, message, files):
     return StopEvent(step, message, files)
 
 
+class _ProgressLog:
+    """A progress line (step, rate, ETA) every ``every`` seconds on stdout, for log files."""
+
+    def __init__(self, steps, every):
+        self.steps, self.every = steps, float(every)
+        self.start = self.last = time.perf_counter()
+
+    def update(self, step, done):
+        now = time.perf_counter()
+        if now - self.last < self.every and done < self.steps:
+            return
+        self.last = now
+        rate = done / max(now - self.start, 1e-12)
+        eta = (self.steps - done) / rate if rate > 0 else math.inf
+        print(f"cortexflow: step {step} ({done}/{self.steps}, {100.0 * done / max(self.steps, 1):.0f} %), "
+              f"{rate:.4g} steps/s, ETA {eta:.0f} s", flush=True)
+
+
 class Integrator:
     """Advances a System through its effect pipeline."""
 
     def __init__(self, system):
         self._system = system
+        self._checked_cells = 0  # the cell count of the last check_start (preflight.py)
 
-    def run(self, steps, progress=None, stop=None, check_every=100, write_on_failure=None):
+    def run(self, steps, progress=None, stop=None, check_every=100, write_on_failure=None, log_every=None,
+            interrupt=None):
         """Runs ``steps`` time steps.
 
         ``progress``: None shows a tqdm bar when stderr is a terminal, True always, False never.
@@ -50,8 +71,14 @@ class Integrator:
         ``cf.stops.StopEvent`` (step, message, files); otherwise ``run`` returns None.
         ``write_on_failure``: a path prefix; if the run fails (RuntimeError) the cells' state at
         the failure is written there first (``cf.stops.write_cells``) and named in the message.
+        ``log_every``: seconds between two progress lines (step, rate, ETA) on stdout, for logs
+        (a batch job, ``> log``), where a tqdm bar would only print at the end; None: none.
+        ``interrupt``: a callable() returning a message to stop now (e.g. a signal arrived), or
+        None; it is asked between chunks of at most about a second, whatever ``check_every``,
+        and a run it stops returns a ``cf.stops.StopEvent`` like a stop condition's.
         Raises ValueError for bad arguments and RuntimeError when the simulation becomes
-        unstable (the fluid state is left as it was at the failing check).
+        unstable (the fluid state is left as it was at the failing check; ``system.step``
+        counts the steps completed, ``system.lb.lb_steps`` those of the fluid).
         """
         if isinstance(steps, bool) or not isinstance(steps, numbers.Integral) or steps < 0:
             raise ValueError(f"integrator.run: steps = {steps!r} is not allowed; allowed: an integer >= 0")
@@ -60,7 +87,16 @@ class Integrator:
         if stop is not None and not callable(stop):
             raise ValueError(f"integrator.run: stop = {stop!r} is not allowed; allowed: a callable(system) "
                              "(cf.stops) or None")
+        if log_every is not None and not (isinstance(log_every, numbers.Real) and log_every > 0):
+            raise ValueError(f"integrator.run: log_every = {log_every!r} is not allowed; allowed: seconds > 0 or None")
+        if interrupt is not None and not callable(interrupt):
+            raise ValueError(f"integrator.run: interrupt = {interrupt!r} is not allowed; allowed: a callable() or None")
         steps = int(steps)
+        if len(self._system.cells) != self._checked_cells:
+            from .preflight import check_start
+
+            check_start(self._system)  # overlaps and shrinking cells, once per set of cells
+            self._checked_cells = len(self._system.cells)
         if progress is None:
             progress = sys.stderr.isatty()
         progress = progress and _core.mpi_rank() == 0
@@ -69,6 +105,11 @@ class Integrator:
         chunk = steps if stop is None else min(steps, int(check_every))
         if progress:
             chunk = max(1, min(chunk, steps // 100))
+        # Interrupts and log lines need control back in Python every second or so: the chunk
+        # then follows the measured time per step.
+        timed_chunks = interrupt is not None or log_every is not None
+        seconds_per_step = None
+        log = _ProgressLog(steps, log_every) if log_every is not None and _core.mpi_rank() == 0 else None
         observers.notify()
         bar = None
         if progress:
@@ -77,11 +118,17 @@ class Integrator:
             bar = tqdm(total=steps, unit="step", desc="cortexflow", dynamic_ncols=True)
         try:
             done = 0
+            since_check = 0
             while done < steps:
                 n = min(max(chunk, 1), steps - done)
+                if stop is not None:
+                    n = min(n, int(check_every) - since_check)
+                if timed_chunks:
+                    n = min(n, 1 if seconds_per_step is None else max(1, int(0.5 / max(seconds_per_step, 1e-9))))
                 due = observers.steps_to_next(self._system.step)
                 if due is not None:
                     n = min(n, due)
+                started = time.perf_counter()
                 try:
                     core.integrate(n)
                 except RuntimeError as error:
@@ -93,11 +140,24 @@ class Integrator:
                     raise RuntimeError(f"{error} (state written to {', '.join(files)})") from error
                 finally:
                     self._emit_warnings()
+                seconds_per_step = (time.perf_counter() - started) / n
+                if timed_chunks and _core.mpi_size() > 1:
+                    # Every rank takes chunks of the same length (the collective calls match).
+                    seconds_per_step = _core._mpi_max(seconds_per_step)
                 done += n
+                since_check += n
                 observers.notify()
                 if bar is not None:
                     bar.update(n)
-                if stop is not None:
+                if log is not None:
+                    log.update(self._system.step, done)
+                if interrupt is not None:
+                    message = interrupt()
+                    if message:
+                        observers.notify(force=True)
+                        return _stop_event(self._system.step, message, [])
+                if stop is not None and (since_check >= int(check_every) or done >= steps):
+                    since_check = 0
                     message = stop(self._system)
                     if message:
                         files = []
@@ -183,12 +243,12 @@ class System:
 
     def __init__(self, box_l, time_step, periodic=(True, True, True), seed=0):
         box_l = _three_floats(box_l, "box_l")
-        try:
-            periodic = tuple(bool(p) for p in periodic)
-        except TypeError:
-            raise ValueError(f"System: periodic = {periodic!r} is not allowed; allowed: three booleans") from None
-        if len(periodic) != 3:
-            raise ValueError(f"System: periodic = {periodic!r} is not allowed; allowed: three booleans")
+        # Three booleans, not anything truthy: periodic='no' must not become (True, True).
+        if (isinstance(periodic, (str, bytes)) or not hasattr(periodic, "__len__") or len(periodic) != 3
+                or not all(isinstance(p, (bool, np.bool_)) for p in periodic)):
+            raise ValueError(f"System: periodic = {periodic!r} is not allowed; allowed: three booleans, e.g. "
+                             "(True, False, True)")
+        periodic = tuple(bool(p) for p in periodic)
         if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed < 2**64:
             raise ValueError(f"System: seed = {seed!r} is not allowed; allowed: an integer 0 <= seed < 2**64")
         if not isinstance(time_step, numbers.Real):
@@ -290,6 +350,14 @@ class System:
         if value is not None and not isinstance(value, _core.interactions.SoftRepulsion):
             raise ValueError(f"System: repulsion = {value!r} is not allowed; allowed: None or a "
                              "cortexflow.interactions.SoftRepulsion")
+        if value is not None:
+            box = self.box_l
+            periodic = [length for length, p in zip(box, self.periodic) if p]
+            if periodic and value.cutoff > 0.5 * min(periodic):
+                # The minimum image of a pair is unique only within half the box.
+                raise ValueError(f"System: repulsion cutoff = {value.cutoff:.6g} is not allowed; allowed: at most "
+                                 f"half the shortest periodic box length, {0.5 * min(periodic):.6g} (beyond it a node "
+                                 "meets two images of another)")
         self._core.repulsion = value
 
     def repulsion_energy(self):

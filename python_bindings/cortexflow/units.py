@@ -2,7 +2,7 @@
 
 Simulation units are lattice units by default (lattice spacing 1, LB time step 1, fluid
 density 1). ``Units(length=, time=, mass=)`` gives the SI size of one simulation unit of
-length (m), time (s) and mass (kg); ``Units.from_lattice(dx=, density=, viscosity=, tau= or
+length (m), time (s) and mass (kg); ``Units.from_lattice(dx=, density=, viscosity=, relaxation_time= or
 dt=)`` derives them from the LB parameters (mass unit = density dx^3; with tau, dt = (tau -
 1/2) dx^2 / (3 nu), the LB relation nu = c_s^2 (tau - 1/2) dx^2 / dt).
 
@@ -145,21 +145,33 @@ class Units:
         self.length, self.time, self.mass = values["length"], values["time"], values["mass"]
 
     @classmethod
-    def from_lattice(cls, dx, density, viscosity=None, tau=None, dt=None):
+    def from_lattice(cls, dx, density, viscosity=None, relaxation_time=None, dt=None, tau=None):
         """Units of an LB run with spacing ``dx``, fluid ``density`` and either ``dt`` or
-        (``tau`` and ``viscosity``, dynamic "mPa s" or kinematic "m^2/s")."""
+        (``relaxation_time`` and ``viscosity``, dynamic "mPa s" or kinematic "m^2/s").
+        ``tau`` is the old name of ``relaxation_time`` (deprecated: ``LBFluid(tau=...)`` is the
+        LB time step, as in ESPResSo)."""
+        if tau is not None:
+            import warnings
+
+            if relaxation_time is not None:
+                raise ValueError("Units.from_lattice: give relaxation_time, not also its old name tau")
+            warnings.warn("Units.from_lattice: tau= is now relaxation_time= (tau is the LB time step in "
+                          "LBFluid)", DeprecationWarning, stacklevel=2)
+            relaxation_time = tau
+        tau = relaxation_time
         dx = parse_quantity(dx, "length", "Units.from_lattice: dx")
         rho = parse_quantity(density, "density", "Units.from_lattice: density")
         if (tau is None) == (dt is None):
-            raise ValueError("Units.from_lattice: give either dt or tau (with viscosity), not both or neither")
+            raise ValueError("Units.from_lattice: give either dt or relaxation_time (with viscosity), not both or "
+                             "neither")
         if dt is not None:
             dt = parse_quantity(dt, "time", "Units.from_lattice: dt")
         else:
             if viscosity is None:
-                raise ValueError("Units.from_lattice: tau needs the viscosity")
-            if not isinstance(tau, numbers.Real) or not tau > 0.5:
-                raise ValueError(f"Units.from_lattice: tau = {tau!r} is not allowed; allowed: a number > 0.5 "
-                                 "(LB is unstable at tau <= 1/2)")
+                raise ValueError("Units.from_lattice: relaxation_time needs the viscosity")
+            if isinstance(tau, bool) or not isinstance(tau, numbers.Real) or not tau > 0.5 or not math.isfinite(tau):
+                raise ValueError(f"Units.from_lattice: relaxation_time = {tau!r} is not allowed; allowed: a finite "
+                                 "number > 0.5 (LB is unstable at relaxation time <= 1/2)")
             try:
                 nu = parse_quantity(viscosity, "kinematic_viscosity", "viscosity")
             except ValueError:

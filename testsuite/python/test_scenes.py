@@ -74,7 +74,7 @@ steps = 20
     (BASE.replace("[run]\nsteps = 20", ""), "\\[run\\] is missing"),
     (BASE + "[[cells]]\nposition = [6, 5, 5]\nmesh = { type = \"file\", path = \"missing.off\" }\n",
      "mesh file .*missing.off.* does not exist"),
-    (BASE.replace("viscosity = 0.1", "viscosity = 1e-6"), "relaxation time .* too close to 1/2"),
+    (BASE.replace("viscosity = 0.1", "viscosity = 1e6"), "relaxation time .* = 3e\\+06 > 1000"),
     (BASE + "[stop.condition]\nfunction = \"no_colon\"\n", "allowed: 'module:function'"),
     (BASE + "[stop.condition]\nfunction = \"no_such_module:f\"\n", "No module named 'no_such_module'"),
     (BASE.replace("periodic = [true, false, true]", "periodic = [false, false, true]")
@@ -104,11 +104,11 @@ def test_units_convert_quantities_and_refuse_other_dimensions():
     with pytest.raises(ValueError, match="unknown unit 'parsec'"):
         u.parse_quantity("1 parsec", "length")
     # LB: nu = (tau - 1/2) dx^2 / (3 dt), so dt = (tau - 1/2) dx^2 / (3 nu).
-    units = u.Units.from_lattice(dx="0.5 um", density="1000 kg/m^3", viscosity="1.2 mPa s", tau=1.0)
+    units = u.Units.from_lattice(dx="0.5 um", density="1000 kg/m^3", viscosity="1.2 mPa s", relaxation_time=1.0)
     assert units.time == pytest.approx(0.5 * (0.5e-6) ** 2 / (3 * 1.2e-6), rel=1e-14)
     assert units.to_simulation("1.2 mPa s", "dynamic_viscosity") == pytest.approx(1 / 6, rel=1e-14)
-    with pytest.raises(ValueError, match="tau = 0.5 is not allowed"):
-        u.Units.from_lattice(dx="1 um", density="1000 kg/m^3", viscosity="1 mPa s", tau=0.5)
+    with pytest.raises(ValueError, match="relaxation_time = 0.5 is not allowed"):
+        u.Units.from_lattice(dx="1 um", density="1000 kg/m^3", viscosity="1 mPa s", relaxation_time=0.5)
     assert "| dynamic_viscosity |" in units.format_table()
 
 
@@ -224,7 +224,7 @@ def test_foreign_truncated_and_mismatched_checkpoints_are_refused(tmp_path):
     f.set_attribute("/", "version", "0.0.1")
     f.close()
     cases = [(scene, truncated, "not an HDF5 file|truncated|cannot"), (scene, foreign, "not a cortexflow checkpoint"),
-             (other_scene, good, "another scene"), (scene, older, "written by cortexflow 0.0.1"),
+             (other_scene, good, "other physics: fluid.kT: 1e-05 -> 2e-05"), (scene, older, "written by cortexflow 0.0.1"),
              (scene, tmp_path / "missing.h5", "does not exist")]
     for scene_path, checkpoint, message in cases:
         before = checkpoint.read_bytes() if checkpoint.exists() else None

@@ -17,9 +17,13 @@ from cortexflow.analysis import poiseuille
 
 
 def run(out_dir, width=32, collision="trt", force_density=1e-6, kinematic_viscosity=1.0 / 6.0,
-        tolerance=1e-11, progress=None, quiet=False):
-    """Runs the channel to steady state and writes profile.csv, profile.png, summary.json."""
+        tolerance=1e-11, progress=None, quiet=False, overwrite=False):
+    """Runs the channel to steady state and writes profile.csv, profile.png, summary.json
+    (into an empty or new folder, or with ``overwrite`` over an earlier run's output)."""
+    from .runner import prepare_output
+
     out = pathlib.Path(out_dir)
+    prepare_output(out, overwrite=overwrite)
     out.mkdir(parents=True, exist_ok=True)
     ny = width + 2
     system = cf.System(box_l=[16, ny, 16], time_step=1.0, periodic=(True, True, True))

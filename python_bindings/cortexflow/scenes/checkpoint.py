@@ -1,19 +1,30 @@
 """Checkpoints: one HDF5 file with the full dynamic state of a scene, written atomically.
 
 Contents (through core/io's HDF5 wrapper, parallel HDF5 under MPI):
-  attributes /: format "cortexflow-checkpoint", version, scene (the TOML text), step, time
+  attributes /: format "cortexflow-checkpoint", version, scene (the TOML text), step, time,
+                lb_steps (the fluid's step counter), failure (empty, or the message of the
+                failure whose state this is)
   /lb/populations   [nx * ny * nz * 19] the whole lattice (solid nodes too), lattice units
   /lb/counters      [lb_steps, random numbers drawn]; the thermal noise is keyed by (seed,
                     LB step, global node), so the counter restores the same noise
   /cells/<k>/state  positions, velocities, forces (x, y, z blocks) and energies of cell k
-Everything else (boundaries, meshes, reference shapes, interaction parameters, the seed) is
-rebuilt from the scene stored in the file, which must be the scene being run. The file is
-written to a temporary name and renamed, so a crash while writing never leaves a truncated
-checkpoint under the final name, and nothing older is overwritten by a partial file.
+Every dataset carries a CRC-32 of its values (attribute crc32), checked on restart together
+with the finiteness of every value: a damaged or blown-up file is refused at load, naming the
+file and the dataset. Everything else (boundaries, meshes, reference shapes, interaction
+parameters, the seed) is rebuilt from the scene, which must describe the same physics as the
+one stored in the file (output, observables, stop conditions and run length may change). The
+file is written to a temporary name and renamed, so a crash while writing never leaves a
+truncated checkpoint under the final name, and nothing older is overwritten by a partial file.
+
+Regular checkpoints are named checkpoint_<step>.h5 and rotated (the newest ``keep`` stay). The
+state of a failed run goes to failure_<step>.h5, outside the rotation: it never replaces a good
+checkpoint, and a restart refuses it.
 """
 
 import os
 import pathlib
+import re
+import zlib
 
 import numpy as np
 
@@ -21,29 +32,63 @@ import cortexflow as cf
 from cortexflow import _core
 
 FORMAT = "cortexflow-checkpoint"
+_REGULAR = re.compile(r"checkpoint_(\d+)\.h5$")
+
+
+def checkpoint_step(path):
+    """The step in a regular checkpoint's file name (checkpoint_<step>.h5), or None."""
+    match = _REGULAR.match(pathlib.Path(path).name)
+    return int(match.group(1)) if match else None
+
+
+def regular_checkpoints(folder):
+    """The regular checkpoints in ``folder``, oldest first."""
+    folder = pathlib.Path(folder)
+    if not folder.is_dir():
+        return []
+    found = [p for p in folder.iterdir() if checkpoint_step(p) is not None]
+    return sorted(found, key=checkpoint_step)
 
 
 class CheckpointWriter:
+    """An observer that writes regular checkpoints into ``folder`` and keeps the newest
+    ``keep``; the checkpoints already in the folder (an earlier part of the run) count too."""
+
     name = "checkpoint_writer"
 
     def __init__(self, folder, scene_text, keep=2):
         self.folder = pathlib.Path(folder)
         self.scene_text = scene_text
         self.keep = keep
-        self.written = []
+        self.written = regular_checkpoints(self.folder)
 
     def __call__(self, system):
         path = write(system, self.folder / f"checkpoint_{system.step:010d}.h5", self.scene_text)
         if path not in self.written:  # the same step written twice (a restart) is one file
             self.written.append(path)
+            self.written.sort(key=checkpoint_step)
         while len(self.written) > self.keep:
             old = self.written.pop(0)
             if cf.mpi_rank() == 0 and old.exists():
                 old.unlink()
 
+    def write_failure(self, system, message):
+        """Writes the state of a failed run to failure_<step>.h5 (outside the rotation)."""
+        return write(system, self.folder / f"failure_{system.step:010d}.h5", self.scene_text, failure=message)
 
-def write(system, path, scene_text):
-    """Writes the checkpoint of ``system`` to ``path`` (temporary file, then rename)."""
+
+def _checksum(values):
+    return int(zlib.crc32(np.ascontiguousarray(values).view(np.uint8)))
+
+
+def _write_checked(f, dataset, values):
+    f.write(dataset, values)
+    f.set_attribute(dataset, "crc32", [_checksum(values)])
+
+
+def write(system, path, scene_text, failure=None):
+    """Writes the checkpoint of ``system`` to ``path`` (temporary file, then rename);
+    ``failure``: the message of the failure whose state this is (a failure state)."""
     path = pathlib.Path(path)
     if cf.mpi_rank() == 0:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -55,11 +100,14 @@ def write(system, path, scene_text):
         f.set_attribute("/", "version", cf.__version__)
         f.set_attribute("/", "scene", scene_text)
         f.set_attribute("/", "step", [int(system.step)])
+        f.set_attribute("/", "lb_steps", [int(system.lb.lb_steps) if system.lb is not None else 0])
+        f.set_attribute("/", "failure", failure or "")
         if populations is not None:
-            f.write("/lb/populations", populations)
-            f.write("/lb/counters", np.array([system.lb.lb_steps, system.lb.random_numbers_drawn], dtype=np.int64))
+            _write_checked(f, "/lb/populations", populations)
+            _write_checked(f, "/lb/counters", np.array([system.lb.lb_steps, system.lb.random_numbers_drawn],
+                                                       dtype=np.int64))
         for k, cell in enumerate(system.cells):
-            f.write(f"/cells/{k}/state", cell._state())
+            _write_checked(f, f"/cells/{k}/state", cell._state())
         f.flush()
     finally:
         f.close()
@@ -68,8 +116,43 @@ def write(system, path, scene_text):
     return path
 
 
-def restore(system, path, scene_text):
-    """Restores the state of a checkpoint into ``system`` (built from the same scene)."""
+def _read_checked(f, path, dataset, integer=False):
+    """A dataset whose checksum and values are verified (OSError naming file and dataset)."""
+    if not f.exists(dataset):
+        raise OSError(f"checkpoint {path}: dataset {dataset} is missing")
+    values = f.read_int(dataset) if integer else f.read_double(dataset)
+    if f.has_attribute(dataset, "crc32"):
+        stored = int(f.int_attribute(dataset, "crc32")[0])
+        if _checksum(values) != stored:
+            raise OSError(f"checkpoint {path}: dataset {dataset} is damaged (its CRC-32 checksum does not match "
+                          "the one written with it); restart from another checkpoint")
+    if not integer and not np.all(np.isfinite(values)):
+        bad = int(np.flatnonzero(~np.isfinite(values))[0])
+        raise OSError(f"checkpoint {path}: dataset {dataset} holds a non-finite value (NaN or inf, first at "
+                      f"index {bad}); a blown-up state cannot be continued: restart from an earlier checkpoint")
+    return values
+
+
+def read_scene_text(path):
+    """The scene text stored in a checkpoint (OSError if it is not a cortexflow checkpoint)."""
+    path = pathlib.Path(path)
+    try:
+        f = _core.Hdf5File(str(path), _core.Hdf5Mode.read)
+    except OSError as error:
+        raise OSError(f"checkpoint {path}: {error}") from None
+    try:
+        if not f.has_attribute("/", "format") or f.string_attribute("/", "format") != FORMAT:
+            raise OSError(f"checkpoint {path}: not a cortexflow checkpoint")
+        return f.string_attribute("/", "scene")
+    finally:
+        f.close()
+
+
+def restore(system, path, scene_text, compare=None):
+    """Restores the state of a checkpoint into ``system`` (built from a scene of the same
+    physics); returns the step. ``compare(stored_text)``: returns the differences between the
+    stored scene and this one that forbid the restart (a list of strings; default: any
+    difference of the text)."""
     path = pathlib.Path(path)
     try:
         f = _core.Hdf5File(str(path), _core.Hdf5Mode.read)
@@ -82,14 +165,24 @@ def restore(system, path, scene_text):
         if version != cf.__version__:
             raise OSError(f"checkpoint {path}: written by cortexflow {version}, this is {cf.__version__}; "
                           "restart with that version")
-        if f.string_attribute("/", "scene") != scene_text:
-            raise OSError(f"checkpoint {path}: written for another scene (the scene text differs)")
+        if f.has_attribute("/", "failure") and f.string_attribute("/", "failure"):
+            raise OSError(f"checkpoint {path}: is the state of a failed run ({f.string_attribute('/', 'failure')}); "
+                          "restart from a regular checkpoint_<step>.h5 before the failure")
+        stored = f.string_attribute("/", "scene")
+        if compare is None:
+            differences = [] if stored == scene_text else ["the scene text"]
+        else:
+            differences = compare(stored)
+        if differences:
+            raise OSError(f"checkpoint {path}: written for a scene of other physics: {'; '.join(differences)} "
+                          "(only run, output, observables and stop may change for a restart)")
         step = int(f.int_attribute("/", "step")[0])
         if system.lb is not None:
-            counters = f.read_int("/lb/counters")
-            system.lb._restore_populations(f.read_double("/lb/populations"), int(counters[0]), int(counters[1]))
+            counters = _read_checked(f, path, "/lb/counters", integer=True)
+            populations = _read_checked(f, path, "/lb/populations")
+            system.lb._restore_populations(populations, int(counters[0]), int(counters[1]))
         for k, cell in enumerate(system.cells):
-            cell._set_state(f.read_double(f"/cells/{k}/state"))
+            cell._set_state(_read_checked(f, path, f"/cells/{k}/state"))
         if f.exists(f"/cells/{len(system.cells)}"):
             raise OSError(f"checkpoint {path}: holds more cells than the scene")
     except (RuntimeError, ValueError) as error:
@@ -97,3 +190,4 @@ def restore(system, path, scene_text):
     finally:
         f.close()
     system._core._restore_step(step)
+    return step

@@ -3,6 +3,8 @@
 import json
 import math
 import pathlib
+import signal
+import sys
 import time
 import tomllib
 
@@ -31,54 +33,101 @@ def load(path):
     return scene, units, text
 
 
-def _largest_velocity(scene):
+def _facing_wall_gaps(scene):
+    """Gaps between pairs of facing plane walls: (gap, unit normal of the first, wall a, wall b)."""
+    walls = [b for b in scene["boundaries"] if b["type"] == "wall"]
+    gaps = []
+    for k, a in enumerate(walls):
+        for b in walls[k + 1:]:
+            n_a = np.asarray(a["normal"], dtype=float) / np.linalg.norm(a["normal"])
+            n_b = np.asarray(b["normal"], dtype=float) / np.linalg.norm(b["normal"])
+            if abs(np.dot(n_a, n_b) + 1.0) > 1e-9:
+                continue  # not two facing parallel walls
+            # Plane b (n_b . x = dist_b) lies at n_a . x = -dist_b.
+            gap = abs(-b["dist"] - a["dist"])
+            if gap > 0:
+                gaps.append((gap, n_a, a, b))
+    return gaps
+
+
+def _body_force_velocity(scene, steps):
+    """An upper estimate of the speed a uniform body force f drives, and how it was estimated:
+    the plane Poiseuille peak f L^2 / (8 rho nu) for the narrowest confinement L across the
+    force (facing walls, pipe diameters, closed box axes; a pipe's peak f R^2 / (4 rho nu) is
+    below it), or, unconfined, the free acceleration f t / rho over the run's time t."""
+    fluid, box = scene["fluid"], scene["box"]
+    force = np.asarray(fluid["body_force"], dtype=float)
+    magnitude = float(np.linalg.norm(force))
+    if magnitude == 0.0:
+        return 0.0, None
+    direction = force / magnitude
+    widths = [gap for gap, normal, _, _ in _facing_wall_gaps(scene) if abs(np.dot(normal, direction)) < 1e-9]
+    widths += [2.0 * b["radius"] for b in scene["boundaries"] if b["type"] == "pipe"]
+    widths += [2.0 * b["parent_radius"] for b in scene["boundaries"] if b["type"] == "bifurcation"]
+    widths += [length for length, periodic, d in zip(box["size"], box["periodic"], direction)
+               if not periodic and abs(d) < 1e-9]
+    rho, nu = fluid["density"], fluid["viscosity"]
+    elapsed = steps * box["time_step"]
+    free = magnitude * elapsed / rho
+    if widths:
+        width = min(widths)
+        poiseuille = magnitude * width * width / (8.0 * rho * nu)
+        if poiseuille < free:
+            return poiseuille, f"body force, Poiseuille peak f L^2 / (8 rho nu) across L = {width:.4g}"
+    return free, f"body force, free acceleration f t / rho over the run's {elapsed:.4g} time units"
+
+
+def _largest_velocity(scene, steps):
+    """The largest velocity a scene drives (for the Mach estimate) and where it comes from."""
     fluid = scene["fluid"]
     if fluid["expected_velocity"] is not None:
-        return fluid["expected_velocity"]
-    speeds = [np.linalg.norm(b["velocity"]) for b in scene["boundaries"]]
-    speeds += [np.linalg.norm(i["velocity"]) for i in scene["inlets"] if i["velocity"] is not None]
+        return fluid["expected_velocity"], "fluid.expected_velocity"
+    candidates = [(float(np.linalg.norm(b["velocity"])), "moving wall") for b in scene["boundaries"]]
+    candidates += [(float(np.linalg.norm(i["velocity"])), "inlet") for i in scene["inlets"] if i["velocity"] is not None]
     # A Poiseuille profile peaks at twice its mean.
-    speeds += [2 * i["mean_velocity"] for i in scene["inlets"] if i["mean_velocity"] is not None]
-    return max(speeds, default=0.0)
+    candidates += [(2 * i["mean_velocity"], "inlet profile peak") for i in scene["inlets"]
+                   if i["mean_velocity"] is not None]
+    candidates.append(_body_force_velocity(scene, steps))
+    speed, source = max(candidates, key=lambda c: c[0], default=(0.0, None))
+    return speed, source
 
 
 def _shear_rate(scene):
-    """Shear rate between the two moving walls of a scene, if it has two (else None)."""
+    """Shear rate between the two moving walls of a scene, if it has exactly two facing walls."""
+    gaps = _facing_wall_gaps(scene)
     walls = [b for b in scene["boundaries"] if b["type"] == "wall"]
-    if len(walls) != 2:
+    if len(walls) != 2 or len(gaps) != 1:
         return None
-    (a, b) = walls
-    n_a = np.asarray(a["normal"], dtype=float) / np.linalg.norm(a["normal"])
-    n_b = np.asarray(b["normal"], dtype=float) / np.linalg.norm(b["normal"])
-    if abs(np.dot(n_a, n_b) + 1.0) > 1e-9:
-        return None  # not two facing parallel walls
-    # Plane b (n_b . x = dist_b) lies at n_a . x = -dist_b.
-    gap = abs(-b["dist"] - a["dist"])
-    if gap == 0:
-        return None
+    gap, _, a, b = gaps[0]
     return float(np.linalg.norm(np.asarray(a["velocity"]) - np.asarray(b["velocity"])) / gap)
 
 
-def report(scene, units, base_dir="."):
-    """The derived numbers of a scene (dict) and advice (list of strings), without running."""
+def report(scene, units, base_dir=".", system=None, steps=None):
+    """The derived numbers of a scene (dict) and advice (list of strings), without running.
+    ``system``: the System built from it (its lattice), when there is one; ``steps``: the
+    run's length (default run.steps), for the speed a body force reaches."""
     box, fluid = scene["box"], scene["fluid"]
+    steps = scene["run"]["steps"] if steps is None else steps
     info = {"box": box["size"], "time_step": box["time_step"], "effects": [], "advice": []}
     advice = info["advice"]
     if fluid is not None:
         a = fluid["agrid"]
         dt = fluid["tau"] or box["time_step"]
-        shape = [int(round(s / a)) for s in box["size"]]
+        if system is not None and system.lb is not None:
+            shape = [int(n) for n in system.lb.shape]
+        else:
+            shape = [int(round(s / a)) for s in box["size"]]
         nodes = int(np.prod(shape))
         nu_lattice = fluid["viscosity"] * dt / (a * a)
         tau_relax = 3.0 * nu_lattice + 0.5
-        u = _largest_velocity(scene)
+        u, source = _largest_velocity(scene, steps)
         mach = u * dt / a * math.sqrt(3.0)
         bytes_per_value = 8 if fluid["precision"] == "double" else 4
         memory = nodes * (2 * 19 * bytes_per_value + 3 * bytes_per_value + 1)
         size = min(s for s, p in zip(box["size"], box["periodic"]) if not p) if not all(box["periodic"]) \
             else min(box["size"])
         info.update(lattice=shape, lattice_nodes=nodes, relaxation_time=tau_relax,
-                    lattice_viscosity=nu_lattice, expected_velocity=u, mach=mach,
+                    lattice_viscosity=nu_lattice, expected_velocity=u, velocity_source=source, mach=mach,
                     reynolds=u * size / fluid["viscosity"] if fluid["viscosity"] > 0 else math.inf,
                     memory_bytes=memory)
         info["effects"] += ["lb_collide_stream"]
@@ -90,18 +139,15 @@ def report(scene, units, base_dir="."):
             info["effects"] += ["lb_bounce_back"]
         if scene["inlets"] or scene["outlets"]:
             info["effects"] += ["inlets/outlets"]
-        if tau_relax < 0.5 + 1e-3:
-            raise schema.SceneError(f"fluid: the relaxation time {tau_relax:.6g} is too close to 1/2 "
-                                    "(unstable); raise the viscosity or the time step, or refine agrid")
-        if tau_relax < 0.51:
-            advice.append(f"relaxation time {tau_relax:.4f} is close to 1/2: use collision = \"mrt\" or "
-                          "\"trt\" and check stability")
         if mach > 0.1:
-            advice.append(f"Mach number {mach:.3g} > 0.1 at the expected velocity: compressibility errors "
-                          "grow as Ma^2; lower the velocity or the time step")
-        if mach > 0.4:
-            raise schema.SceneError(f"Mach number {mach:.3g} at the expected velocity is beyond what LB "
-                                    "can run (> 0.4); lower the velocity or the time step")
+            advice.append(f"Mach number {mach:.3g} > 0.1 at the expected velocity ({source}): compressibility "
+                          "errors grow as Ma^2; lower the velocity or the time step")
+        if mach > 0.4 and fluid["expected_velocity"] is None and source and source.startswith("body force"):
+            advice.append("the body force estimate is an upper bound; the run stops with a message if the "
+                          "fluid reaches Mach 1 (set fluid.expected_velocity to check a known speed)")
+        elif mach > 0.4:
+            raise schema.SceneError(f"Mach number {mach:.3g} at the expected velocity ({source}) is beyond what "
+                                    "LB can run (> 0.4); lower the velocity or the time step")
     cells = []
     gamma = _shear_rate(scene) if fluid is not None else None
     for k, spec in enumerate(scene["cells"]):
@@ -119,9 +165,12 @@ def report(scene, units, base_dir="."):
                  "interactions": [i["type"] for i in spec["interactions"]]}
         shear = [i["shear_modulus"] for i in spec["interactions"] if "shear_modulus" in i]
         bending = [i["bending_modulus"] for i in spec["interactions"] if "bending_modulus" in i]
-        if fluid is not None and shear and gamma:
+        if fluid is not None and shear and gamma and shear[0] > 0:
             mu = fluid["viscosity"] * fluid["density"]
-            entry["capillary_number"] = mu * gamma * radius / max(shear[0], 1e-300)
+            # Two conventions are in use: Ca on the shear modulus G_s (Ramanujan & Pozrikidis,
+            # Barthes-Biesel) and on Young's modulus of the membrane E_s = 3 G_s (Bacher et al.).
+            entry["capillary_number"] = mu * gamma * radius / shear[0]
+            entry["capillary_number_young"] = mu * gamma * radius / (3.0 * shear[0])
         if fluid is not None and (shear or bending):
             # Explicit IBM: a membrane mode of node stiffness k overshoots when tau m k > 2 with
             # the self-mobility m = tau / (2 rho a^3) at most (ibm_coupling.hpp); k estimated as
@@ -159,13 +208,15 @@ def report(scene, units, base_dir="."):
 def format_report(info):
     lines = [f"box {info['box']} (time step {info['time_step']:g})"]
     if "lattice" in info:
+        source = f" ({info['velocity_source']})" if info.get("velocity_source") else ""
         lines += [f"lattice {info['lattice']} = {info['lattice_nodes']} nodes, memory about "
                   f"{info['memory_bytes'] / 2**20:.1f} MiB",
                   f"relaxation time {info['relaxation_time']:.6g} (lattice viscosity {info['lattice_viscosity']:.6g})",
-                  f"expected velocity {info['expected_velocity']:.4g}: Mach {info['mach']:.3g}, "
+                  f"expected velocity {info['expected_velocity']:.4g}{source}: Mach {info['mach']:.3g}, "
                   f"Reynolds {info['reynolds']:.3g}"]
     for k, c in enumerate(info["cells"]):
         labels = {"capillary_number": "capillary number mu gamma a / G_s",
+                  "capillary_number_young": "on E_s = 3 G_s: mu gamma a / E_s",
                   "membrane_stability": "membrane stability estimate (< 1)"}
         extra = "".join(f", {labels[key]} {c[key]:.3g}" for key in labels if key in c)
         lines.append(f"cell {k}: {c['nodes']} nodes, radius {c['radius']:.4g}, mean edge {c['mean_edge']:.3g}{extra}")
@@ -198,23 +249,38 @@ FLUID_OBSERVABLES = {
 }
 
 
+def _guarded(function, where):
+    """``function(system)`` whose exceptions become a RuntimeError naming ``where`` and the step
+    (a failing user observable or stop condition ends the run with its record written)."""
+
+    def call(system):
+        try:
+            return function(system)
+        except Exception as error:  # noqa: BLE001 - any error of user code is reported, not re-raised raw
+            raise RuntimeError(f"{where} raised {type(error).__name__} at step {system.step}: {error}") from error
+
+    return call
+
+
 def observable_functions(selection, system, folder):
     """name -> callable(system) for the scene's [observables] (schema defaults when absent): the
     per-cell ones as arrays over the cells ("cells/<name>"), the fluid's ("fluid/<name>") and
-    the user's ("user/<function name>")."""
+    the user's ("user/<function name>"). Each raises RuntimeError naming itself if it fails."""
     if selection is None:
         fields = schema.SCHEMA.tables["observables"].fields
         selection = {key: field.default for key, field in fields.items()}
     functions = {}
     if len(system.cells):
         for name in selection["cells"]:
-            functions[f"cells/{name}"] = (lambda s, f=CELL_OBSERVABLES[name]: np.array([f(c) for c in s.cells]))
+            functions[f"cells/{name}"] = _guarded(
+                lambda s, f=CELL_OBSERVABLES[name]: np.array([f(c) for c in s.cells]), f"observables.cells {name!r}")
     if system.lb is not None:
         for name in selection["fluid"]:
-            functions[f"fluid/{name}"] = (lambda s, f=FLUID_OBSERVABLES[name]: f(s.lb))
+            functions[f"fluid/{name}"] = _guarded(lambda s, f=FLUID_OBSERVABLES[name]: f(s.lb),
+                                                  f"observables.fluid {name!r}")
     for reference in selection["functions"]:
         function = user_function(reference, folder, "observables.functions")
-        functions[f"user/{reference.partition(':')[2]}"] = function
+        functions[f"user/{reference.partition(':')[2]}"] = _guarded(function, f"observables.functions {reference!r}")
     return functions
 
 
@@ -232,13 +298,13 @@ def _flatten(prefix, value, row):
 
 class _Recorder:
     """Observables kept in memory for the plots and summary.json (keys cell<k>_<name>,
-    fluid_<name>, <function name>)."""
+    fluid_<name>, <function name>); ``rows``: those of an earlier part of the run first."""
 
     name = "observables"
 
-    def __init__(self, functions):
+    def __init__(self, functions, rows=None):
         self.functions = functions
-        self.rows = []
+        self.rows = list(rows or [])
 
     def __call__(self, system):
         row = {"step": system.step, "time": system.time}
@@ -276,61 +342,279 @@ class _WallTime:
         return None
 
 
-def run(path, out, steps=None, restart=None, progress=None, quiet=False):
-    """Runs a scene file into the folder ``out``; returns the summary (dict)."""
-    path = pathlib.Path(path)
-    scene, units, text = load(path)
-    info = report(scene, units, path.parent)
-    out = pathlib.Path(out)
-    rank0 = cf.mpi_rank() == 0
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise OSError(f"output folder {str(out)!r} cannot be created: {error.strerror}") from None
-    system = build(scene, path.parent)
-    run_section = scene["run"]
-    steps = run_section["steps"] if steps is None else steps
-    if not quiet and rank0:
-        print(format_report(info))
-        if "units" in info:
-            print(units.format_table())
-    output = scene["output"] or {}
-    observables = observable_functions(scene["observables"], system, path.parent)
-    recorder = _Recorder(observables)
-    if output.get("h5md"):
-        system.observers.add(cf.io.H5MDWriter(out / "trajectory.h5", observables=observables, scene=text,
-                                              units=units), every=output["h5md"]["every"])
-    if output.get("vtk"):
-        v = output["vtk"]
-        system.observers.add(cf.io.VTKWriter(out / "vtk", fluid=v["fluid"], membranes=v["membranes"]),
-                             every=v["every"])
-    if output.get("checkpoint"):
-        from .checkpoint import CheckpointWriter
+class RunInterrupted(RuntimeError):
+    """A run stopped by SIGINT or SIGTERM after writing its checkpoint and summary."""
 
-        system.observers.add(CheckpointWriter(out / "checkpoints", scene_text=text),
-                             every=output["checkpoint"]["every"])
-    if restart is not None:
-        from .checkpoint import restore
+    def __init__(self, message, signal_number):
+        super().__init__(message)
+        self.signal_number = signal_number
 
-        restore(system, restart, scene_text=text)
-    every = max(1, steps // 200) if steps else 1
-    if output.get("h5md"):
-        every = output["h5md"]["every"]
-    if scene["observables"] is not None and scene["observables"]["every"] is not None:
-        every = scene["observables"]["every"]
-    system.observers.add(recorder, every=every)
+
+class _Signals:
+    """Catches SIGINT and SIGTERM during a run: the step in progress finishes, then the run
+    stops and writes its record (a second signal stops at once). Under MPI every rank stops at
+    the same step (a signal that reached one rank stops all)."""
+
+    def __init__(self):
+        self.received = None
+        self._previous = {}
+
+    def __enter__(self):
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            for number in (signal.SIGINT, signal.SIGTERM):
+                self._previous[number] = signal.signal(number, self._handle)
+        return self
+
+    def _handle(self, number, frame):
+        del frame
+        if self.received is not None:
+            raise KeyboardInterrupt  # a second signal: stop now
+        self.received = number
+
+    def __call__(self):
+        flag = self.received is not None
+        if cf.mpi_size() > 1:
+            flag = cf._core._mpi_max(float(self.received or 0)) > 0
+            if flag and self.received is None:
+                self.received = int(cf._core._mpi_max(0.0)) or signal.SIGTERM
+        if flag:
+            return f"interrupted by {signal.Signals(self.received).name}"
+        return None
+
+    def __exit__(self, *exc):
+        for number, handler in self._previous.items():
+            signal.signal(number, handler)
+        return False
+
+
+def _stop_conditions(scene, system, folder):
+    """The scene's stop conditions (neck radius, user condition, wall time), validated."""
     conditions = []
     stop = scene["stop"] or {}
     if stop.get("neck_radius"):
         n = stop["neck_radius"]
-        conditions.append(cf.stops.NeckRadius(system.cells[n["cell"]], n["minimum"], axis=n["axis"]))
+        if n["cell"] >= len(system.cells):
+            allowed = f"0 .. {len(system.cells) - 1}" if len(system.cells) else "none (the scene has no cells)"
+            raise schema.SceneError(f"stop.neck_radius.cell = {n['cell']} is not allowed; allowed: {allowed} "
+                                    f"(the scene has {len(system.cells)} cell{'s' if len(system.cells) != 1 else ''})")
+        try:
+            condition = cf.stops.NeckRadius(system.cells[n["cell"]], n["minimum"], axis=n["axis"])
+        except ValueError as error:
+            raise schema.SceneError(f"stop.neck_radius: {error}") from None
+        conditions.append(_guarded(condition, "stop.neck_radius"))
     if stop.get("condition"):
-        conditions.append(user_function(stop["condition"]["function"], path.parent, "stop.condition.function"))
-    if run_section["wall_time"] is not None:
-        conditions.append(_WallTime(run_section["wall_time"]))
+        reference = stop["condition"]["function"]
+        conditions.append(_guarded(user_function(reference, folder, "stop.condition.function"),
+                                   f"stop.condition.function {reference!r}"))
+    if scene["run"]["wall_time"] is not None:
+        conditions.append(_WallTime(scene["run"]["wall_time"]))
+    return conditions
+
+
+def prepare(scene, folder):
+    """What a run builds before its first step, with every validation the run makes: the
+    System, the observables and the stop conditions. ``cortexflow check`` calls it too, so
+    that check refuses whatever run would."""
+    system = build(scene, folder)
+    observables = observable_functions(scene["observables"], system, folder)
+    conditions = _stop_conditions(scene, system, folder)
+    for name, function in observables.items():
+        function(system)  # a user observable that fails at the start fails now, with its name
+    return system, observables, conditions
+
+
+# What a run writes into its output folder (the only entries --overwrite clears).
+_RUN_OUTPUT = ("summary.json", "observables.json", "trajectory.h5", "vtk", "checkpoints", "*.png", "*_cell*.vtk",
+               "profile.csv")
+
+
+def resolve_restart(restart):
+    """The checkpoint file of --restart: a file, or a run's output folder (or its checkpoints/
+    folder) for the newest regular checkpoint in it."""
+    from .checkpoint import regular_checkpoints
+
+    path = pathlib.Path(restart)
+    if path.is_dir():
+        found = regular_checkpoints(path / "checkpoints") or regular_checkpoints(path)
+        if not found:
+            raise OSError(f"--restart {str(path)!r}: the folder holds no checkpoint_<step>.h5 (nor does its "
+                          "checkpoints/ folder)")
+        return found[-1]
+    if not path.exists():
+        raise OSError(f"checkpoint {path}: does not exist")
+    return path
+
+
+def _inside(path, folder):
+    try:
+        pathlib.Path(path).resolve().relative_to(pathlib.Path(folder).resolve())
+        return True
+    except ValueError:
+        return False
+
+
+def prepare_output(out, overwrite=False, restart=None, scene_path=None):
+    """Decides how a run uses its output folder: "new" (missing or empty; with ``overwrite``
+    a run's old output is cleared first) or "append" (a restart from a checkpoint inside it,
+    which continues that run's records). Refuses a folder that holds anything else."""
+    import fnmatch
+    import shutil
+
+    out = pathlib.Path(out)
+    if out.exists() and not out.is_dir():
+        raise OSError(f"output folder {str(out)!r} cannot be created: a file of that name exists")
+    entries = sorted(out.iterdir()) if out.is_dir() else []
+    if restart is not None and _inside(restart, out):
+        if overwrite:
+            raise ValueError("--overwrite and --restart from a checkpoint inside the output folder are exclusive: "
+                             "overwrite clears the checkpoint; allowed: one of them")
+        return "append"
+    if not entries:
+        return "new"
+    names = [e.name for e in entries]
+    if not overwrite:
+        shown = ", ".join(names[:5]) + (", ..." if len(names) > 5 else "")
+        raise OSError(f"output folder {str(out)!r} is not empty ({shown}): a run never replaces earlier output "
+                      f"silently; pass --overwrite to replace it, --restart {out / 'checkpoints'} to continue "
+                      "that run, or choose another --out")
+    foreign = [n for n in names if not any(fnmatch.fnmatch(n, pattern) for pattern in _RUN_OUTPUT)]
+    if foreign:
+        raise OSError(f"output folder {str(out)!r} holds files a cortexflow run does not write "
+                      f"({', '.join(foreign[:5])}); --overwrite clears only a run's output: remove them yourself "
+                      "or choose another --out")
+    for protected in (scene_path, restart):
+        if protected is not None and _inside(protected, out):
+            raise OSError(f"--overwrite would delete {str(protected)!r}, which this run reads; choose another --out")
+    if cf.mpi_rank() == 0:
+        for entry in entries:
+            if entry.is_dir():
+                shutil.rmtree(entry)
+            else:
+                entry.unlink()
+    return "new"
+
+
+def _read_rows(path, before_step):
+    """The observables records of an earlier part of a run, those with step <= before_step."""
+    if not path.exists():
+        return []
+    try:
+        rows = json.loads(path.read_text())
+    except (ValueError, UnicodeDecodeError) as error:
+        raise OSError(f"{path}: not a readable observables file ({error}); cannot continue the run's "
+                      "records") from None
+    return [r for r in rows if isinstance(r, dict) and r.get("step", math.inf) <= before_step]
+
+
+def physics_differences(stored_text, text):
+    """The keys in which two scenes' physics differ ("key: stored -> now"); the tables that do
+    not change the physics (run, output, observables, stop) and comments are not compared."""
+    def flat(value, prefix, out):
+        if isinstance(value, dict):
+            for key, item in value.items():
+                flat(item, f"{prefix}.{key}" if prefix else key, out)
+        elif isinstance(value, list) and any(isinstance(v, (dict, list)) for v in value):
+            for k, item in enumerate(value):
+                flat(item, f"{prefix}[{k}]", out)
+        else:
+            out[prefix] = value
+        return out
+
+    try:
+        stored_scene, stored_units = schema.validate(tomllib.loads(stored_text))
+    except (tomllib.TOMLDecodeError, ValueError) as error:
+        return [f"the stored scene no longer validates ({error})"]
+    scene, units = schema.validate(tomllib.loads(text))
+    ignored = ("run", "output", "observables", "stop")
+    a = flat({k: v for k, v in stored_scene.items() if k not in ignored}, "", {})
+    b = flat({k: v for k, v in scene.items() if k not in ignored}, "", {})
+    a["units"], b["units"] = stored_units.table(), units.table()
+    a, b = flat(a, "", {}), flat(b, "", {})
+    return [f"{key}: {a.get(key, '(absent)')!r} -> {b.get(key, '(absent)')!r}"
+            for key in sorted(set(a) | set(b)) if a.get(key) != b.get(key)]
+
+
+def run(path, out, steps=None, restart=None, progress=None, quiet=False, overwrite=False, log_every=30.0,
+        handle_signals=True):
+    """Runs a scene file into the folder ``out``; returns the summary (dict).
+
+    ``steps``: steps of this call (default: what remains of run.steps; after a restart from
+    step N, run.steps - N). ``restart``: a checkpoint file or a run's output folder (its
+    newest checkpoint); a restart from a checkpoint inside ``out`` appends to that run's
+    trajectory, observables and VTK series. ``out`` must be empty or missing otherwise;
+    ``overwrite`` clears a run's old output first. ``log_every``: seconds between progress
+    lines when there is no progress bar. SIGINT and SIGTERM finish the step, write a
+    checkpoint and the summary, and raise RunInterrupted (with ``handle_signals``)."""
+    from .checkpoint import CheckpointWriter, restore
+    from .checkpoint import write as write_checkpoint
+
+    path = pathlib.Path(path)
+    scene, units, text = load(path)
+    out = pathlib.Path(out)
+    rank0 = cf.mpi_rank() == 0
+    restart_path = resolve_restart(restart) if restart is not None else None
+    mode = prepare_output(out, overwrite=overwrite, restart=restart_path, scene_path=path)
+    system, observables, conditions = prepare(scene, path.parent)
+    start_step = 0
+    if restart_path is not None:
+        start_step = restore(system, restart_path, text, compare=lambda stored: physics_differences(stored, text))
+    run_section = scene["run"]
+    if steps is None:
+        steps = max(run_section["steps"] - start_step, 0)
+    info = report(scene, units, path.parent, system, steps=start_step + steps)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise OSError(f"output folder {str(out)!r} cannot be created: {error.strerror}") from None
+    if not quiet and rank0:
+        print(format_report(info))
+        if "units" in info:
+            print(units.format_table())
+        if restart_path is not None:
+            print(f"restart from {restart_path} at step {start_step}: {steps} more steps"
+                  + (f", appending to {out}" if mode == "append" else ""))
+    output = scene["output"] or {}
+    appending = mode == "append"
+
+    def after(every):
+        # Records after the checkpoint are dropped; the one at the checkpoint's step is written
+        # again by the restart when it falls on the interval (bit-identical).
+        return start_step - 1 if start_step % every == 0 else start_step
+
+    every = max(1, run_section["steps"] // 200) if run_section["steps"] else 1
+    if output.get("h5md"):
+        every = output["h5md"]["every"]
+    if scene["observables"] is not None and scene["observables"]["every"] is not None:
+        every = scene["observables"]["every"]
+    recorder = _Recorder(observables, _read_rows(out / "observables.json", after(every)) if appending else None)
+    if output.get("h5md"):
+        trajectory = out / "trajectory.h5"
+        resume = after(output["h5md"]["every"]) if appending and trajectory.exists() else None
+        system.observers.add(cf.io.H5MDWriter(trajectory, observables=observables, scene=text, units=units,
+                                              append_after_step=resume, overwrite=resume is None and appending),
+                             every=output["h5md"]["every"])
+    if output.get("vtk"):
+        v = output["vtk"]
+        system.observers.add(cf.io.VTKWriter(out / "vtk", fluid=v["fluid"], membranes=v["membranes"],
+                                             append_after_step=after(v["every"]) if appending else None),
+                             every=v["every"])
+    checkpoints = None
+    if output.get("checkpoint"):
+        checkpoints = CheckpointWriter(out / "checkpoints", scene_text=text)
+        system.observers.add(checkpoints, every=output["checkpoint"]["every"])
+    system.observers.add(recorder, every=every)
     start = time.perf_counter()
     event = None
     failure = None
+    status = "completed"
+    written_on_failure = []
+    interrupt = _Signals() if handle_signals else None
+    if progress is None:
+        progress = run_section["progress"]
+    if progress is None:
+        progress = sys.stderr.isatty()
     if system.lb is None:
         recorder(system)
         converged = system.integrator.relax(max_steps=max(steps, 1), force_tolerance=run_section["force_tolerance"])
@@ -339,34 +623,82 @@ def run(path, out, steps=None, restart=None, progress=None, quiet=False):
                               "max_force": float(system.integrator.last_relaxation[2])}
     else:
         try:
-            event = system.integrator.run(steps, progress=run_section["progress"] if progress is None else progress,
+            if interrupt is not None:
+                interrupt.__enter__()
+            event = system.integrator.run(steps, progress=progress,
                                           stop=_Stops(conditions) if conditions else None,
-                                          check_every=run_section["check_every"])
+                                          check_every=run_section["check_every"],
+                                          log_every=None if progress or quiet else log_every,
+                                          interrupt=interrupt)
+            if event is not None and interrupt is not None and interrupt.received is not None:
+                status = "interrupted"
+                if checkpoints is None:
+                    # An interrupted run can always be continued: its state goes to a checkpoint.
+                    written_on_failure.append(str(write_checkpoint(
+                        system, out / "checkpoints" / f"checkpoint_{system.step:010d}.h5", text)))
+            elif event is not None:
+                status = "stopped"
+            else:
+                # The last step is always recorded, whatever the output intervals.
+                system.observers.notify(force=True)
         except RuntimeError as error:
             failure = str(error)
-            # The state at the failure is written first: the writers record it, a checkpoint too.
-            system.observers.notify(force=True)
+            status = "failed"
+            # The state at the failure is recorded by the writers (never as a regular checkpoint:
+            # it goes to failure_<step>.h5, outside the rotation, and a restart refuses it).
+            errors = []
+            system.observers.notify(force=True, exclude=[checkpoints] if checkpoints else [], errors=errors)
+            for name, problem in errors:
+                failure += f"; {name} could not record the failed state: {problem}"
+            if checkpoints is not None:
+                try:
+                    written_on_failure.append(str(checkpoints.write_failure(system, failure)))
+                except (OSError, RuntimeError, ValueError) as problem:
+                    failure += f"; the failure state could not be written: {problem}"
+        finally:
+            if interrupt is not None:
+                interrupt.__exit__(None, None, None)
     wall = time.perf_counter() - start
     system.observers.close()
     timings = system.timings()
-    summary = {"scene": str(path), "steps": system.step, "wall_time_s": wall,
-               "steps_per_second": system.step / wall if wall > 0 else None,
+    done = system.step - start_step
+    summary = {"scene": str(path), "status": status, "steps": system.step, "start_step": start_step,
+               "steps_this_run": done, "lb_steps": int(system.lb.lb_steps) if system.lb is not None else None,
+               "wall_time_s": wall, "steps_per_second": done / wall if wall > 0 else None,
                "stopped": event.message if event else None, "failure": failure,
+               "restarted_from": str(restart_path) if restart_path is not None else None,
+               "state_files": written_on_failure,
                "timings_s_per_step": timings, "derived": {k: v for k, v in info.items() if k != "cells"},
                "cells": info["cells"], "final": recorder.rows[-1] if recorder.rows else {},
                "build": cf.build_info(), "mpi_ranks": cf.mpi_size()}
+    if appending and (out / "summary.json").exists():
+        try:
+            earlier = json.loads((out / "summary.json").read_text())
+            summary["parts"] = earlier.get("parts", [{k: earlier.get(k) for k in
+                                                      ("status", "start_step", "steps", "wall_time_s")}])
+        except (ValueError, UnicodeDecodeError):
+            summary["parts"] = []
+        summary["parts"].append({k: summary[k] for k in ("status", "start_step", "steps", "wall_time_s")})
     if rank0:
         (out / "observables.json").write_text(json.dumps(recorder.rows, default=float) + "\n")
-        if (output.get("plots") or {"enabled": True})["enabled"]:
-            plot(out)
+        if (output.get("plots") or {"enabled": True})["enabled"] and recorder.rows:
+            try:
+                plot(out)
+            except (OSError, ValueError) as problem:
+                summary["plot_error"] = str(problem)
         files = {str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()} | {"summary.json"}
         summary["files"] = sorted(files)
         (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
         if not quiet:
             print(format_timings(timings))
-            print(f"{system.step} steps in {wall:.1f} s; wrote {out}")
+            reason = {"completed": "", "stopped": f" ({summary['stopped']})", "failed": " (failed)",
+                      "interrupted": f" ({summary['stopped']})"}[status]
+            print(f"{done} steps in {wall:.1f} s{reason}; wrote {out}")
     if failure is not None:
         raise RuntimeError(failure)
+    if status == "interrupted":
+        raise RunInterrupted(f"{event.message} at step {system.step}; wrote the checkpoint and summary to {out} "
+                             f"(continue with --restart {out})", interrupt.received)
     return summary
 
 
@@ -387,9 +719,14 @@ def plot(folder):
     source = folder / "observables.json"
     if not source.exists():
         raise OSError(f"{folder}: no observables.json (not a cortexflow output folder?)")
-    rows = json.loads(source.read_text())
+    try:
+        rows = json.loads(source.read_text())
+    except (ValueError, UnicodeDecodeError) as error:
+        raise OSError(f"{source}: not a readable observables file ({error})") from None
+    if not isinstance(rows, list) or not all(isinstance(r, dict) and "time" in r for r in rows):
+        raise OSError(f"{source}: not an observables file (a list of records with step and time)")
     if not rows:
-        return []
+        raise OSError(f"{source}: holds no records (the run recorded no observables); nothing to plot")
     time_axis = np.array([r["time"] for r in rows])
     groups = {}
     for key in rows[0]:

@@ -153,14 +153,15 @@ _every = Field("int", "Steps between two writes.", default=100, minimum=1)
 
 SCHEMA = Table("A scene.", tables={
     "units": Table("SI units (optional; without it every quantity is a number in simulation "
-                   "units). Either length, time, mass, or dx, density with tau and viscosity or dt.", {
+                   "units). Either length, time, mass, or dx, density with relaxation_time and viscosity or dt.", {
         "length": Field("quantity", "SI size of one length unit.", default=None, dimension="length"),
         "time": Field("quantity", "SI size of one time unit.", default=None, dimension="time"),
         "mass": Field("quantity", "SI size of one mass unit.", default=None, dimension="mass"),
         "dx": Field("quantity", "Lattice spacing.", default=None, dimension="length"),
         "density": Field("quantity", "Fluid density.", default=None, dimension="density"),
         "viscosity": Field("string", "Fluid viscosity, dynamic ('1.2 mPa s') or kinematic ('1e-6 m^2/s').", default=None),
-        "tau": Field("quantity", "LB relaxation time (with viscosity: sets dt).", default=None, exclusive_minimum=0.5),
+        "relaxation_time": Field("quantity", "LB relaxation time (with viscosity: sets dt). Not [fluid] tau, "
+                                 "which is the LB time step.", default=None, exclusive_minimum=0.5),
         "dt": Field("quantity", "Time step.", default=None, dimension="time")}),
     "box": Table("The simulation box.", required=True, fields={
         "size": Field("vector", "Box lengths.", dimension="length"),
@@ -410,6 +411,10 @@ def make_units(section):
     if not section:
         return _units.SimulationUnits()
     allowed = set(SCHEMA.tables["units"].fields)
+    if "tau" in section:
+        # One name, one meaning: [fluid] tau is the LB time step (as in ESPResSo).
+        raise SceneError("units.tau is now units.relaxation_time (the LB relaxation time); [fluid] tau is the "
+                         "LB time step")
     for key in section:
         if key not in allowed:
             raise SceneError(f"units: {_suggest(key, allowed)}")
@@ -420,9 +425,10 @@ def make_units(section):
                 raise SceneError(f"units: {', '.join(missing)} missing (length, time and mass go together)")
             return _units.Units(section["length"], section["time"], section["mass"])
         if "dx" not in section or "density" not in section:
-            raise SceneError("units: give length, time and mass, or dx and density with tau and viscosity, or dt")
+            raise SceneError("units: give length, time and mass, or dx and density with relaxation_time and "
+                             "viscosity, or dt")
         return _units.Units.from_lattice(section["dx"], section["density"], section.get("viscosity"),
-                                         tau=section.get("tau"), dt=section.get("dt"))
+                                         relaxation_time=section.get("relaxation_time"), dt=section.get("dt"))
     except SceneError:
         raise
     except ValueError as error:
