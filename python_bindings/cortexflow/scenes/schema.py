@@ -79,19 +79,19 @@ _MESHES = {
 
 _INTERACTIONS = {
     "neo_hookean": ("Neo-Hookean in-plane elasticity.", {
-        "shear_modulus": Field("quantity", "Small-strain shear modulus G_s.", dimension="tension", minimum=0),
+        "shear_modulus": Field("quantity", "Small-strain shear modulus G_s.", dimension="tension", exclusive_minimum=0),
         "method": Field("string", "Discretisation.", default="triangles", choices=["triangles", "thinshell"])}),
     "skalak": ("Skalak in-plane elasticity.", {
-        "shear_modulus": Field("quantity", "Small-strain shear modulus G_s.", dimension="tension", minimum=0),
+        "shear_modulus": Field("quantity", "Small-strain shear modulus G_s.", dimension="tension", exclusive_minimum=0),
         "area_dilation": Field("quantity", "Skalak's C (area modulus G_s (1 + 2C)).", minimum=0),
         "method": Field("string", "Discretisation.", default="triangles", choices=["triangles", "thinshell"])}),
     "helfrich_bending": ("Helfrich bending energy 2 kappa_B (H - H0)^2.", {
-        "bending_modulus": Field("quantity", "kappa_B.", dimension="energy", minimum=0),
+        "bending_modulus": Field("quantity", "kappa_B.", dimension="energy", exclusive_minimum=0),
         "spontaneous_curvature": Field("quantity", "H0.", default=0.0, dimension="curvature"),
         "method": Field("string", "Discretisation.", default="juelicher",
                         choices=["juelicher", "dihedral", "meyer", "parabolic"])}),
     "volume_conservation": ("Energy (k_V / 2)(V - V0)^2 / V0.", {
-        "modulus": Field("quantity", "k_V.", dimension="pressure", minimum=0)}),
+        "modulus": Field("quantity", "k_V.", dimension="pressure", exclusive_minimum=0)}),
     "area_conservation": ("Global and local area energies.", {
         "global_modulus": Field("quantity", "k_A.", dimension="tension", minimum=0),
         "local_modulus": Field("quantity", "k_a.", default=0.0, dimension="tension", minimum=0)}),
@@ -222,7 +222,7 @@ SCHEMA = Table("A scene.", tables={
         "ibm_kernel": Field("string", "Kernel.", default="2-point", choices=["2-point", "3-point", "4-point"]),
         "membrane_substeps": Field("int", "Membrane sub-steps per step.", default=1, minimum=1)}),
     "repulsion": Table("Soft repulsion between cells and walls.", {
-        "strength": Field("quantity", "Energy scale.", dimension="energy", minimum=0),
+        "strength": Field("quantity", "Energy scale.", dimension="energy", exclusive_minimum=0),
         "cutoff": Field("quantity", "Range.", dimension="length", exclusive_minimum=0)}),
     "run": Table("Run length and progress.", required=True, fields={
         "steps": Field("int", "Time steps (without a fluid: relaxation steps at most).", minimum=0),
