@@ -15,6 +15,8 @@ import os as _os
 _os.environ.setdefault("H5PY_ALWAYS_USE_MPI", "1")
 
 from . import _core  # noqa: E402
+from ._arguments import ArgumentError, install as _install_arguments  # noqa: E402
+_install_arguments(_core)  # before lb.py subclasses the core classes
 from . import analysis, interactions, io, meshes, observers, shapes, stops  # noqa: E402
 from ._core import Mesh  # noqa: E402
 from .lb import LBFluid  # noqa: E402
@@ -50,5 +52,5 @@ def get_num_threads():
     return _core.get_num_threads()
 
 
-__all__ = ["System", "Integrator", "LBFluid", "Mesh", "analysis", "interactions", "io", "meshes", "observers", "shapes", "stops", "build_info", "set_num_threads",
+__all__ = ["ArgumentError", "System", "Integrator", "LBFluid", "Mesh", "analysis", "interactions", "io", "meshes", "observers", "shapes", "stops", "build_info", "set_num_threads",
            "get_num_threads", "mpi_rank", "mpi_size", "__version__"]

@@ -389,3 +389,28 @@ class System:
         self._core.reset_timings()
         self.observers.reset_timings()
         self._reset_step = self.step
+
+
+def _read_only(cls, hints):
+    """Read-only properties whose setter says how the value is changed (as for the core's
+    classes, _arguments.py), instead of Python's bare "has no setter"."""
+    for name, hint in hints.items():
+        prop = vars(cls)[name]
+
+        def refuse(self, value, name=name, hint=hint):
+            raise AttributeError(f"{cls.__name__}.{name} is read-only: {hint}")
+
+        setattr(cls, name, property(prop.fget, refuse, doc=prop.__doc__))
+
+
+_read_only(System, {
+    "box_l": "the box is fixed at construction; create a new cf.System(box_l=...)",
+    "periodic": "the periodicity is fixed at construction; create a new cf.System(periodic=...)",
+    "time_step": "the time step is fixed at construction; create a new cf.System(time_step=...)",
+    "seed": "the seed is fixed at construction; create a new cf.System(seed=...)",
+    "step": "the integrator counts the steps; a checkpoint restores them (cortexflow run --restart)",
+    "time": "it is step * time_step",
+    "cell_owners": "the engine assigns the cells to the ranks",
+    "cell_migrations": "the engine counts the migrations",
+})
+

@@ -161,6 +161,9 @@ class Units:
         tau = relaxation_time
         dx = parse_quantity(dx, "length", "Units.from_lattice: dx")
         rho = parse_quantity(density, "density", "Units.from_lattice: density")
+        for name, value in (("dx", dx), ("density", rho)):
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"Units.from_lattice: {name} = {value!r} is not allowed; allowed: a finite size > 0")
         if (tau is None) == (dt is None):
             raise ValueError("Units.from_lattice: give either dt or relaxation_time (with viscosity), not both or "
                              "neither")
@@ -176,6 +179,9 @@ class Units:
                 nu = parse_quantity(viscosity, "kinematic_viscosity", "viscosity")
             except ValueError:
                 nu = parse_quantity(viscosity, "dynamic_viscosity", "Units.from_lattice: viscosity") / rho
+            if not (math.isfinite(nu) and nu > 0):
+                raise ValueError(f"Units.from_lattice: viscosity = {viscosity!r} is not allowed; allowed: a finite "
+                                 "viscosity > 0")
             dt = (tau - 0.5) * dx * dx / (3.0 * nu)
         return cls(length=dx, time=dt, mass=rho * dx ** 3)
 

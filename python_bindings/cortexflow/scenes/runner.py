@@ -21,7 +21,14 @@ def load(path):
     path = pathlib.Path(path)
     if not path.exists():
         raise schema.SceneError(f"{path}: no such scene file")
-    text = path.read_text()
+    if path.is_dir():
+        raise schema.SceneError(f"{path}: is a folder, not a scene file")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as error:
+        raise schema.SceneError(f"{path}: not a text file (TOML is UTF-8; {error})") from None
+    except OSError as error:
+        raise OSError(f"{path}: cannot be read ({error.strerror})") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:

@@ -371,7 +371,7 @@ def _validate_table(table, data, where, units):
         kind = data.get("type")
         if kind is None:
             raise SceneError(f"{where}.type is missing; allowed: {', '.join(table.kinds)}")
-        if kind not in table.kinds:
+        if not isinstance(kind, str) or kind not in table.kinds:
             match = difflib.get_close_matches(str(kind), table.kinds, n=1)
             hint = f"; did you mean {match[0]!r}?" if match else ""
             raise SceneError(f"{where}.type = {kind!r} is not allowed{hint} (allowed: {', '.join(table.kinds)})")
