@@ -14,7 +14,7 @@ packages=(
   libboost-dev libboost-math-dev pybind11-dev librandom123-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-dev python3-numpy python3-scipy python3-h5py-mpi python3-matplotlib
-  python3-pytest python3-tqdm python3-sphinx python3-myst-parser python3-meshio python3-vtk9
+  python3-pytest python3-hypothesis python3-tqdm python3-sphinx python3-myst-parser python3-meshio python3-vtk9
 )
 missing=()
 for package in "${packages[@]}"; do

@@ -943,3 +943,85 @@ def _given(args, kwargs, kind):
     shown = list(args[1:] if kind in ("constructor", "method", "setter") else args)
     parts = [_short_repr(value) for value in shown] + [f"{k}={_short_repr(v)}" for k, v in kwargs.items()]
     return "(" + ", ".join(parts) + ")"
+
+
+def install_python(*owners):
+    """Wraps the public functions of the Python modules and the public methods of the Python
+    classes in ``owners`` so that a TypeError (a missing or unknown argument, a value of a type
+    the code cannot use) becomes an ArgumentError naming the function, the arguments it takes
+    and the original message: the project's promise of ValueError for bad input holds for the
+    pure-Python API as for the core's. A call that succeeds costs one Python frame."""
+    for owner in owners:
+        is_class = isinstance(owner, type)
+        for name, value in list(vars(owner).items()):
+            if name.startswith("_") and name != "__init__":
+                continue
+            if is_class and type(value) is property and value.fset is not None \
+                    and not getattr(value.fset, _GUARDED, False):
+                setter = _guard_python(value.fset, f"{owner.__name__}.{name} =")
+                setattr(owner, name, property(value.fget, setter, value.fdel, value.__doc__))
+            elif is_class and isinstance(value, (staticmethod, classmethod)):
+                function = value.__func__
+                if isinstance(function, types.FunctionType) and not getattr(function, _GUARDED, False):
+                    setattr(owner, name, type(value)(_guard_python(function, f"{owner.__name__}.{name}")))
+            elif isinstance(value, types.FunctionType) and not getattr(value, _GUARDED, False):
+                if not is_class and getattr(value, "__module__", None) != owner.__name__:
+                    continue  # imported from elsewhere: guarded there, if at all
+                label = (owner.__name__ if name == "__init__" else f"{owner.__name__}.{name}") if is_class else \
+                    f"{owner.__name__.rpartition('.')[2]}.{name}"
+                setattr(owner, name, _guard_python(value, label))
+
+
+_GUARDED = "_cortexflow_guarded"
+
+
+def _guard_python(function, label):
+    import inspect
+
+    signature = inspect.signature(function)
+
+    @functools.wraps(function)
+    def call(*args, **kwargs):
+        try:
+            return function(*args, **kwargs)
+        except TypeError as error:
+            if isinstance(error, ArgumentError) or _raised_by_user_code(error):
+                raise
+            raise ArgumentError(_explain_python(label, signature, args, kwargs, error)) from error
+
+    setattr(call, _GUARDED, True)
+    return call
+
+
+_PACKAGE = os.path.dirname(os.path.abspath(__file__))
+
+
+def _raised_by_user_code(error):
+    """Whether a TypeError came from a user's callback (an observer, a stop condition, a
+    profile function) called by the engine: that one is the user's, not a wrong argument."""
+    frame = error.__traceback__
+    while frame.tb_next is not None:
+        frame = frame.tb_next
+    filename = os.path.abspath(frame.tb_frame.f_code.co_filename)
+    ours = filename.startswith(_PACKAGE) or f"{os.sep}numpy{os.sep}" in filename or filename.startswith("<")
+    return not ours
+
+
+def _explain_python(label, signature, args, kwargs, error):
+    parameters = [p for p in signature.parameters.values() if p.name != "self"]
+    names = [p.name for p in parameters if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
+    accepts_any = any(p.kind == p.VAR_KEYWORD for p in parameters)
+    unknown = [k for k in kwargs if k not in names and not accepts_any]
+    if label.endswith(" ="):
+        given = args[1] if len(args) > 1 else None
+        return f"{label} {_short_repr(given)} is not allowed ({error})"
+    if unknown:
+        key = unknown[0]
+        match = difflib.get_close_matches(key, names, n=1)
+        hint = f"; did you mean {match[0]!r}?" if match else ""
+        return f"{label}: unknown keyword {key!r}{hint} (allowed: {', '.join(names) or 'none'})"
+    try:
+        signature.bind(*args, **kwargs)
+    except TypeError as binding:
+        return f"{label}: {binding}; allowed: {label.rpartition('.')[2]}({', '.join(names)})"
+    return f"{label}: an argument has a type it cannot take ({error}); allowed: {label.rpartition('.')[2]}({', '.join(names)})"
