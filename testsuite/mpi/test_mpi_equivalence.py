@@ -197,7 +197,8 @@ def test_a_failing_cell_stops_every_rank_with_its_owners_message(tmp_path):
     run_scene("fit-failure", 1, tmp_path / "serial", steps=5)
     run_scene("fit-failure", 2, tmp_path / "parallel", steps=5)
     serial = (tmp_path / "serial.rank0").read_text()
-    assert serial.startswith("RuntimeError: thin-shell fit: node")
+    # The message names the cell and the step (the fit itself only knows its node).
+    assert serial.startswith("RuntimeError: cell 1 at step 0: thin-shell fit: node"), serial
     for rank in range(2):
         assert (tmp_path / f"parallel.rank{rank}").read_text() == serial
 
