@@ -61,3 +61,64 @@ def test_default_scene_under_mpiexec_gives_the_serial_capsule(tmp_path):
     assert results[2]["mpi_ranks"] == 2 and results[2]["files"] == results[1]["files"]
     d1 = results[1]["final"]["cell0_taylor_deformation_xy"]
     assert abs(results[2]["final"]["cell0_taylor_deformation_xy"] - d1) < 1e-10 * d1
+
+
+APPEND_SCENE = """
+[box]
+size = [16, 10, 10]
+periodic = [true, false, true]
+
+[fluid]
+viscosity = 0.1
+
+[[boundaries]]
+type = "wall"
+normal = [0, 1, 0]
+dist = 0.5
+velocity = [0.002, 0, 0]
+
+[[cells]]
+position = [8, 5, 5]
+mesh = { type = "icosphere", radius = 2.0, subdivisions = 1 }
+interactions = [{ type = "neo_hookean", shear_modulus = 1e-3 }]
+
+[run]
+steps = 60
+
+[output.h5md]
+every = 10
+
+[output.vtk]
+every = 20
+fluid = false
+
+[output.checkpoint]
+every = 20
+
+[output.plots]
+enabled = false
+"""
+
+
+def test_a_restart_under_mpiexec_appends_to_its_run_as_one_rank_does(tmp_path):
+    # Two ranks run 50 steps, then continue from the checkpoint at 40 into the same folder;
+    # the one trajectory equals that of one rank's uninterrupted run to round-off.
+    import numpy as np
+
+    import cortexflow as cf
+
+    scene = tmp_path / "scene.toml"
+    scene.write_text(APPEND_SCENE)
+    run([str(BUILD / "cortexflow"), "run", str(scene), "--out", str(tmp_path / "whole"), "--no-progress"], 1,
+        tmp_path)
+    parts = tmp_path / "parts"
+    run([str(BUILD / "cortexflow"), "run", str(scene), "--out", str(parts), "--steps", "50", "--no-progress"], 2,
+        tmp_path)
+    run([str(BUILD / "cortexflow"), "run", str(scene), "--out", str(parts), "--restart",
+         str(parts / "checkpoints" / "checkpoint_0000000040.h5"), "--no-progress"], 2, tmp_path)
+    whole, joined = cf.io.read_h5md(tmp_path / "whole" / "trajectory.h5"), cf.io.read_h5md(parts / "trajectory.h5")
+    assert joined.steps.tolist() == whole.steps.tolist() == list(range(0, 61, 10))
+    assert np.abs(joined.positions - whole.positions).max() < 1e-10
+    summary = json.loads((parts / "summary.json").read_text())
+    assert summary["mpi_ranks"] == 2 and summary["steps"] == 60 and summary["start_step"] == 40
+    assert (parts / "vtk" / "membranes.pvd").read_text() == (tmp_path / "whole" / "vtk" / "membranes.pvd").read_text()
