@@ -35,7 +35,9 @@ std::vector<Vertex> to_vertices(const py::array& array, const char* name) {
                           "numbers");
   }
   std::vector<Vertex> out(static_cast<std::size_t>(array.shape(0)));
-  std::copy_n(values.data(), out.size() * 3, out.front().data());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i] = {values.data()[3 * i], values.data()[3 * i + 1], values.data()[3 * i + 2]};
+  }
   return out;
 }
 
@@ -54,7 +56,13 @@ std::vector<Triangle> to_triangles(const py::array& array) {
   for (std::size_t t = 0; t < out.size(); ++t) {
     for (std::size_t k = 0; k < 3; ++k) {
       const long long v = values.data()[3 * t + k];
-      out[t][k] = v < 0 || v > std::numeric_limits<int>::max() ? -1 : static_cast<int>(v);
+      if (v < 0 || v > std::numeric_limits<int>::max()) {
+        // The value itself is named: an index the mesh's int storage cannot hold.
+        throw_parameter_error("Mesh",
+                              "triangles[" + std::to_string(t) + "][" + std::to_string(k) + "]", v,
+                              "a vertex index 0 .. the vertex count - 1");
+      }
+      out[t][k] = static_cast<int>(v);
     }
   }
   return out;

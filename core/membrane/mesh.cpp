@@ -45,6 +45,62 @@ struct HalfEdge {
   bool forward; ///< a < b
 };
 
+/// Refuses a vertex whose triangles form more than one fan (a non-manifold "bow-tie" vertex, as
+/// where two surfaces touch in one point). `half` holds the half edges sorted by key, two per
+/// edge, keyed min(a, b) n + max(a, b). Corner 3 t + k is vertex triangles[t][k] in triangle t;
+/// the two triangles of an edge put the corners of both its vertices into one fan.
+void check_vertex_fans(const std::vector<Triangle>& triangles, const std::vector<HalfEdge>& half,
+                       std::int64_t n) {
+  std::vector<std::size_t> parent(3 * triangles.size());
+  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  auto root = [&](std::size_t c) {
+    while (parent[c] != c) {
+      parent[c] = parent[parent[c]];
+      c = parent[c];
+    }
+    return c;
+  };
+  auto corner = [&](int t, int v) {
+    const auto& tri = triangles[static_cast<std::size_t>(t)];
+    const std::size_t k = tri[0] == v ? 0 : (tri[1] == v ? 1 : 2);
+    return 3 * static_cast<std::size_t>(t) + k;
+  };
+  for (std::size_t k = 0; k + 1 < half.size(); k += 2) {
+    for (const auto v : {half[k].key / n, half[k].key % n}) {
+      const std::size_t x = root(corner(half[k].triangle, static_cast<int>(v)));
+      const std::size_t y = root(corner(half[k + 1].triangle, static_cast<int>(v)));
+      parent[std::max(x, y)] = std::min(x, y);
+    }
+  }
+  // The fan of each vertex's first corner; another fan at the lowest such vertex is refused.
+  std::vector<std::size_t> fan(static_cast<std::size_t>(n), parent.size());
+  std::vector<int> first(static_cast<std::size_t>(n), -1);
+  int bad = -1;
+  std::array<int, 2> apart{};
+  for (std::size_t c = 0; c < parent.size(); ++c) {
+    const int t = static_cast<int>(c / 3);
+    const int v = triangles[c / 3][c % 3];
+    const auto at = static_cast<std::size_t>(v);
+    const std::size_t r = root(c);
+    if (first[at] < 0) {
+      fan[at] = r;
+      first[at] = t;
+    } else if (fan[at] != r && (bad < 0 || v < bad)) {
+      bad = v;
+      apart = {first[at], t};
+    }
+  }
+  if (bad >= 0) {
+    refuse("vertex " + std::to_string(bad) +
+           " joins two separate fans of triangles (a non-manifold vertex, as where two surfaces "
+           "touch in one point): " +
+           describe_triangle(triangles, apart[0]) + " and " +
+           describe_triangle(triangles, apart[1]) +
+           " meet there but are not connected around it; allowed: the triangles around every "
+           "vertex forming one fan");
+  }
+}
+
 } // namespace
 
 Mesh::Mesh(std::vector<Vertex> vertices, std::vector<Triangle> triangles, bool reorient,
@@ -105,7 +161,8 @@ void Mesh::check_indices_and_areas() const {
       }
     }
     if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) {
-      refuse(describe_triangle(triangles_, t) + " repeats a vertex (zero area)");
+      refuse(describe_triangle(triangles_, t) +
+             " repeats a vertex (zero area); allowed: three different vertices per triangle");
     }
     for (int k = 0; k < 3; ++k) {
       ++uses[static_cast<std::size_t>(tri[static_cast<std::size_t>(k)])];
@@ -115,6 +172,12 @@ void Mesh::check_indices_and_areas() const {
     }
   }
   scale /= 3.0 * triangle_count();
+  if (!std::isfinite(scale)) {
+    std::ostringstream out;
+    out << "the vertex coordinates are too large: the mean squared edge length overflows to "
+        << scale << "; allowed: coordinates of magnitude below about 1e100";
+    refuse(out.str());
+  }
   for (int t = 0; t < triangle_count(); ++t) {
     const auto& tri = triangles_[static_cast<std::size_t>(t)];
     const double area = 0.5 * norm(cross(edge_vector(vertices_, tri[0], tri[1]),
@@ -122,13 +185,15 @@ void Mesh::check_indices_and_areas() const {
     if (!(area > 1e-12 * scale)) {
       std::ostringstream out;
       out << describe_triangle(triangles_, t) << " has zero area (" << area
-          << "; mean squared edge length " << scale << ")";
+          << "; mean squared edge length " << scale
+          << "); allowed: triangles of area above 1e-12 times the mean squared edge length";
       refuse(out.str());
     }
   }
   for (int v = 0; v < n; ++v) {
     if (uses[static_cast<std::size_t>(v)] == 0) {
-      refuse("vertex " + std::to_string(v) + " belongs to no triangle (isolated vertex)");
+      refuse("vertex " + std::to_string(v) +
+             " belongs to no triangle (isolated vertex); allowed: only vertices of triangles");
     }
   }
   std::vector<Triangle> sorted(triangles_);
@@ -145,7 +210,7 @@ void Mesh::check_indices_and_areas() const {
         sorted[static_cast<std::size_t>(order[k - 1])]) {
       refuse(describe_triangle(triangles_, std::min(order[k], order[k - 1])) + " and " +
              describe_triangle(triangles_, std::max(order[k], order[k - 1])) +
-             " are the same triangle (duplicate)");
+             " are the same triangle (duplicate); allowed: each triangle once");
     }
   }
 }
@@ -181,11 +246,14 @@ void Mesh::build_edges(bool reorient) {
           << (end - k == 1 ? " triangle only (" : " triangles (")
           << describe_triangle(triangles_, half[k].triangle)
           << (end - k == 1 ? "): the mesh is open, not a closed surface"
-                           : ", ...): the mesh is not a 2-manifold");
+                           : ", ...): the mesh is not a 2-manifold")
+          << "; allowed: every edge in exactly two triangles";
       refuse(out.str());
     }
     k = end;
   }
+  // A bow-tie vertex first: two parts touching in a vertex are not two separate cells.
+  check_vertex_fans(triangles_, half, n);
   // Neighbour across each edge, and whether the two triangles agree in orientation.
   std::vector<std::array<int, 3>> neighbour(triangles_.size());
   std::vector<std::array<bool, 3>> agrees(triangles_.size());
@@ -204,7 +272,9 @@ void Mesh::build_edges(bool reorient) {
       std::ostringstream out;
       out << describe_triangle(triangles_, y.triangle) << " is oriented against its neighbour "
           << describe_triangle(triangles_, x.triangle) << " across edge (" << x.key / n << ", "
-          << x.key % n << "); pass reorient=True to fix the orientation";
+          << x.key % n
+          << "); allowed: the two triangles of every edge traversing it in opposite directions "
+             "(pass reorient=True to fix the orientation)";
       refuse(out.str());
     }
   }
@@ -225,7 +295,7 @@ void Mesh::build_edges(bool reorient) {
       } else if (flip[static_cast<std::size_t>(u)] != wanted) {
         refuse(describe_triangle(triangles_, u) +
                " cannot be oriented consistently with its neighbours: the surface is "
-               "non-orientable");
+               "non-orientable; allowed: an orientable closed surface");
       }
     }
   }
@@ -233,7 +303,7 @@ void Mesh::build_edges(bool reorient) {
     const auto first = std::find(flip.begin(), flip.end(), -1) - flip.begin();
     refuse("the mesh has more than one connected part (" +
            describe_triangle(triangles_, static_cast<int>(first)) +
-           " is not connected to triangle 0); a cell is one closed surface");
+           " is not connected to triangle 0); allowed: one connected closed surface (a cell)");
   }
   for (std::size_t t = 0; t < triangles_.size(); ++t) {
     if (flip[t] == 1) {
@@ -269,15 +339,22 @@ void Mesh::build_edges(bool reorient) {
 
 void Mesh::orient_outwards(bool reorient) {
   const double v = volume(vertices_);
+  if (!std::isfinite(v)) {
+    std::ostringstream out;
+    out << "the enclosed volume overflows to " << v
+        << ": the vertex coordinates are too large; allowed: coordinates of magnitude below "
+           "about 1e100";
+    refuse(out.str());
+  }
   if (v > 0.0) {
     return;
   }
   if (v == 0.0 || !reorient) {
     std::ostringstream out;
     out << "the triangles enclose the volume " << v
-        << (v == 0.0 ? ": a closed surface must enclose a volume"
-                     : " < 0: their normals point inwards; pass reorient=True or reverse the "
-                       "vertex order of every triangle");
+        << (v == 0.0 ? ": a closed surface must enclose a volume; allowed: a volume > 0"
+                     : " < 0: their normals point inwards; allowed: outward normals (pass "
+                       "reorient=True or reverse the vertex order of every triangle)");
     refuse(out.str());
   }
   for (auto& tri : triangles_) {

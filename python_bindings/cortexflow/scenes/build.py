@@ -15,19 +15,26 @@ _INTERACTION_CLASSES = {
 }
 
 
-def make_mesh(spec, base_dir):
+def make_mesh(spec, base_dir, where="cells.mesh"):
     """The mesh a scene's [cells.mesh] table describes. Meshes are immutable, so equal tables
     (many cells of one kind; the run's report and its system) share one mesh, built once; a
     mesh file is read again when it changed (its inode, size and modification time are part
-    of the key)."""
-    stamp = None
-    if spec["type"] == "file":
-        path = pathlib.Path(spec["path"])
-        path = path if path.is_absolute() else pathlib.Path(base_dir) / path
-        if path.exists():
-            status = path.stat()
-            stamp = (status.st_ino, status.st_size, status.st_mtime_ns)
-    return _cached_mesh(json.dumps(spec, sort_keys=True, default=str), str(base_dir), stamp)
+    of the key). ``where`` is the table's key in the scene (``cells[0].mesh``): an error (ValueError,
+    or OSError for a file that cannot be read) starts with it and, for a file, its path key."""
+    try:
+        stamp = None
+        if spec["type"] == "file":
+            path = pathlib.Path(spec["path"])
+            path = path if path.is_absolute() else pathlib.Path(base_dir) / path
+            if path.exists():
+                status = path.stat()
+                stamp = (status.st_ino, status.st_size, status.st_mtime_ns)
+        return _cached_mesh(json.dumps(spec, sort_keys=True, default=str), str(base_dir), stamp)
+    except (ValueError, OSError) as error:
+        key = f"{where}.path = {str(spec['path'])!r}" if spec["type"] == "file" else where
+        if isinstance(error, OSError):  # FileNotFoundError, PermissionError, ... kept
+            raise type(error)(f"{key}: {error}") from None
+        raise ValueError(f"{key}: {error}") from None
 
 
 @functools.lru_cache(maxsize=32)
@@ -55,10 +62,13 @@ def _build_mesh(spec, base_dir):
     if not path.is_absolute():
         path = pathlib.Path(base_dir) / path
     if not path.exists():
-        raise ValueError(f"cells: mesh file {str(path)!r} does not exist")
+        raise ValueError(f"mesh file {str(path)!r} does not exist")
     mesh = cf.meshes.read(str(path))
     if spec["scale"] != 1.0:
-        mesh = cf.Mesh(np.asarray(mesh.vertices) * spec["scale"], mesh.triangles)
+        try:
+            mesh = cf.Mesh(np.asarray(mesh.vertices) * spec["scale"], mesh.triangles)
+        except ValueError as error:
+            raise ValueError(f"scale = {spec['scale']!r}: {error}") from None
     return mesh
 
 
@@ -211,8 +221,8 @@ def build(scene, base_dir="."):
         system.ibm_kernel = coupling["ibm_kernel"]
         system.membrane_substeps = coupling["membrane_substeps"]
     for k, spec in enumerate(scene["cells"]):
-        mesh = make_mesh(spec["mesh"], base_dir)
-        reference = make_mesh(spec["reference"], base_dir) if spec["reference"] else None
+        mesh = make_mesh(spec["mesh"], base_dir, f"cells[{k}].mesh")
+        reference = make_mesh(spec["reference"], base_dir, f"cells[{k}].reference") if spec["reference"] else None
         rotation = np.asarray(spec["rotation"], dtype=float) if spec["rotation"] is not None else None
         cell = system.cells.add(mesh, position=spec["position"], rotation=rotation, reference=reference)
         for interaction in spec["interactions"]:

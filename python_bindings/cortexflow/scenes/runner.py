@@ -158,7 +158,7 @@ def report(scene, units, base_dir=".", system=None, steps=None):
     cells = []
     gamma = _shear_rate(scene) if fluid is not None else None
     for k, spec in enumerate(scene["cells"]):
-        mesh = make_mesh(spec["mesh"], base_dir)
+        mesh = make_mesh(spec["mesh"], base_dir, where=f"cells[{k}].mesh")
         v = np.asarray(mesh.vertices)
         period = np.asarray(mesh.period, dtype=float)
         closed_through = period > 0  # a mesh closed through a periodic axis (a periodic tube)
