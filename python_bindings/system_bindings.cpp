@@ -88,11 +88,23 @@ void bind_system(py::module_& module) {
           "Immersed-boundary kernel: '2-point' (trilinear, default), '3-point', '4-point'.")
       .def(
           "_relax",
-          [](system::System& s, std::int64_t max_steps, double force_tolerance) {
-            const auto r = integrators::fire_relax(s.cells(), max_steps, force_tolerance);
-            return py::make_tuple(r.converged, r.steps, r.max_force);
+          [](system::System& s, std::int64_t max_steps, double force_tolerance,
+             const py::object& interrupt) {
+            // A signal handler of Python runs only when C++ asks: PyErr_CheckSignals, then the
+            // callable says whether to stop (collective under MPI, on the same steps).
+            std::function<bool()> check;
+            if (!interrupt.is_none()) {
+              check = [&interrupt]() {
+                if (PyErr_CheckSignals() != 0) {
+                  throw py::error_already_set();
+                }
+                return interrupt().cast<bool>();
+              };
+            }
+            const auto r = integrators::fire_relax(s.cells(), max_steps, force_tolerance, check);
+            return py::make_tuple(r.converged, r.steps, r.max_force, r.interrupted);
           },
-          py::arg("max_steps"), py::arg("force_tolerance"))
+          py::arg("max_steps"), py::arg("force_tolerance"), py::arg("interrupt") = py::none())
       .def_property("repulsion", &system::System::repulsion,
                     [](system::System& s, std::shared_ptr<const interactions::SoftRepulsion> r) {
                       s.set_repulsion(std::move(r));

@@ -257,7 +257,7 @@ std::string Union::describe() const {
 Difference::Difference(std::shared_ptr<const Shape> solid, std::shared_ptr<const Shape> removed)
     : solid_(std::move(solid)), removed_(std::move(removed)) {
   if (!solid_ || !removed_) {
-    throw_parameter_error("Difference", "shapes", "None", "two shapes");
+    throw_parameter_error("Difference", solid_ ? "b" : "a", "None", "a shape (cf.shapes)");
   }
 }
 

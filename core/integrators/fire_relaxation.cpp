@@ -44,7 +44,8 @@ double mean_edge_length(const std::vector<std::shared_ptr<membrane::Cell>>& cell
 } // namespace
 
 RelaxationResult fire_relax(const std::vector<std::shared_ptr<membrane::Cell>>& cells,
-                            std::int64_t max_steps, double force_tolerance) {
+                            std::int64_t max_steps, double force_tolerance,
+                            const std::function<bool()>& interrupt) {
   if (max_steps < 1) {
     throw_parameter_error("integrator.relax", "max_steps", max_steps, "an integer >= 1");
   }
@@ -125,6 +126,10 @@ RelaxationResult fire_relax(const std::vector<std::shared_ptr<membrane::Cell>>& 
     result.max_force = max_force_of(cells);
     if (result.max_force < force_tolerance) {
       result.converged = true;
+      return result;
+    }
+    if (interrupt && result.steps % interrupt_interval == 0 && interrupt()) {
+      result.interrupted = true;
       return result;
     }
   }

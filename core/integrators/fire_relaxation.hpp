@@ -9,6 +9,7 @@
 #include "membrane/cell.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -17,12 +18,16 @@ namespace cortexflow::integrators {
 struct RelaxationResult {
   bool converged = false;
   std::int64_t steps = 0;
-  double max_force = 0.0; ///< largest node force at the end
+  double max_force = 0.0;   ///< largest node force at the end
+  bool interrupted = false; ///< `interrupt` asked to stop
 };
 
 /// Relaxes `cells` until the largest node force is below `force_tolerance` or `max_steps`
-/// steps have passed. ParameterError for max_steps < 1 or a tolerance that is not > 0.
+/// steps have passed, or `interrupt` (asked every interrupt_interval steps, if given) returns
+/// true (a signal). ParameterError for max_steps < 1 or a tolerance that is not > 0.
 RelaxationResult fire_relax(const std::vector<std::shared_ptr<membrane::Cell>>& cells,
-                            std::int64_t max_steps, double force_tolerance);
+                            std::int64_t max_steps, double force_tolerance,
+                            const std::function<bool()>& interrupt = {});
+inline constexpr std::int64_t interrupt_interval = 256;
 
 } // namespace cortexflow::integrators

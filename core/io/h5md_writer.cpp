@@ -74,8 +74,10 @@ void H5mdWriter::truncate_after(const std::string& element, std::int64_t step) {
     return;
   }
   for (const auto& member : file_.members(element)) {
-    if (file_.is_group(element + "/" + member)) {
-      truncate_after(element + "/" + member, step);
+    std::string child = element;
+    child.append("/").append(member);
+    if (file_.is_group(child)) {
+      truncate_after(child, step);
     }
   }
 }

@@ -9,6 +9,7 @@
 #include <hdf5.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <sstream>
 
 namespace cortexflow::system {
@@ -36,7 +37,10 @@ std::map<std::string, std::string> build_info() {
   hdf5 << major << "." << minor << "." << release << " (serial)";
 #endif
   info["hdf5"] = hdf5.str();
-  info["mpi"] = parallel::library_version().substr(0, parallel::library_version().find('\n'));
+  // MPI_Get_library_version counts the terminating NUL in its length: keep the text only.
+  std::string mpi = parallel::library_version().substr(0, parallel::library_version().find('\n'));
+  mpi.erase(std::find(mpi.begin(), mpi.end(), '\0'), mpi.end());
+  info["mpi"] = mpi;
   info["random123"] = "philox4x32-10";
   info["openmp_max_threads"] = std::to_string(omp_get_max_threads());
   return info;

@@ -31,6 +31,13 @@ class CellList:
             if r.shape != (3, 3) or not np.allclose(r @ r.T, np.eye(3), atol=1e-10) or np.linalg.det(r) < 0:
                 raise ValueError(f"cells.add: rotation = {rotation!r} is not allowed; allowed: None or a "
                                  "3 x 3 rotation matrix (orthonormal, determinant +1)")
+            period = np.asarray(mesh.period, dtype=float)
+            for axis in np.flatnonzero(period > 0):
+                # A mesh closed through a periodic axis closes only along that axis of the box.
+                if not np.allclose(np.abs(r[:, axis]), np.eye(3)[axis], atol=1e-10):
+                    raise ValueError(f"cells.add: rotation = {rotation!r} is not allowed for a mesh closed through "
+                                     f"the {'xyz'[axis]} axis (a periodic tube): it would turn the tube off the "
+                                     f"axis it closes along; allowed: rotations that keep the {'xyz'[axis]} axis")
             vertices = vertices @ r.T
         if reference is None:
             reference_vertices = mesh.vertices

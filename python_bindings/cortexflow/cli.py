@@ -10,8 +10,9 @@
   cortexflow plot DIR                           PNG plots of the observables of an output folder
   cortexflow schema                             the scene file reference (Markdown)
   cortexflow --version
-Exit status 0 on success, 1 on any error (the message on stderr), 128 + the signal number
-(130 for SIGINT, 143 for SIGTERM) for a run stopped by a signal after writing its checkpoint.
+Exit status 0 on success, 1 on any error (the message on stderr), 2 for a command line that
+does not parse (argparse's usage message), 128 + the signal number (130 for SIGINT, 143 for
+SIGTERM) for a run stopped by a signal after writing its checkpoint.
 """
 
 import argparse
@@ -82,14 +83,14 @@ def main(argv=None):
                 from cortexflow.scenes import channel
 
                 if args.width < 2:
-                    parser.error(f"--width {args.width} is not allowed; allowed: an integer >= 2")
+                    run.error(f"--width {args.width} is not allowed; allowed: an integer >= 2")
                 channel.run(args.out or _default_output(None), width=args.width, collision=args.collision,
                             progress=progress, overwrite=args.overwrite)
                 return 0
             if args.steps is not None and args.steps < 0:
-                parser.error(f"--steps {args.steps} is not allowed; allowed: an integer >= 0")
+                run.error(f"--steps {args.steps} is not allowed; allowed: an integer >= 0")
             if not args.log_every > 0:
-                parser.error(f"--log-every {args.log_every} is not allowed; allowed: seconds > 0")
+                run.error(f"--log-every {args.log_every} is not allowed; allowed: seconds > 0")
             scene = args.scene or BUILTIN
             out = args.out
             if out is None:

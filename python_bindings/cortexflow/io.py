@@ -150,16 +150,22 @@ class VTKWriter:
     fluid as ImageData, each with a ``.pvd`` series. ``fluid=False`` or ``membranes=False``
     leave one out; ``curvature=True`` adds the mean curvature of the thin-shell fit.
     ``append_after_step=N`` continues the series of an earlier part of the same run (a restart
-    from step N): the entries and files after step N are dropped, new ones appended."""
+    from step N): the entries and files after step N are dropped, new ones appended. A folder
+    that holds a series is refused (FileExistsError) unless one of these or ``overwrite=True``."""
 
     name = "vtk_writer"
 
-    def __init__(self, folder, fluid=True, membranes=True, curvature=True, append_after_step=None):
+    def __init__(self, folder, fluid=True, membranes=True, curvature=True, append_after_step=None, overwrite=False):
         self.folder = pathlib.Path(folder)
         self.fluid = fluid
         self.membranes = membranes
         self.curvature = curvature
         self._series = {"membranes": [], "fluid": []}
+        existing = [s for s in self._series if (self.folder / f"{s}.pvd").exists()]
+        if existing and append_after_step is None and not overwrite:
+            raise FileExistsError(f"VTKWriter: {str(self.folder)!r} holds the series {', '.join(existing)}.pvd of an "
+                                  "earlier run; allowed: a new folder, overwrite=True to replace the series, or "
+                                  "append_after_step=<step> to continue it after a restart")
         if append_after_step is not None:
             for series in self._series:
                 self._series[series] = self._resume(series, int(append_after_step))

@@ -65,8 +65,9 @@ def _minimum_image(delta, box, periodic):
     return delta
 
 
-def _overlapping_cells(system):
-    """The first pair of cells (i, j, node of j inside i) that overlap, or None. A node of cell j
+def _overlapping_cells(system, new_from=0):
+    """The first pair of cells (i, j, node of j inside i) that overlap, or None; with
+    ``new_from``, only pairs with a cell of that index or above (cells added since). A node of cell j
     lies inside cell i when the outward normal at i's nearest node points away from it (exact
     for convex cells, and for smooth cells near their surface, where overlaps begin)."""
     from scipy.spatial import cKDTree
@@ -84,6 +85,8 @@ def _overlapping_cells(system):
     radii = np.array([np.max(np.linalg.norm(p - p.mean(axis=0), axis=1)) for p in positions])
     separation = np.linalg.norm(_minimum_image(centres[:, None, :] - centres[None, :, :], box, periodic), axis=-1)
     candidates = np.argwhere(np.triu(separation < radii[:, None] + radii[None, :], k=1))
+    order = np.array([index[id(c)] for c in closed])
+    candidates = [(i, j) for i, j in candidates if max(order[i], order[j]) >= new_from]
     trees, normals = {}, {}
     for i, j in candidates:
         for inner, outer in ((i, j), (j, i)):
@@ -108,12 +111,13 @@ def _overlapping_cells(system):
     return None
 
 
-def check_start(system):
-    """The checks before the first step of a new set of cells (see the module docstring); the
-    overlaps only at step 0 (a restart continues a state the run itself made)."""
+def check_start(system, new_from=0):
+    """The checks before the first step of a new set of cells (see the module docstring). The
+    overlaps: at step 0 of all cells, later of the cells from index ``new_from`` on (those
+    added since the last check; a restart continues a state the run itself made)."""
     cells = list(system.cells)
-    if system.step == 0:
-        _check_overlaps(system, cells)
+    if system.step == 0 or new_from > 0:
+        _check_overlaps(system, cells, new_from)
     for k, cell in enumerate(cells):
         energies = cell.energies()
         active = [name for name in energies if name.startswith("active_stress")]
@@ -125,8 +129,8 @@ def check_start(system):
                           "to hold the volume")
 
 
-def _check_overlaps(system, cells):
-    overlap = _overlapping_cells(system)
+def _check_overlaps(system, cells, new_from=0):
+    overlap = _overlapping_cells(system, new_from)
     if overlap is not None:
         i, j, node = overlap
         raise ValueError(f"integrator.run: cells {min(i, j)} and {max(i, j)} overlap at the start (node {node} of "
@@ -137,6 +141,8 @@ def _check_overlaps(system, cells):
         solid = lb.boundary_mask
         shape = np.asarray(solid.shape)
         for k, cell in enumerate(cells):
+            if k < new_from:
+                continue
             lattice = np.floor(np.asarray(cell.positions) / lb.agrid).astype(np.int64)
             lattice %= shape  # periodic images; closed axes hold the nodes inside the box
             inside = solid[lattice[:, 0], lattice[:, 1], lattice[:, 2]]

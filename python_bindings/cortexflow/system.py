@@ -20,6 +20,8 @@ __all__ = ["System", "Integrator"]
 
 
 def _three_floats(value, name):
+    if isinstance(value, (str, bytes)):
+        raise ValueError(f"System: {name} = {value!r} is not allowed; allowed: three numbers")
     try:
         values = [float(v) for v in value]
     except TypeError:
@@ -95,7 +97,9 @@ class Integrator:
         if len(self._system.cells) != self._checked_cells:
             from .preflight import check_start
 
-            check_start(self._system)  # overlaps and shrinking cells, once per set of cells
+            # Overlaps and shrinking cells, once per set of cells: all at step 0, later the
+            # cells added since the last check.
+            check_start(self._system, new_from=self._checked_cells if self._system.step > 0 else 0)
             self._checked_cells = len(self._system.cells)
         if progress is None:
             progress = sys.stderr.isatty()
@@ -179,15 +183,22 @@ class Integrator:
             if message and _core.mpi_rank() == 0:
                 warnings.warn(message, RuntimeWarning, stacklevel=3)
 
-    def relax(self, max_steps=100000, force_tolerance=1e-6):
+    def relax(self, max_steps=100000, force_tolerance=1e-6, interrupt=None):
         """Minimises the energy of the cells without a fluid (FIRE, Bitzek et al. 2006) until
         the largest node force is below ``force_tolerance``; external forces from
         ``cell.add_force`` stay on, so this finds stretched equilibria too. Returns whether it
-        converged within ``max_steps``; ``last_relaxation`` holds (converged, steps, max force)."""
+        converged within ``max_steps``; ``last_relaxation`` holds (converged, steps, max force).
+        ``interrupt``: a callable() asked every 256 steps; a message (true) stops the
+        relaxation there (``last_relaxation_interrupted`` says so)."""
         if isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral) or max_steps < 1:
             raise ValueError(f"integrator.relax: max_steps = {max_steps!r} is not allowed; allowed: an integer >= 1")
-        converged, steps, max_force = self._system._core._relax(int(max_steps), float(force_tolerance))
+        if interrupt is not None and not callable(interrupt):
+            raise ValueError(f"integrator.relax: interrupt = {interrupt!r} is not allowed; allowed: a callable() or None")
+        check = None if interrupt is None else (lambda: bool(interrupt()))
+        converged, steps, max_force, interrupted = self._system._core._relax(int(max_steps), float(force_tolerance),
+                                                                             check)
         self.last_relaxation = (converged, steps, max_force)
+        self.last_relaxation_interrupted = bool(interrupted)
         return converged
 
     def run_until_steady(self, tolerance=1e-10, check_every=100, max_steps=1_000_000, progress=None):

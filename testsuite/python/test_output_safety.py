@@ -284,3 +284,31 @@ def test_runner_refuses_in_python_too(tmp_path):
     runner.run(scene, tmp_path / "out", quiet=True)
     with pytest.raises(OSError, match="is not empty"):
         runner.run(scene, tmp_path / "out", quiet=True)
+
+
+def test_a_relaxation_without_fluid_stops_on_a_signal_with_its_record(tmp_path):
+    text = """
+[box]
+size = [10, 10, 10]
+
+[[cells]]
+position = [5, 5, 5]
+mesh = { type = "icosphere", radius = 2.0, subdivisions = 3 }
+interactions = [{ type = "neo_hookean", shear_modulus = 1e-3 }, { type = "helfrich_bending", bending_modulus = 1e-3 }]
+forces = [{ end = "x+", force = [1e-3, 0, 0] }, { end = "x-", force = [-1e-3, 0, 0] }]
+
+[run]
+steps = 100000000
+force_tolerance = 1e-300
+"""
+    scene = write(tmp_path, text)
+    out = tmp_path / "out"
+    process = subprocess.Popen([str(BUILD / "cortexflow"), "run", str(scene), "--out", str(out), "--no-progress"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)
+    process.send_signal(signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted" and not summary["derived"]["relaxation"]["converged"]
+    assert list((out / "checkpoints").glob("checkpoint_*.h5"))

@@ -342,3 +342,116 @@ def test_a_failing_user_observable_ends_the_run_with_its_record(tmp_path):
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["status"] == "failed" and summary["steps"] == 10
     assert [r["step"] for r in json.loads((tmp_path / "out" / "observables.json").read_text())] == [0, 5]
+
+
+# --- Found by the hostile-input catalogue (maintainer/reliability/hostile_inputs.py) ----------
+
+TWO_CELLS = """
+[[cells]]
+position = [4, 5, 5]
+mesh = { type = "icosphere", radius = 1.5, subdivisions = 1 }
+
+[[cells]]
+position = [5, 5, 5]
+mesh = { type = "icosphere", radius = 1.5, subdivisions = 1 }
+"""
+
+
+@pytest.mark.parametrize("extra, files, message", [
+    (TWO_CELLS, {}, "cells 0 and 1 overlap at the start"),
+    (CELL.replace("position = [6, 5, 5]", "position = [6, 2.2, 5]"), {}, "cell 0 overlaps a boundary at the start"),
+    ("[observables]\nfunctions = [\"obs:text\"]\n", {"obs.py": "def text(system):\n    return 'not a number'\n"},
+     "observables.functions 'obs:text' returned 'not a number' at step 0, not a number"),
+    ("[stop.condition]\nfunction = \"stops:halt\"\n", {"stops.py": "def halt(system):\n    raise KeyError('halt')\n"},
+     "stop.condition.function 'stops:halt' raised KeyError at step 0"),
+])
+def test_check_refuses_what_fails_at_the_start_of_a_run(tmp_path, extra, files, message):
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    path = write(tmp_path, BASE + extra)
+    for command in ("check", "run"):
+        result = cli(command, path, *(["--out", tmp_path / "out", "--no-progress"] if command == "run" else []))
+        assert result.returncode == 1 and message in result.stderr, result.stderr
+        assert "Traceback" not in result.stderr
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())  # refused before writing
+
+
+def test_booleans_and_strings_are_not_numbers():
+    with pytest.raises(ValueError, match="density = True is not allowed; allowed: a number"):
+        cf.LBFluid(density=True)
+    with pytest.raises(ValueError, match="box_l = '888' is not allowed; allowed: three numbers"):
+        cf.System(box_l="888", time_step=1.0)
+
+
+def test_cells_added_after_a_run_are_checked_for_overlaps():
+    system = cf.System(box_l=[12, 12, 12], time_step=1.0)
+    system.lb = cf.LBFluid()
+    system.cells.add(cf.meshes.icosphere(1.5, 1), position=(4, 6, 6))
+    system.integrator.run(1)
+    system.cells.add(cf.meshes.icosphere(1.5, 1), position=(4.5, 6, 6))
+    with pytest.raises(ValueError, match="cells 0 and 1 overlap at the start"):
+        system.integrator.run(1)
+
+
+def test_a_vtk_series_is_not_replaced_silently(tmp_path):
+    system = cf.System(box_l=[4, 4, 4], time_step=1.0)
+    system.lb = cf.LBFluid()
+    writer = system.observers.add(cf.io.VTKWriter(tmp_path / "vtk"), every=2)
+    system.integrator.run(2)
+    system.observers.remove(writer)
+    with pytest.raises(FileExistsError, match="holds the series fluid.pvd of an earlier run"):
+        cf.io.VTKWriter(tmp_path / "vtk")
+    cf.io.VTKWriter(tmp_path / "vtk", overwrite=True)
+
+
+def test_the_build_information_is_plain_text():
+    assert all("\x00" not in value for value in cf.build_info().values())
+
+
+def test_a_difference_names_its_missing_shape():
+    with pytest.raises(ValueError, match="Difference: a = None is not allowed"):
+        cf.shapes.Difference(a=None, b=cf.shapes.Sphere(center=(0, 0, 0), radius=1.0))
+
+
+def test_a_non_finite_scene_value_names_its_key(tmp_path):
+    result = cli("check", write(tmp_path, BASE.replace("viscosity = 0.1", "viscosity = 0.1\nbody_force = [0, nan, 0]")))
+    assert result.returncode == 1 and "fluid.body_force[1] = nan is not allowed; allowed: a finite number" in result.stderr
+    # An unbounded cylinder stays allowed.
+    text = BASE + "[[boundaries]]\ntype = \"cylinder\"\ncenter = [6, 5, 5]\naxis = [0, 0, 1]\nradius = 1.0\nlength = inf\n"
+    assert cli("check", write(tmp_path, text, "cylinder.toml")).returncode == 0
+
+
+def test_a_periodic_tube_cannot_be_rotated_off_its_axis():
+    system = cf.System(box_l=[8, 8, 8], time_step=1.0)
+    with pytest.raises(ValueError, match="closed through the z axis .* would turn the tube off"):
+        system.cells.add(cf.meshes.periodic_tube(radius=2.0, length=8.0, resolution=12), position=(4, 4, 4),
+                         rotation=[[1, 0, 0], [0, 0, -1], [0, 1, 0]])
+    # A rotation about the tube's own axis keeps it closed.
+    system.cells.add(cf.meshes.periodic_tube(radius=2.0, length=8.0, resolution=12), position=(4, 4, 4),
+                     rotation=[[0, -1, 0], [1, 0, 0], [0, 0, 1]])
+
+
+def test_a_scene_with_a_byte_order_mark_is_read(tmp_path):
+    path = tmp_path / "bom.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + BASE.encode())
+    assert cli("check", path).returncode == 0
+
+
+@pytest.mark.parametrize("rows, message", [
+    ([{"step": 0, "time": 0, "volume": {"a": 1}}], "record 0 has volume = {'a': 1}; allowed: numbers"),
+    ([{"step": 0, "time": 0, "volume": "big"}], "record 0 has volume = 'big'"),
+])
+def test_plot_refuses_observables_that_are_not_numbers(tmp_path, rows, message):
+    (tmp_path / "observables.json").write_text(json.dumps(rows))
+    result = cli("plot", tmp_path)
+    assert result.returncode == 1 and message in result.stderr and "Traceback" not in result.stderr
+
+
+def test_plot_writes_only_into_its_folder(tmp_path):
+    inner = tmp_path / "inner"
+    inner.mkdir()
+    (inner / "observables.json").write_text(json.dumps([{"step": 0, "time": 0, "../escaped": 1.0},
+                                                        {"step": 1, "time": 1, "../escaped": 2.0}]))
+    result = cli("plot", inner)
+    assert result.returncode == 0 and not (tmp_path / "escaped.png").exists()
+    assert [p.parent for p in inner.glob("*.png")] == [inner]

@@ -3,6 +3,7 @@
 import json
 import math
 import pathlib
+import re
 import signal
 import sys
 import time
@@ -24,7 +25,7 @@ def load(path):
     if path.is_dir():
         raise schema.SceneError(f"{path}: is a folder, not a scene file")
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark some editors write is no error
     except UnicodeDecodeError as error:
         raise schema.SceneError(f"{path}: not a text file (TOML is UTF-8; {error})") from None
     except OSError as error:
@@ -266,6 +267,7 @@ def _guarded(function, where):
         except Exception as error:  # noqa: BLE001 - any error of user code is reported, not re-raised raw
             raise RuntimeError(f"{where} raised {type(error).__name__} at step {system.step}: {error}") from error
 
+    call.where = where
     return call
 
 
@@ -318,11 +320,15 @@ class _Recorder:
         for key, function in self.functions.items():
             group, name = key.split("/", 1)
             value = function(system)
-            if group == "cells":
-                for k, per_cell in enumerate(value):
-                    _flatten(f"cell{k}_{name}", per_cell, row)
-            else:
-                _flatten(f"fluid_{name}" if group == "fluid" else name, value, row)
+            try:
+                if group == "cells":
+                    for k, per_cell in enumerate(value):
+                        _flatten(f"cell{k}_{name}", per_cell, row)
+                else:
+                    _flatten(f"fluid_{name}" if group == "fluid" else name, value, row)
+            except (TypeError, ValueError) as error:
+                raise RuntimeError(f"observable {key!r} returned {value!r} at step {system.step}, not a number or "
+                                   f"an array of numbers ({error})") from None
         self.rows.append(row)
 
 
@@ -383,9 +389,11 @@ class _Signals:
     def __call__(self):
         flag = self.received is not None
         if cf.mpi_size() > 1:
-            flag = cf._core._mpi_max(float(self.received or 0)) > 0
+            # One collective call on every rank: the largest signal number any rank received.
+            largest = cf._core._mpi_max(float(self.received or 0))
+            flag = largest > 0
             if flag and self.received is None:
-                self.received = int(cf._core._mpi_max(0.0)) or signal.SIGTERM
+                self.received = int(largest)
         if flag:
             return f"interrupted by {signal.Signals(self.received).name}"
         return None
@@ -424,11 +432,25 @@ def prepare(scene, folder):
     """What a run builds before its first step, with every validation the run makes: the
     System, the observables and the stop conditions. ``cortexflow check`` calls it too, so
     that check refuses whatever run would."""
+    from cortexflow.preflight import check_start
+
     system = build(scene, folder)
     observables = observable_functions(scene["observables"], system, folder)
     conditions = _stop_conditions(scene, system, folder)
+    # What fails at the start fails now, with its name: the observables (and their values must
+    # be numbers), the stop conditions, the overlaps of cells with each other and the walls.
     for name, function in observables.items():
-        function(system)  # a user observable that fails at the start fails now, with its name
+        value = function(system)
+        try:
+            np.asarray(value, dtype=float)
+        except (TypeError, ValueError) as error:
+            where = getattr(function, "where", name)
+            raise schema.SceneError(f"{where} returned {value!r} at step {system.step}, not a number or an array "
+                                    f"of numbers ({error})") from None
+    for condition in conditions:
+        condition(system)
+    check_start(system)
+    system.integrator._checked_cells = len(system.cells)
     return system, observables, conditions
 
 
@@ -624,10 +646,23 @@ def run(path, out, steps=None, restart=None, progress=None, quiet=False, overwri
         progress = sys.stderr.isatty()
     if system.lb is None:
         recorder(system)
-        converged = system.integrator.relax(max_steps=max(steps, 1), force_tolerance=run_section["force_tolerance"])
+        if interrupt is not None:
+            interrupt.__enter__()
+        try:
+            converged = system.integrator.relax(max_steps=max(steps, 1), force_tolerance=run_section["force_tolerance"],
+                                                interrupt=interrupt)
+        finally:
+            if interrupt is not None:
+                interrupt.__exit__(None, None, None)
         system.observers.notify(force=True)
         info["relaxation"] = {"converged": bool(converged), "steps": int(system.integrator.last_relaxation[1]),
                               "max_force": float(system.integrator.last_relaxation[2])}
+        if system.integrator.last_relaxation_interrupted:
+            status = "interrupted"
+            event = cf.stops.StopEvent(system.step, interrupt(), [])
+            if checkpoints is None:
+                written_on_failure.append(str(write_checkpoint(
+                    system, out / "checkpoints" / f"checkpoint_{system.step:010d}.h5", text)))
     else:
         try:
             if interrupt is not None:
@@ -734,6 +769,10 @@ def plot(folder):
         raise OSError(f"{source}: not an observables file (a list of records with step and time)")
     if not rows:
         raise OSError(f"{source}: holds no records (the run recorded no observables); nothing to plot")
+    for k, row in enumerate(rows):
+        for key, value in row.items():
+            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))):
+                raise OSError(f"{source}: record {k} has {key} = {value!r}; allowed: numbers (or null) only")
     time_axis = np.array([r["time"] for r in rows])
     groups = {}
     for key in rows[0]:
@@ -751,7 +790,8 @@ def plot(folder):
         if len(keys) > 1:
             ax.legend(frameon=False, fontsize=7)
         fig.tight_layout()
-        target = folder / f"{quantity}.png"
+        # A key names a file in this folder only (no separators, no way out of it).
+        target = folder / (re.sub(r"[^A-Za-z0-9_.+-]", "_", quantity).lstrip(".") + ".png")
         fig.savefig(target)
         plt.close(fig)
         written.append(target)

@@ -354,6 +354,14 @@ def _convert(field, value, where, units):
             value = units.to_simulation(value, field.dimension, where)
         except ValueError as error:
             raise SceneError(str(error)) from None
+    if kind in ("quantity", "vector", "profile"):
+        # NaN is never meant; inf only where the field's default is (an unbounded length).
+        finite_default = not (isinstance(field.default, float) and math.isinf(field.default))
+        for k, v in enumerate(value if isinstance(value, list) else [value]):
+            if isinstance(v, numbers.Real) and not isinstance(v, bool) and (
+                    math.isnan(v) or (math.isinf(v) and finite_default)):
+                at = f"{where}[{k}]" if isinstance(value, list) else where
+                raise SceneError(f"{at} = {v!r} is not allowed; allowed: a finite number")
     if isinstance(value, numbers.Real) and not isinstance(value, bool):
         if field.minimum is not None and value < field.minimum:
             raise SceneError(f"{where} = {value!r} is not allowed; allowed: >= {field.minimum}")
