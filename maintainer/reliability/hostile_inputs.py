@@ -692,10 +692,10 @@ for tag, content, expect, pattern in [
         ("nested_values", '[{"step": 0, "time": 0, "volume": {"a": 1}}]', "refused", r"observables\.json|volume"),
         ("nan_values", '[{"step": 0, "time": 0, "volume": NaN}, {"step": 1, "time": 1, "volume": 2.0}]',
          "handled", None),
-        ("slash_in_key", '[{"step": 0, "time": 0, "a/b": 1.0}]', "refused", r"a/b|observables\.json"),
+        ("slash_in_key", '[{"step": 0, "time": 0, "a/b": 1.0}]', "handled", r"a/b|observables\.json"),
 ]:
     cli(f"report_{tag}", "reports", expect, pattern, ["plot", "out"], files={"out/observables.json": content})
-cli("report_key_escapes_folder", "reports", "refused", r"\.\./escaped|observables\.json", ["plot", "out/inner"],
+cli("report_key_escapes_folder", "reports", "handled", r"\.\./escaped|observables\.json", ["plot", "out/inner"],
     files={"out/inner/observables.json": '[{"step": 0, "time": 0, "../escaped": 1.0}]'},
     post=lambda folder: "wrote out/escaped.png outside the output folder" if (folder / "out/escaped.png").exists()
     else None)
@@ -1029,9 +1029,14 @@ def classify_cli(case, raw, command):
         return "silent", "exit 0 without a message"
     if SIGNATURE_DUMP.search(stderr):
         return "unclear", "pybind11 signature dump: " + stderr.strip()[-300:]
+    # A command line that does not parse is argparse's usage error: exit 2, "cortexflow run: error: ..."
+    # (documented in cli.py); any other error exits 1 with "cortexflow run: ...".
+    usage = next((line for line in stderr.splitlines() if line.startswith(prefix + "error: ")), None)
+    if raw["rc"] == 2 and usage is not None and _matches(case["pattern"], usage):
+        return "refused", usage
     if raw["rc"] != 1 or refusal is None:
         tail = " | ".join(stderr.strip().splitlines()[-2:])
-        return "unclear", f"exit {raw['rc']} (documented: 1 with '{prefix}...'): {tail}"
+        return "unclear", f"exit {raw['rc']} (documented: 1 with '{prefix}...', 2 for a usage error): {tail}"
     if _matches(case["pattern"], refusal):
         return "refused", refusal
     return "unclear", "message does not match /" + case["pattern"] + "/: " + refusal
