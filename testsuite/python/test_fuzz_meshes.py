@@ -7,10 +7,7 @@ a file, one naming it); never another exception, a crash or a hang.
 About 20 s in the default suite; CORTEXFLOW_FULL_VALIDATION=1 runs 10 times more examples.
 Examples are derandomized (the same every run); CORTEXFLOW_FUZZ_RANDOM=1 draws new ones."""
 
-import contextlib
-import os
 import re
-import signal
 
 import numpy as np
 import pytest
@@ -18,36 +15,16 @@ import pytest
 import cortexflow as cf
 
 hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+import fuzzing  # noqa: E402  (testsuite/python/fuzzing.py)
+from fuzzing import fuzz_settings  # noqa: E402
+from hypothesis import given, strategies as st  # noqa: E402
 from hypothesis.extra import numpy as hnp  # noqa: E402
 
-FULL = os.environ.get("CORTEXFLOW_FULL_VALIDATION") == "1"
 SECONDS_PER_EXAMPLE = 10.0
 
 
-def fuzz_settings(examples):
-    return settings(max_examples=examples * (10 if FULL else 1), deadline=None, database=None,
-                    derandomize=os.environ.get("CORTEXFLOW_FUZZ_RANDOM") != "1", print_blob=True,
-                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
-                                           HealthCheck.filter_too_much])
-
-
-class Hang(BaseException):
-    """An example ran past SECONDS_PER_EXAMPLE (a BaseException: nothing under test catches it)."""
-
-
-@contextlib.contextmanager
 def time_limit(seconds=SECONDS_PER_EXAMPLE):
-    def alarm(signum, frame):
-        raise Hang(f"no answer within {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+    return fuzzing.time_limit(seconds)
 
 
 FORMATS = ("off", "obj", "ply", "ply-ascii", "stl", "vtk", "vtu")

@@ -9,11 +9,8 @@ or OSError (a file the scene names) with a message; never another exception, a c
 About 25 s in the default suite; CORTEXFLOW_FULL_VALIDATION=1 runs 10 times more examples.
 Examples are derandomized (the same every run); CORTEXFLOW_FUZZ_RANDOM=1 draws new ones."""
 
-import contextlib
 import math
-import os
 import pathlib
-import signal
 import tempfile
 import tomllib
 import warnings
@@ -23,40 +20,20 @@ import pytest
 from cortexflow.scenes import runner, schema
 
 hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
+import fuzzing  # noqa: E402  (testsuite/python/fuzzing.py)
+from fuzzing import Hang, fuzz_settings  # noqa: E402
+from hypothesis import given, strategies as st  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SAMPLES = {p.name: p.read_text() for p in sorted((ROOT / "samples" / "scenes").glob("*.toml"))}
-FULL = os.environ.get("CORTEXFLOW_FULL_VALIDATION") == "1"
 SECONDS_PER_EXAMPLE = 20.0
 # Scenes whose lattice is larger are read and judged but not built (the build allocates it).
 LARGEST_BUILT_LATTICE = 200_000
 ALLOWED = (ValueError, RuntimeError, OSError)
 
 
-def fuzz_settings(examples):
-    return settings(max_examples=examples * (10 if FULL else 1), deadline=None, database=None,
-                    derandomize=os.environ.get("CORTEXFLOW_FUZZ_RANDOM") != "1", print_blob=True,
-                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
-                                           HealthCheck.filter_too_much])
-
-
-class Hang(BaseException):
-    """An example ran past SECONDS_PER_EXAMPLE (a BaseException: nothing under test catches it)."""
-
-
-@contextlib.contextmanager
 def time_limit(seconds=SECONDS_PER_EXAMPLE):
-    def alarm(signum, frame):
-        raise Hang(f"no answer within {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+    return fuzzing.time_limit(seconds)
 
 
 def small_enough(scene):

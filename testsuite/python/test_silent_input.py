@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 import cortexflow as cf
-from cortexflow.scenes import runner
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 BUILD = pathlib.Path(os.environ.get("CORTEXFLOW_BUILD_DIR", ROOT / "build"))

@@ -133,21 +133,6 @@ def _read_checked(f, path, dataset, integer=False):
     return values
 
 
-def read_scene_text(path):
-    """The scene text stored in a checkpoint (OSError if it is not a cortexflow checkpoint)."""
-    path = pathlib.Path(path)
-    try:
-        f = _core.Hdf5File(str(path), _core.Hdf5Mode.read)
-    except OSError as error:
-        raise OSError(f"checkpoint {path}: {error}") from None
-    try:
-        if not f.has_attribute("/", "format") or f.string_attribute("/", "format") != FORMAT:
-            raise OSError(f"checkpoint {path}: not a cortexflow checkpoint")
-        return f.string_attribute("/", "scene")
-    finally:
-        f.close()
-
-
 def restore(system, path, scene_text, compare=None):
     """Restores the state of a checkpoint into ``system`` (built from a scene of the same
     physics); returns the step. ``compare(stored_text)``: returns the differences between the
