@@ -183,12 +183,24 @@ class Units:
                 raise ValueError(f"Units.from_lattice: viscosity = {viscosity!r} is not allowed; allowed: a finite "
                                  "viscosity > 0")
             dt = (tau - 0.5) * dx * dx / (3.0 * nu)
-        return cls(length=dx, time=dt, mass=rho * dx ** 3)
+        try:
+            mass = rho * dx ** 3
+        except OverflowError:
+            mass = math.inf  # refused by the constructor as not finite
+        return cls(length=dx, time=dt, mass=mass)
 
     def scale(self, dimension):
         """SI size of one simulation unit of ``dimension``."""
         L, T, M = DIMENSIONS[dimension]
-        return self.length ** L * self.time ** T * self.mass ** M
+        try:
+            value = self.length ** L * self.time ** T * self.mass ** M
+        except (OverflowError, ZeroDivisionError):
+            value = math.inf
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"Units: one simulation unit of {dimension.replace('_', ' ')} is "
+                             f"{value:g} in SI (length {self.length:g} m, time {self.time:g} s, mass {self.mass:g} kg); "
+                             "allowed: units whose powers stay finite - choose sizes nearer to the problem's")
+        return value
 
     def to_simulation(self, value, dimension, name="quantity"):
         """A number (already in simulation units) or a string with units, in simulation units."""
