@@ -454,3 +454,10 @@ def test_plot_writes_only_into_its_folder(tmp_path):
     result = cli("plot", inner)
     assert result.returncode == 0 and not (tmp_path / "escaped.png").exists()
     assert [p.parent for p in inner.glob("*.png")] == [inner]
+
+
+def test_units_that_overflow_are_refused():
+    with pytest.raises(ValueError, match="time = inf is not allowed"):
+        cf.units.Units.from_lattice(dx=1e300, density="1025 kg/m^3", viscosity="1.2 mPa s", relaxation_time=1.0)
+    with pytest.raises(ValueError, match="one simulation unit of .* allowed: units whose powers stay finite"):
+        cf.units.Units(length=1e200, time=1.0, mass=1.0).scale("volume")
