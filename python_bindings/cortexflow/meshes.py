@@ -122,8 +122,10 @@ def _resolution(value, owner):
     return int(value)
 
 
-# The largest mesh a generator makes: 10^7 vertices take about 3 GB in the engine's arrays.
-MAX_VERTICES = 10_000_000
+# The largest mesh a tube generator makes: 10^6 vertices (a cell meshed 100 times finer than a
+# red blood cell of 10242) take about 5 s to build; beyond it a typo in length or resolution
+# would look like a hang.
+MAX_VERTICES = 1_000_000
 
 
 def _check_vertex_count(count, owner, why):
