@@ -25,6 +25,14 @@ class CellList:
         position = np.asarray(position, dtype=float)
         if position.shape != (3,) or not np.all(np.isfinite(position)):
             raise ValueError(f"cells.add: position = {position!r} is not allowed; allowed: three finite numbers")
+        box = np.asarray(self._system.box_l, dtype=float)
+        far = np.abs(position) > 1e6 * box
+        if far.any():
+            # Periodic images far away: at such coordinates round-off eats the cell's shape.
+            axis = int(np.flatnonzero(far)[0])
+            raise ValueError(f"cells.add: position[{axis}] = {position[axis]:.6g} is not allowed; allowed: within "
+                             f"10^6 box lengths of the box ({box[axis]:.6g} along {'xyz'[axis]}); place the cell in "
+                             "the box or near it")
         vertices = mesh.vertices
         if rotation is not None:
             r = np.asarray(rotation, dtype=float)

@@ -84,6 +84,9 @@ class Integrator:
         """
         if isinstance(steps, bool) or not isinstance(steps, numbers.Integral) or steps < 0:
             raise ValueError(f"integrator.run: steps = {steps!r} is not allowed; allowed: an integer >= 0")
+        if steps + self._system.step >= 2**63:
+            raise ValueError(f"integrator.run: steps = {steps!r} is not allowed; allowed: an integer up to "
+                             f"2^63 - 1 - system.step = {2**63 - 1 - self._system.step} (the step counter's range)")
         if isinstance(check_every, bool) or not isinstance(check_every, numbers.Integral) or check_every < 1:
             raise ValueError(f"integrator.run: check_every = {check_every!r} is not allowed; allowed: an integer >= 1")
         if stop is not None and not callable(stop):
@@ -109,9 +112,10 @@ class Integrator:
         chunk = steps if stop is None else min(steps, int(check_every))
         if progress:
             chunk = max(1, min(chunk, steps // 100))
-        # Interrupts and log lines need control back in Python every second or so: the chunk
-        # then follows the measured time per step.
-        timed_chunks = interrupt is not None or log_every is not None
+        # Control comes back to Python about every half second whatever the run's length, so
+        # that interrupts, log lines and Ctrl-C (KeyboardInterrupt between two chunks, with a
+        # consistent state) are seen: the chunk follows the measured time per step.
+        timed_chunks = True
         seconds_per_step = None
         log = _ProgressLog(steps, log_every) if log_every is not None and _core.mpi_rank() == 0 else None
         observers.notify()

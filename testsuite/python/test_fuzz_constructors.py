@@ -130,7 +130,9 @@ def test_configuring_a_system_fails_only_with_clear_errors(data):
         ("set the velocity", lambda: setattr(system.lb, "velocity", draw(values))),
         ("choose a kernel", lambda: setattr(system, "ibm_kernel", draw(values))),
         ("sub-step", lambda: setattr(system, "membrane_substeps", draw(values))),
-        ("run", lambda: system.integrator.run(draw(st.one_of(st.integers(-2, 3), values)),
+        # Steps of any kind, but no legitimately long run (a large integer is a valid request).
+        ("run", lambda: system.integrator.run(draw(st.one_of(st.integers(-2, 3), values.filter(
+            lambda v: not (isinstance(v, int) and not isinstance(v, bool) and 3 < v < 2**64)))),
                                               check_every=draw(st.one_of(st.integers(-1, 3), values)))),
         ("compute forces", lambda: system.compute_forces()),
     ]
