@@ -141,6 +141,12 @@ def _wrap_function(function, target):
 
     @functools.wraps(function)
     def call(*args, **kwargs):
+        # A boolean is a number to pybind11; the signature says whether one is meant (a type
+        # test per argument, and the signatures read only when a boolean is given).
+        if any(type(a) is bool for a in args) or any(type(v) is bool for v in kwargs.values()):
+            message = target.boolean_for_number(args, kwargs)
+            if message is not None:
+                raise ArgumentError(message)
         try:
             return function(*args, **kwargs)
         except TypeError as error:
@@ -456,6 +462,21 @@ class _Target:
 
     def _call_example(self, signature):
         return _Registry.example_call(self.label, signature)
+
+    def boolean_for_number(self, args, kwargs):
+        """The message for a boolean given where the signature wants a number (pybind11 would
+        take True for 1.0), or None: one check for every bound callable, not one per class."""
+        for signature in self.registry.signatures(self.function):
+            binding = _bind(signature, args, kwargs)
+            if binding.problems:
+                continue
+            for parameter, value in binding.values:
+                if isinstance(value, (bool, np.bool_)) and _parse_annotation(parameter.annotation).base in (
+                        _FLOATS | _INTEGERS):
+                    return (f"{self._value_label(parameter.name)} = {value!r} is not allowed; allowed: a number "
+                            "(not a boolean)")
+            return None
+        return None
 
     def _first_type_failure(self, binding):
         for parameter, value in binding.values:

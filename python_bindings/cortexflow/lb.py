@@ -99,11 +99,6 @@ class LBFluid(_core.LBFluid):
     """
 
     def __init__(self, *args, **kwargs):
-        # pybind11 takes True for 1.0; no parameter of the fluid is a switch.
-        for key, value in kwargs.items():
-            if isinstance(value, (bool, np.bool_)) or (
-                    isinstance(value, (list, tuple)) and any(isinstance(v, (bool, np.bool_)) for v in value)):
-                raise ValueError(f"LBFluid: {key} = {value!r} is not allowed; allowed: a number (not a boolean)")
         super().__init__(*args, **kwargs)
         for message in judge_parameters(self.get_params()):
             warn_once(message)

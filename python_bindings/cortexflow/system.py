@@ -115,7 +115,6 @@ class Integrator:
         # Control comes back to Python about every half second whatever the run's length, so
         # that interrupts, log lines and Ctrl-C (KeyboardInterrupt between two chunks, with a
         # consistent state) are seen: the chunk follows the measured time per step.
-        timed_chunks = True
         seconds_per_step = None
         log = _ProgressLog(steps, log_every) if log_every is not None and _core.mpi_rank() == 0 else None
         observers.notify()
@@ -131,8 +130,7 @@ class Integrator:
                 n = min(max(chunk, 1), steps - done)
                 if stop is not None:
                     n = min(n, int(check_every) - since_check)
-                if timed_chunks:
-                    n = min(n, 1 if seconds_per_step is None else max(1, int(0.5 / max(seconds_per_step, 1e-9))))
+                n = min(n, 1 if seconds_per_step is None else max(1, int(0.5 / max(seconds_per_step, 1e-9))))
                 due = observers.steps_to_next(self._system.step)
                 if due is not None:
                     n = min(n, due)
@@ -149,7 +147,7 @@ class Integrator:
                 finally:
                     self._emit_warnings()
                 seconds_per_step = (time.perf_counter() - started) / n
-                if timed_chunks and _core.mpi_size() > 1:
+                if _core.mpi_size() > 1:
                     # Every rank takes chunks of the same length (the collective calls match).
                     seconds_per_step = _core._mpi_max(seconds_per_step)
                 done += n

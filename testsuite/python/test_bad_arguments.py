@@ -71,8 +71,9 @@ def test_the_walk_finds_the_public_classes():
 
 @pytest.mark.parametrize("cls", CONSTRUCTIBLE, ids=_name)
 def test_every_constructor_names_an_unknown_keyword(cls):
-    if any("**" in line for line in _constructor_lines(cls)):
-        pytest.skip(f"{cls.__name__} takes **kwargs")
+    # No constructor of the core takes **kwargs: every keyword is checked (a new one that did
+    # would need its own test).
+    assert not any("**" in line for line in _constructor_lines(cls)), cls.__name__
     with pytest.raises(cf.ArgumentError) as caught:
         cls(**{BOGUS: 1})
     message = str(caught.value)

@@ -378,6 +378,14 @@ def test_check_refuses_what_fails_at_the_start_of_a_run(tmp_path, extra, files, 
 def test_booleans_and_strings_are_not_numbers():
     with pytest.raises(ValueError, match="density = True is not allowed; allowed: a number"):
         cf.LBFluid(density=True)
+    # The same for every bound callable that wants a number, not only the fluid.
+    with pytest.raises(ValueError, match="shear_modulus = True is not allowed; allowed: a number"):
+        cf.interactions.NeoHookean(shear_modulus=True)
+    with pytest.raises(ValueError, match="radius = False is not allowed"):
+        cf.shapes.Sphere(center=(0, 0, 0), radius=False)
+    # A parameter that is a switch still takes a boolean.
+    sphere = cf.meshes.icosphere(1.0, 1)
+    assert cf.Mesh(sphere.vertices, sphere.triangles, reorient=True).vertex_count == sphere.vertex_count
     with pytest.raises(ValueError, match="box_l = '888' is not allowed; allowed: three numbers"):
         cf.System(box_l="888", time_step=1.0)
 
