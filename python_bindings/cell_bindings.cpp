@@ -208,6 +208,16 @@ void bind_cells(py::module_& module) {
                                }
                                return out;
                              })
+      .def_property_readonly(
+          "interaction_names",
+          [](const Cell& cell) {
+            std::vector<std::string> out;
+            for (const auto& i : cell.interactions()) {
+              out.push_back(i->name());
+            }
+            return out;
+          },
+          "The interactions' names (\"tether\", \"skalak\", ...), in the order of `interactions`.")
       .def(
           "energy",
           [](const Cell& cell) {

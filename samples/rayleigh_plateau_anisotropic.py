@@ -30,6 +30,9 @@ def main():
     parser.add_argument("--simulate", type=float, nargs="*", default=[0.6], help="x = kR to simulate")
     parser.add_argument("--radius", type=float, default=5.0, help="tube radius (lattice units)")
     parser.add_argument("--resolution", type=int, default=32, help="nodes around the tube")
+    parser.add_argument("--simulate-ratios", type=float, nargs="*", default=None,
+                        help="the ratios to simulate (default: all of --ratios)")
+    parser.add_argument("--e-folds", type=float, default=2.5, help="growth each simulated run lasts")
     parser.add_argument("--plot", default="rayleigh_plateau_anisotropic.png")
     args = parser.parse_args()
 
@@ -49,10 +52,12 @@ def main():
             band = ", ".join(f"{a:.3f}-{b:.3f}" for a, b in rp.unstable_band(**parameters)) or "stable"
             variant = "full" if tangential else "normal-only"
             print(f"| {ratio:g} | {variant} | {k_max:.3f} | {sigma_max:.4f} | {band} |")
-        for xs in args.simulate:
+        simulated = args.ratios if args.simulate_ratios is None else args.simulate_ratios
+        for xs in args.simulate if ratio in simulated else []:
             m = cf.analysis.thread_growth.measure(
                 xs, radius=args.radius, resolution=args.resolution, width_ratio=max(12.0, 7.0 / xs),
-                viscosity=viscosity, tension_axial=ratio * tension, tension_azimuthal=tension)
+                viscosity=viscosity, tension_axial=ratio * tension, tension_azimuthal=tension,
+                e_folds=args.e_folds)
             points.setdefault(ratio, []).append((m["x"], m["rate"] / unit, m["error"] / unit, m["ratio"]))
             print(f"simulated tau_z/tau_phi = {ratio:g}, x = {m['x']:.3f}: sigma mu R / tau_phi = "
                   f"{m['rate'] / unit:.5f} +- {m['error'] / unit:.5f}, theory {m['theory'] / unit:.5f} "

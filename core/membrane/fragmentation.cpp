@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <numeric>
 #include <set>
 #include <tuple>
@@ -200,7 +201,8 @@ struct OpenPiece {
   Eigen::Vector3d shift;
 };
 
-OpenPiece open_piece(const Cell& parent, MeshPiece piece) {
+OpenPiece open_piece(const Cell& parent, MeshPiece piece, double relative_height = 0.5,
+                     int collar_rings = 0, double collar_length = 0.0, double collar_taper = 1.0) {
   const NodeArrays& parent_positions = parent.positions();
   const NodeArrays& parent_reference = parent.reference();
   OpenPiece open;
@@ -230,7 +232,8 @@ OpenPiece open_piece(const Cell& parent, MeshPiece piece) {
   }
   std::tie(open.rotation, open.shift) = best_rigid_motion(from, to);
   open.piece = std::move(piece);
-  close_piece(open.piece, open.positions);
+  close_piece(open.piece, open.positions, relative_height, collar_rings, collar_length,
+              collar_taper);
   return open;
 }
 
@@ -314,27 +317,85 @@ CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
   result.removed_triangles = cell.mesh().triangle_count() -
                              static_cast<int>(pieces[0].triangles.size()) -
                              static_cast<int>(pieces[1].triangles.size());
+  const std::array<MeshPiece, 2> unclosed = pieces;
   std::array<OpenPiece, 2> open = {open_piece(cell, std::move(pieces[0])),
                                    open_piece(cell, std::move(pieces[1]))};
-  // The dome volume is linear in its height: give each cap its share of the missing volume.
+  // The dome volume is linear in its height (its new vertices move along one direction, which
+  // keeps the projected areas): give each cap its share of the missing volume. A dome stays
+  // between a quarter and one rim radius high. Where a long thin span was removed, more than
+  // a dome of one rim radius holds: the dome sits on a collar (mesh_surgery.hpp) whose length
+  // gives the rest of the volume back exactly and whose taper (0.5 to 1 of the rim's size at
+  // its top) the area as nearly as it can, as the thin span had more area per volume than a
+  // tube of the rim's radius; its rings lie about one rim edge apart, so that its triangles
+  // are as regular as the rim's.
   constexpr double default_height = 0.5;
   constexpr double lowest = 0.25;
-  constexpr double highest = 2.5;
+  constexpr double highest = 1.0;
+  constexpr double thinnest_taper = 0.5;
   std::array<double, 2> volume{};
+  std::array<double, 2> area{};
   std::array<double, 2> slope{};
   for (std::size_t p = 0; p < 2; ++p) {
     volume[p] = enclosed_volume(open[p].piece.triangles, open[p].positions);
+    area[p] = surface_area(open[p].piece.triangles, open[p].positions);
     raise_cap(open[p], 1.0);
     slope[p] = enclosed_volume(open[p].piece.triangles, open[p].positions) - volume[p];
     raise_cap(open[p], -1.0);
   }
   const double missing = cell.volume() - volume[0] - volume[1];
+  const double missing_area = cell.area() - area[0] - area[1];
   const double rims = open[0].piece.rim_radius * open[0].piece.rim_radius +
                       open[1].piece.rim_radius * open[1].piece.rim_radius;
   for (std::size_t p = 0; p < 2; ++p) {
-    const double share = missing * open[p].piece.rim_radius * open[p].piece.rim_radius / rims;
+    const double weight = open[p].piece.rim_radius * open[p].piece.rim_radius / rims;
+    const double share = missing * weight;
     const double height = slope[p] > 0.0 ? default_height + share / slope[p] : default_height;
-    raise_cap(open[p], std::clamp(height, lowest, highest) - default_height);
+    if (height <= highest || !(slope[p] > 0.0)) {
+      raise_cap(open[p], std::max(height, lowest) - default_height);
+      continue;
+    }
+    const double target_volume = volume[p] + share;
+    const double target_area = area[p] + missing_area * weight;
+    const double rest = share - (highest - default_height) * slope[p];
+    const double edge = 2.0 * std::numbers::pi * open[p].piece.rim_radius /
+                        static_cast<double>(unclosed[p].rim.size());
+    // The collar of a given taper whose length restores the volume (linear in the length).
+    const auto collar = [&](double taper) {
+      const double guess = rest / (open[p].piece.rim_area * taper * taper);
+      const int rings = std::max(1, static_cast<int>(std::lround(guess / edge)));
+      const auto volume_at = [&](double length) {
+        const OpenPiece trial = open_piece(cell, unclosed[p], highest, rings, length, taper);
+        return enclosed_volume(trial.piece.triangles, trial.positions);
+      };
+      const double at_guess = volume_at(guess);
+      const double per_length = (volume_at(2.0 * guess) - at_guess) / guess;
+      const double length = guess + (target_volume - at_guess) / per_length;
+      return open_piece(cell, unclosed[p], highest, rings, length > 0.0 ? length : guess, taper);
+    };
+    const auto area_error = [&](const OpenPiece& trial) {
+      return surface_area(trial.piece.triangles, trial.positions) - target_area;
+    };
+    // A thinner collar is longer and has more area: bisect the taper on the area.
+    OpenPiece best = collar(1.0);
+    if (area_error(best) < 0.0) {
+      OpenPiece thin = collar(thinnest_taper);
+      if (area_error(thin) <= 0.0) {
+        best = std::move(thin);
+      } else {
+        double wide = 1.0;
+        double narrow = thinnest_taper;
+        for (int iteration = 0; iteration < 16; ++iteration) {
+          const double middle = 0.5 * (wide + narrow);
+          OpenPiece trial = collar(middle);
+          const double error = area_error(trial);
+          (error < 0.0 ? wide : narrow) = middle;
+          if (std::abs(error) < std::abs(area_error(best))) {
+            best = std::move(trial);
+          }
+        }
+      }
+    }
+    open[p] = std::move(best);
   }
   for (std::size_t p = 0; p < 2; ++p) {
     try {

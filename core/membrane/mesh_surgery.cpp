@@ -155,9 +155,97 @@ double enclosed_volume(const std::vector<Triangle>& triangles, const std::vector
   return volume / 6.0;
 }
 
-void close_piece(MeshPiece& piece, std::vector<Vertex>& positions, double relative_height) {
-  const std::vector<int> rim = piece.rim;
+double surface_area(const std::vector<Triangle>& triangles, const std::vector<Vertex>& x) {
+  double area = 0.0;
+  for (const auto& t : triangles) {
+    const Vertex& a = x[static_cast<std::size_t>(t[0])];
+    const Vertex& b = x[static_cast<std::size_t>(t[1])];
+    const Vertex& c = x[static_cast<std::size_t>(t[2])];
+    const Vertex u = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const Vertex v = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double nx = u[1] * v[2] - u[2] * v[1];
+    const double ny = u[2] * v[0] - u[0] * v[2];
+    const double nz = u[0] * v[1] - u[1] * v[0];
+    area += 0.5 * std::sqrt(nx * nx + ny * ny + nz * nz);
+  }
+  return area;
+}
+
+void close_piece(MeshPiece& piece, std::vector<Vertex>& positions, double relative_height,
+                 int collar_rings, double collar_length, double collar_taper) {
+  if (collar_rings < 0 || !(collar_length >= 0.0) ||
+      (collar_rings == 0) != (collar_length == 0.0)) {
+    throw ParameterError("mesh surgery: a collar needs rings >= 1 and a length > 0 (or neither)");
+  }
+  if (!(collar_taper > 0.0 && collar_taper <= 1.0)) {
+    throw ParameterError("mesh surgery: the collar's taper must lie in (0, 1]");
+  }
+  std::vector<int> rim = piece.rim;
   const std::size_t m = rim.size();
+  std::vector<int> remade = rim;
+  auto add_vertex = [&](const Vertex& x, int parent) {
+    positions.push_back(x);
+    piece.parent_vertex.push_back(piece.parent_vertex[static_cast<std::size_t>(parent)]);
+    piece.new_vertex.push_back(1);
+    return static_cast<int>(positions.size()) - 1;
+  };
+  auto vector_area = [&](const std::vector<int>& loop, const Vertex& centre) {
+    Vertex area{};
+    for (std::size_t j = 0; j < loop.size(); ++j) {
+      const Vertex& p = positions[static_cast<std::size_t>(loop[j])];
+      const Vertex& q = positions[static_cast<std::size_t>(loop[(j + 1) % loop.size()])];
+      const Vertex a = {p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]};
+      const Vertex b = {q[0] - centre[0], q[1] - centre[1], q[2] - centre[2]};
+      area[0] += 0.5 * (a[1] * b[2] - a[2] * b[1]);
+      area[1] += 0.5 * (a[2] * b[0] - a[0] * b[2]);
+      area[2] += 0.5 * (a[0] * b[1] - a[1] * b[0]);
+    }
+    return area;
+  };
+  if (collar_rings > 0) {
+    // A collar: copies of the rim moved outwards along the opening's normal and drawn in
+    // towards its centre (ring l of c by the factor 1 - (1 - taper) l / c), the dome on the
+    // last one. The volume is linear in the length: the new vertices move along one direction
+    // with it, which keeps the projected areas (untapered: a prism, exactly (projected rim
+    // area) x collar_length).
+    Vertex rim_centre{};
+    for (int v : rim) {
+      for (std::size_t a = 0; a < 3; ++a) {
+        rim_centre[a] += positions[static_cast<std::size_t>(v)][a] / static_cast<double>(m);
+      }
+    }
+    const Vertex area = vector_area(rim, rim_centre);
+    const double norm = std::sqrt(area[0] * area[0] + area[1] * area[1] + area[2] * area[2]);
+    if (!(norm > 0.0)) {
+      throw SimulationError("mesh surgery: the opening has no area (its rim is degenerate)");
+    }
+    const double step = collar_length / static_cast<double>(collar_rings);
+    const Vertex shift = {-area[0] / norm * step, -area[1] / norm * step, -area[2] / norm * step};
+    const std::vector<int> base = rim;
+    for (int ring = 1; ring <= collar_rings; ++ring) {
+      const double l = static_cast<double>(ring);
+      const double factor = 1.0 - (1.0 - collar_taper) * l / static_cast<double>(collar_rings);
+      std::vector<int> next;
+      next.reserve(m);
+      for (std::size_t j = 0; j < m; ++j) {
+        const Vertex x = positions[static_cast<std::size_t>(base[j])];
+        Vertex y{};
+        for (std::size_t a = 0; a < 3; ++a) {
+          y[a] = rim_centre[a] + factor * (x[a] - rim_centre[a]) + l * shift[a];
+        }
+        next.push_back(add_vertex(y, rim[j]));
+      }
+      // The quads between the two rings, split in two: the lower ring traversed backwards (as
+      // the piece's triangles leave it), the upper forwards (as the next layer expects).
+      for (std::size_t j = 0; j < m; ++j) {
+        const std::size_t k = (j + 1) % m;
+        piece.triangles.push_back({rim[k], rim[j], next[j]});
+        piece.triangles.push_back({rim[k], next[j], next[k]});
+      }
+      remade.insert(remade.end(), next.begin(), next.end());
+      rim = std::move(next);
+    }
+  }
   Vertex centre{};
   for (int v : rim) {
     for (std::size_t a = 0; a < 3; ++a) {
@@ -167,17 +255,14 @@ void close_piece(MeshPiece& piece, std::vector<Vertex>& positions, double relati
   // The rim runs as the piece's triangles traverse it; its vector area points into the
   // piece (a cylinder's lower rim runs counter-clockwise seen from above), so the cap's
   // outward direction is minus it.
-  Vertex area{};
+  const Vertex area = vector_area(rim, centre);
   double radius = 0.0;
-  for (std::size_t j = 0; j < m; ++j) {
-    const Vertex& p = positions[static_cast<std::size_t>(rim[j])];
-    const Vertex& q = positions[static_cast<std::size_t>(rim[(j + 1) % m])];
-    const Vertex a = {p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]};
-    const Vertex b = {q[0] - centre[0], q[1] - centre[1], q[2] - centre[2]};
-    area[0] += 0.5 * (a[1] * b[2] - a[2] * b[1]);
-    area[1] += 0.5 * (a[2] * b[0] - a[0] * b[2]);
-    area[2] += 0.5 * (a[0] * b[1] - a[1] * b[0]);
-    radius += std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) / static_cast<double>(m);
+  for (int v : rim) {
+    const Vertex& p = positions[static_cast<std::size_t>(v)];
+    radius += std::sqrt((p[0] - centre[0]) * (p[0] - centre[0]) +
+                        (p[1] - centre[1]) * (p[1] - centre[1]) +
+                        (p[2] - centre[2]) * (p[2] - centre[2])) /
+              static_cast<double>(m);
   }
   const double length = std::sqrt(area[0] * area[0] + area[1] * area[1] + area[2] * area[2]);
   if (!(length > 0.0) || !(radius > 0.0)) {
@@ -187,13 +272,8 @@ void close_piece(MeshPiece& piece, std::vector<Vertex>& positions, double relati
   // An ellipsoidal dome: the inner ring at half the radius sits at sqrt(3)/2 of its height.
   const double height = relative_height * radius;
   piece.rim_radius = radius;
+  piece.rim_area = length;
   piece.rise.clear();
-  auto add_vertex = [&](const Vertex& x, int parent) {
-    positions.push_back(x);
-    piece.parent_vertex.push_back(piece.parent_vertex[static_cast<std::size_t>(parent)]);
-    piece.new_vertex.push_back(1);
-    return static_cast<int>(positions.size()) - 1;
-  };
   std::vector<int> inner;
   if (m >= 8) {
     const std::size_t k = m / 2;
@@ -218,7 +298,6 @@ void close_piece(MeshPiece& piece, std::vector<Vertex>& positions, double relati
                                 centre[2] + height * out[2]};
   const int apex = add_vertex(apex_position, rim[0]);
   piece.rise.emplace_back(apex, Vertex{radius * out[0], radius * out[1], radius * out[2]});
-  std::vector<int> remade = rim;
   auto& triangles = piece.triangles;
   if (inner.empty()) {
     for (std::size_t j = 0; j < m; ++j) {

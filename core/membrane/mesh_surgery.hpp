@@ -30,6 +30,9 @@ struct MeshPiece {
   /// After close_piece(): the rim's mean radius, and for each new vertex how far it moves
   /// when the dome's height changes by one rim radius (the dome's volume is linear in it).
   double rim_radius = 0.0;
+  /// After close_piece(): the area of the dome's base loop projected on its normal (the volume
+  /// a collar adds per unit length).
+  double rim_area = 0.0;
   std::vector<std::pair<int, Vertex>> rise;
 };
 
@@ -42,8 +45,17 @@ std::array<MeshPiece, 2> cut_mesh(const Mesh& mesh, const std::vector<char>& sid
 
 /// Closes the rim of `piece` with a dome of height `relative_height` rim radii (see above) and
 /// appends the new vertices' positions to `positions` (the piece's current positions on entry,
-/// one per old vertex).
-void close_piece(MeshPiece& piece, std::vector<Vertex>& positions, double relative_height = 0.5);
+/// one per old vertex). With `collar_rings` > 0 the dome sits on a collar: that many copies of
+/// the rim, `collar_length` long in all, moved outwards along the opening's normal (a prism
+/// that gives back the volume of a long removed span, which a dome alone could not without
+/// becoming a spike), drawn in linearly to `collar_taper` times the rim's size at its top (a
+/// thinner collar gives back more area per volume, as the thin span removed had).
+void close_piece(MeshPiece& piece, std::vector<Vertex>& positions, double relative_height = 0.5,
+                 int collar_rings = 0, double collar_length = 0.0, double collar_taper = 1.0);
+
+/// Surface area of the triangles `triangles` at `positions`.
+[[nodiscard]] double surface_area(const std::vector<Triangle>& triangles,
+                                  const std::vector<Vertex>& positions);
 
 /// Enclosed volume of the closed triangles `triangles` at `positions`.
 [[nodiscard]] double enclosed_volume(const std::vector<Triangle>& triangles,

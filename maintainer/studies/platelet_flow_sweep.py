@@ -9,7 +9,8 @@ Run with:  build/pycortexflow maintainer/studies/platelet_flow_sweep.py [--reduc
 For each flow type and velocity (mm/s; the velocity is the inflow speed, the wall speed
 difference, or the centre-line speed) one run of the scene; a run ends at ``--steps`` or at its
 ``--cuts``-th cut. Writes DIR/sweep.json (per run: flow, velocity, capillary number, time of
-each cut in ms and in units of mu R / zeta, fragment volumes and diameters, wall time),
+each cut in ms and in units of mu R / zeta, fragment volumes and diameters, the fusions of
+two swellings (cf.analysis.swellings), wall time),
 DIR/fragmentation_time.png (first cut against velocity per flow) and DIR/fragment_sizes.png (the
 released fragments' equivalent diameters, um). ``--reduced`` (what the test suite runs): uniform
 flow only, velocities 0 and 4 mm/s, 9000 steps. CORTEXFLOW_FULL_VALIDATION=1 in the suite runs
@@ -49,6 +50,9 @@ def run_case(flow, velocity, orientation, steps, cuts, parameters):
              tension=cf.units.parse_quantity(parameters.get("tension", "50 uN/m"), "tension"),
              viscosity=cf.units.parse_quantity(parameters.get("viscosity", "1.2 mPa s"), "dynamic_viscosity"))
     capillary_time = p["viscosity"] * p["radius"] / abs(p["tension"])
+    from cortexflow.analysis.swellings import SwellingTracker
+
+    swellings = system.observers.add(SwellingTracker(), every=100)
     started = time.perf_counter()
     failure = None
     try:
@@ -61,12 +65,16 @@ def run_case(flow, velocity, orientation, steps, cuts, parameters):
     events = [{"step": e["step"], "time_ms": 1e3 * e["step"] * system.time_step * seconds,
                "time_capillary": e["step"] * system.time_step * seconds / capillary_time,
                "diameters_um": [1e6 * d * length for d in e["diameters"]],
-               "volume_error": e["volume_error"], "position_um": [1e6 * c * length for c in e["neck_position"]]}
+               "volume_error": e["volume_error"], "area_error": e["area_error"], "position_um": [1e6 * c * length for c in e["neck_position"]]}
               for e in system.fragmentation.events]
     return {"flow": flow, "velocity_mm_s": velocity, "orientation": orientation, "steps": system.step,
             "capillary_number": p["viscosity"] * velocity * 1e-3 / abs(p["tension"]),
             "capillary_time_ms": 1e3 * capillary_time, "time_step_ms": 1e3 * system.time_step * seconds,
-            "events": events, "failure": failure, "wall_time_s": time.perf_counter() - started}
+            "events": events, "failure": failure,
+            "fusions": [{"step": f["step"], "time_ms": 1e3 * f["step"] * system.time_step * seconds,
+                         "cell": f["cell"], "volume_um3": 1e18 * f["volume"] * length ** 3,
+                         "merged_volumes_um3": [1e18 * v * length ** 3 for v in f["merged_volumes"]]}
+                        for f in swellings.fusions], "wall_time_s": time.perf_counter() - started}
 
 
 def main(argv=None):

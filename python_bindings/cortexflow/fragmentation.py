@@ -13,8 +13,9 @@ three lattice spacings, the reach of the IBM kernel) are removed from the system
 ``events``: one dict per cut, with ``step``, ``time``, ``parent``, ``children`` (cell indices after
 the cut), ``volumes`` and ``diameters`` (equivalent-sphere, ``(6 V / pi)^(1/3)``) of the two
 fragments, ``neck_radius``, ``neck_position``, ``parent_volume`` and ``volume_error`` / ``area_error``
-(relative change of the total through the cut: the caps are raised until it is zero unless
-their height limit of 2.5 rim radii binds, as when a long thin span goes; -2.2 % in the main job). ``removed``: dicts with ``step``, ``time``, ``cell``,
+(relative change of the total through the cut: the caps are raised until the volume is back;
+where a long thin span went, a dome sits on a tapered collar whose length gives the volume back
+and whose taper the area: in the main job 1e-15 and -0.08 %). ``removed``: dicts with ``step``, ``time``, ``cell``,
 ``volume``, ``diameter`` of the fragments taken out at an outlet. ``cf.stops.NeckRadius`` stops a
 run at the first pinch-off instead.
 """
@@ -87,7 +88,7 @@ class Fragmentation:
         box = np.asarray(system.box_l, dtype=float)
         leaving = []
         for index, cell in enumerate(system.cells):
-            if any(name.startswith("Tether(") for name in cell.interactions):
+            if "tether" in cell.interaction_names:
                 continue  # held in place: the proplatelet itself, not a released fragment
             x = cell.positions
             for axis, side in outlets:

@@ -74,8 +74,9 @@ def test_cell_division_sample_constricts_and_plots(tmp_path):
 def test_rayleigh_plateau_anisotropic_sample_prints_the_table_and_a_simulated_point(tmp_path):
     # Small: one simulated point (R = 4, 16 nodes around, x = 0.8) for tau_z / tau_phi = 2; the
     # table rows come from the dispersion relations (checked in test_rayleigh_plateau.py).
-    out = run_sample("rayleigh_plateau_anisotropic.py", "--ratios", "1", "2", "--simulate", "0.8", "--radius", "4",
-                     "--resolution", "16", "--plot", "rp.png", cwd=tmp_path)
+    out = run_sample("rayleigh_plateau_anisotropic.py", "--ratios", "1", "2", "--simulate", "0.8",
+                     "--simulate-ratios", "2", "--e-folds", "1.2", "--radius", "4", "--resolution", "16",
+                     "--plot", "rp.png", cwd=tmp_path)
     assert "| 1 | full | 0.562 | 0.0355 |" in out
     ratio = float(re.search(r"simulated tau_z/tau_phi = 2, .*\(ratio ([0-9.]+);", out).group(1))
     assert 0.8 < ratio < 1.2  # a coarse tube: the 5 % validation is in the validation suite
@@ -97,9 +98,8 @@ def test_platelet_biogenesis_sample_cuts_the_proplatelet(tmp_path):
     cuts = [line for line in out.splitlines() if line.startswith("cut at step")]
     assert len(cuts) >= 1
     change = float(re.search(r"volume change ([0-9.e+-]+) %", cuts[0]).group(1))
-    # Percent. Not yet the 1 %: here the cut removes a long thin span next to the tether
-    # and the caps, raised to make up its volume, reach their height limit (2.5 rim radii);
-    # measured -2.3 %. Where the limit does not bind the volume is conserved exactly.
-    assert abs(change) < 5.0
+    # Percent. The cut removes a long thin span next to the tether; a dome on a collar gives its
+    # volume back (to rounding; before the collar, domes alone: -2.3 %). 1 %: the bound.
+    assert abs(change) < 1.0
     for name in ("kymograph.png", "membranes.png", "summary.json"):
         assert (tmp_path / "pp" / name).exists()

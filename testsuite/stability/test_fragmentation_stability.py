@@ -78,7 +78,7 @@ def test_a_cut_next_to_the_tether_leaves_a_tethered_stub_that_goes_on(tmp_path):
     system = proplatelet(tmp_path, necks=(5.5,))
     system.integrator.run(50, progress=False)
     assert len(system.fragmentation.events) == 1
-    tethered = [c for c in system.cells if any(i.startswith("Tether(") for i in c.interactions)]
+    tethered = [c for c in system.cells if "tether" in c.interaction_names]
     assert len(tethered) == 1 and tethered[0] is system.cells[0]
     assert goes_on_or_stops_clearly(system, 400, tmp_path) is None
 

@@ -454,10 +454,10 @@ std::vector<Vertex> positions_of(const Cell& cell) {
 /// (axis: the z line through `shift`) nor in its reference (the straight capsule's axis, the
 /// z line through 0). A triangle of the old surface (all its nodes at current positions of the
 /// parent) must face away from the axis point at its height (the centre of the end cap for the
-/// tips); a triangle of the new cap (with a new node) must face along the axis away from the
-/// fragment's body, which is the parent's outward direction at the cut. The test is that of
-/// a sign (> 0); the smallest cosines seen are about 0.14 (old surface at the necks) and 0.73
-/// (caps), so it is not passed by a hair.
+/// tips); a triangle of the new cap (with a new node: the dome and the collar it may sit on)
+/// must face away from an axis point inside the fragment's body. The test is that of a sign
+/// (> 0); the smallest cosine seen on the old surface is about 0.14 (at the necks), so it is
+/// not passed by a hair.
 void expect_valid_fragment(const Cell& fragment, const std::set<Vertex>& parent_positions,
                            double neck_z) {
   const std::vector<Vertex> x = positions_of(fragment);
@@ -491,13 +491,18 @@ void expect_valid_fragment(const Cell& fragment, const std::set<Vertex>& parent_
       const Vertex normal = cross(minus(b, a), minus(c, a));
       const bool on_cap = parent_positions.count(x[i]) == 0 || parent_positions.count(x[j]) == 0 ||
                           parent_positions.count(x[k]) == 0;
+      const Vertex centroid = {(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0,
+                               (a[2] + b[2] + c[2]) / 3.0};
       if (on_cap) {
+        // A dome triangle faces along the axis out of the body, a collar's (a prism on the
+        // rim) away from the axis: both face away from an axis point well inside the body,
+        // three radii from the neck.
         ++cap_triangles;
-        EXPECT_GT(normal[2] * side, 0.0)
+        const Vertex inside = {axis[0], axis[1],
+                               neck_z - shift[2] + axis[2] - 3.0 * side * tube_radius};
+        EXPECT_GT(dot(normal, minus(centroid, inside)), 0.0)
             << "cap triangle " << tri[0] << " " << tri[1] << " " << tri[2] << " is inverted";
       } else {
-        const Vertex centroid = {(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0,
-                                 (a[2] + b[2] + c[2]) / 3.0};
         const double z = std::clamp(centroid[2] - axis[2], 0.0, tube_length) + axis[2];
         const Vertex axis_point = {axis[0], axis[1], z};
         EXPECT_GT(dot(normal, minus(centroid, axis_point)), 0.0)
@@ -753,6 +758,61 @@ TEST(MeshSurgery, ClosesRimsOfAnySize) {
       }
     }
   }
+}
+
+TEST(MeshSurgery, ACollarAddsTheVolumeOfItsPrism) {
+  // A dome on a collar of 1 to 4 rings, 0.5 to 3 long, on the rims of a straight capsule cut
+  // across (rings of 12) and along a plane tilted by 0.3: the closed piece is a valid mesh
+  // oriented as before, and its volume is the dome's alone plus the rim's projected area times
+  // the collar's length (the vertices move along one direction: exact, to rounding).
+  for (double tilt : {0.0, 0.3}) {
+    const Capsule c = capsule(tube_radius, 6.0, 12, 3);
+    const Mesh mesh(c.vertices, c.triangles);
+    std::vector<char> side(c.vertices.size());
+    for (std::size_t i = 0; i < side.size(); ++i) {
+      side[i] = static_cast<char>(c.vertices[i][2] + tilt * c.vertices[i][0] >= 3.0);
+    }
+    const auto pieces = membrane::cut_mesh(mesh, side);
+    for (const auto& unclosed : pieces) {
+      std::vector<Vertex> start;
+      for (int parent : unclosed.parent_vertex) {
+        start.push_back(c.vertices[static_cast<std::size_t>(parent)]);
+      }
+      auto plain = unclosed;
+      auto x0 = start;
+      membrane::close_piece(plain, x0, 1.0);
+      const double dome_only = membrane::enclosed_volume(plain.triangles, x0);
+      for (int rings = 1; rings <= 4; ++rings) {
+        for (double length : {0.5, 3.0}) {
+          SCOPED_TRACE("tilt " + std::to_string(tilt) + ", " + std::to_string(rings) +
+                       " rings, length " + std::to_string(length));
+          auto piece = unclosed;
+          auto x = start;
+          membrane::close_piece(piece, x, 1.0, rings, length);
+          std::unique_ptr<Mesh> closed;
+          ASSERT_NO_THROW(closed = std::make_unique<Mesh>(x, piece.triangles));
+          EXPECT_FALSE(closed->was_reoriented());
+          EXPECT_EQ(x.size(), plain.parent_vertex.size() +
+                                  unclosed.rim.size() * static_cast<std::size_t>(rings));
+          EXPECT_NEAR(closed->volume(x), dome_only + plain.rim_area * length,
+                      1e-12 * closed->volume(x));
+        }
+      }
+    }
+  }
+  // A collar of rings without length (or length without rings) is refused.
+  const Capsule c = capsule(tube_radius, 6.0, 12, 3);
+  std::vector<char> side(c.vertices.size());
+  for (std::size_t i = 0; i < side.size(); ++i) {
+    side[i] = static_cast<char>(c.vertices[i][2] >= 3.0);
+  }
+  auto piece = membrane::cut_mesh(Mesh(c.vertices, c.triangles), side)[0];
+  std::vector<Vertex> x;
+  for (int parent : piece.parent_vertex) {
+    x.push_back(c.vertices[static_cast<std::size_t>(parent)]);
+  }
+  EXPECT_THROW(membrane::close_piece(piece, x, 1.0, 2, 0.0), ParameterError);
+  EXPECT_THROW(membrane::close_piece(piece, x, 1.0, 0, 1.0), ParameterError);
 }
 
 TEST(Fragmentation, TwoNecksGiveThreeFragments) {

@@ -1,6 +1,7 @@
 """Platelet biogenesis against the flow (issue 15; doc/platelet_biogenesis.md): the published trends
 of Bächer, Bender & Gekle, PNAS 117, 18969 (2020) — flow accelerates fragmentation and uniform
-flow accelerates it most — in the reduced sweep (one velocity, 7 mm/s, tube along the flow).
+flow accelerates it most, and without contractility nothing fragments — in the reduced sweep
+(one velocity, 7 mm/s, tube along the flow).
 
 Reduced size: runs end at their first cut or at 6000 steps (1.1 ms); with
 CORTEXFLOW_FULL_VALIDATION=1 the three flows run to 12000 steps. Measured (2 cores): uniform
@@ -36,6 +37,19 @@ def test_flow_accelerates_fragmentation_and_uniform_flow_most(full_validation):
     assert rest is None or rest > first_cut_ms(poiseuille)
     for record in (uniform, poiseuille):
         for event in record["events"]:
-            # Volume through the cut: the caps make up the removed neck unless their height limit
-            # binds (measured -2.2 %); the issue's target of 1 % is not met yet (doc page).
-            assert abs(event["volume_error"]) < 0.05
+            # Through the cut: the caps (a dome on a tapered collar where a long thin span went)
+            # give the volume back exactly and the area to what the collar's taper allows
+            # (measured 1e-15 and -0.08 % in uniform flow); 1 %: the issue's bound.
+            assert abs(event["volume_error"]) < 1e-9
+            assert abs(event["area_error"]) < 0.01
+
+
+def test_without_contractility_the_tube_does_not_fragment_in_uniform_flow(full_validation):
+    # The same tube and flow with the active tension switched off (axial = azimuthal = 0; the
+    # units still follow the 50 uN/m of the scene, so the membrane's moduli are those of the
+    # contractile runs): the flow stretches and bends it, but nothing pinches. With tension it
+    # was cut at step 3500 (0.63 ms); the run goes a third longer (full: 12000 steps).
+    steps = 12000 if full_validation else 4700
+    passive = sweep.run_case("uniform", 7.0, "parallel", steps, 1, {"axial": "0 N/m", "azimuthal": "0 N/m"})
+    assert passive["failure"] is None, passive["failure"]
+    assert passive["steps"] == steps and passive["events"] == []

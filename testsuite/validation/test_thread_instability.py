@@ -27,8 +27,11 @@ What sets the sizes (doc/rayleigh_plateau.md, measured):
   in the rate at x = 0.8.
 
 Reduced size (default suite) against full size (CORTEXFLOW_FULL_VALIDATION=1): fewer e-folds
-of growth (1.5 against 2.5), the band edges with modes 0.3 instead of 0.15 x_c apart, and the
-long-wave mode x = 0.3 (a 120 x 120 x 105 box) only in the full set.
+of growth (1.5 against 2.5), the band edges with modes 0.3 instead of 0.15 x_c apart, and
+fewer cases: the isotropic thread at x = 0.6 and 0.75, the stable mode, and tau_z / tau_phi = 2
+(the rate and the band edge). The full set adds x = 0.3 (a 120 x 120 x 105 box), 0.45 and
+0.9, tau_z / tau_phi = 0.5 (rate and band edge), the elastic thread's critical modulus and the
+thread with bending rigidity: about 15 minutes more on 2 cores (measured per case: 55-235 s).
 """
 
 import math
@@ -59,11 +62,10 @@ def thread(x, full, **parameters):
         e_folds=2.5 if full else 1.5, samples=25 if full else 16, **parameters)
 
 
-@pytest.mark.parametrize("x", [0.45, 0.6, 0.75, 0.9, pytest.param(0.3, marks=pytest.mark.full)])
+@pytest.mark.parametrize("x", [pytest.param(0.45, marks=pytest.mark.full), 0.6, 0.75,
+                               pytest.param(0.9, marks=pytest.mark.full), pytest.param(0.3, marks=pytest.mark.full)])
 def test_isotropic_thread_grows_at_tomotikas_rate(x, full_validation):
     # 5 %: the issue's tolerance (lambda = 1, Tomotika's relation in the unstable band x < 1).
-    if x == 0.3 and not full_validation:
-        pytest.skip("x = 0.3 needs a 120 x 120 x 105 box: full validation only")
     m = thread(x, full_validation, tension_axial=TENSION, tension_azimuthal=TENSION)
     report("isotropic", m)
     assert m["theory"] > 0
@@ -90,7 +92,7 @@ def test_stable_isotropic_mode_decays(full_validation):
 ANISOTROPIC = [
     # tau_z / tau_phi, tau_phi, viscosity, nodes around
     (2.0, TENSION / 2, VISCOSITY, RESOLUTION),
-    (0.5, 2 * TENSION, 1.0 / 6.0, RESOLUTION),
+    pytest.param(0.5, 2 * TENSION, 1.0 / 6.0, RESOLUTION, marks=pytest.mark.full),
 ]
 
 
@@ -112,7 +114,8 @@ def test_anisotropic_thread_follows_the_relation_with_tangential_stress(ratio, t
     assert abs(normal_only / m["theory"] - 1) > 0.5
 
 
-@pytest.mark.parametrize("ratio, tension, viscosity", [(2.0, TENSION / 2, 1.0 / 6.0), (0.5, 2 * TENSION, 1.0 / 6.0)])
+@pytest.mark.parametrize("ratio, tension, viscosity", [(2.0, TENSION / 2, 1.0 / 6.0),
+                                                       pytest.param(0.5, 2 * TENSION, 1.0 / 6.0, marks=pytest.mark.full)])
 def test_anisotropic_band_edge_lies_between_the_resolvable_modes_around_it(ratio, tension, viscosity, full_validation):
     # A tube whose modes m and m + 1 straddle the theoretical band edge x_c (x_c at m + 1/2):
     # mode m grows, mode m + 1 decays: the simulated edge lies within one resolvable mode of
@@ -136,6 +139,7 @@ def test_anisotropic_band_edge_lies_between_the_resolvable_modes_around_it(ratio
     assert inside["rate"] > 0 > outside["rate"], (inside, outside)
 
 
+@pytest.mark.full
 def test_elastic_thread_critical_modulus(full_validation):
     # Isotropic tension tau with a Skalak membrane (C = 1, stress-free: the unperturbed
     # cylinder): the mode x is neutral at Y_s = tau (1 - x^2), G_c = tau (1 - x^2) / 3
@@ -170,6 +174,7 @@ def test_elastic_thread_critical_modulus(full_validation):
     assert located == pytest.approx(1.0, abs=0.10)
 
 
+@pytest.mark.full
 def test_thread_with_bending_rigidity_follows_the_relation(full_validation):
     # Isotropic tension tau = 0.02 with Helfrich bending kappa_B = 0.1 (Juelicher), beta =
     # kappa / R^2 = 0.2 tau: bending takes tau-independent stiffness beta (x^4 - x^2/2 + 3/2)

@@ -9,11 +9,13 @@
 - ``rayleigh_plateau``: dispersion relations of fluid and elastic cylindrical interfaces.
 - ``kymograph.Kymograph`` / ``kymograph.Snapshots``: observers that record the radius along a
   tube over time (the kymograph image) and the membranes at a few times (a rendering).
+- ``swellings.find_swellings`` / ``swellings.SwellingTracker``: swellings and necks along a
+  tube's material axis, followed in time, and fusions (two swellings becoming one uncut).
 - ``thread_growth.measure(x, ...)``: the simulated growth rate of one mode of a periodic thread.
 """
 
-from . import kymograph, poiseuille, rayleigh_plateau, thread_growth
+from . import kymograph, poiseuille, rayleigh_plateau, swellings, thread_growth
 from .tubes import growth_rates, neck_radius, radius_profile, tube_mode_series, tube_modes
 
-__all__ = ["growth_rates", "kymograph", "neck_radius", "poiseuille", "radius_profile", "rayleigh_plateau", "thread_growth", "tube_mode_series",
-           "tube_modes"]
+__all__ = ["growth_rates", "kymograph", "neck_radius", "poiseuille", "radius_profile", "rayleigh_plateau", "swellings",
+           "thread_growth", "tube_mode_series", "tube_modes"]

@@ -69,9 +69,10 @@ class Kymograph:
         positions = (np.arange(first, last + 1) + 0.5) * self.spacing
         return np.asarray(self.times), positions, radii
 
-    def plot(self, path, events=()):
+    def plot(self, path, events=(), fusions=()):
         """Writes the kymograph to ``path`` (PNG); ``events``: cuts (dicts with ``time`` and
-        ``neck_position``) marked with crosses."""
+        ``neck_position``) marked with red crosses; ``fusions``: two swellings merging (dicts with
+        ``time`` and ``position``, ``SwellingTracker.fusions``) marked with white circles."""
         import matplotlib
 
         matplotlib.use("Agg")
@@ -86,9 +87,13 @@ class Kymograph:
         for event in events:
             ax.plot(float(np.asarray(event["neck_position"]) @ self.axis) * self.length_scale,
                     event["time"] * self.time_scale, "rx", markersize=8)
+        for fusion in fusions:
+            ax.plot(float(np.asarray(fusion["position"]) @ self.axis) * self.length_scale,
+                    fusion["time"] * self.time_scale, "o", markerfacecolor="none", markeredgecolor="white",
+                    markersize=8)
         ax.set_xlabel("position along the axis" + (f" ({self.length_unit})" if self.length_unit else ""))
         ax.set_ylabel("time" + (f" ({self.time_unit})" if self.time_unit else ""))
-        ax.set_title("kymograph of the membrane radius (x: a cut)", fontsize=9)
+        ax.set_title("kymograph of the membrane radius (x: a cut, o: a fusion)", fontsize=9)
         fig.tight_layout()
         fig.savefig(path, dpi=120)
         plt.close(fig)

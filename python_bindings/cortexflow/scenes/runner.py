@@ -634,9 +634,10 @@ def run(path, out, steps=None, restart=None, progress=None, quiet=False, overwri
         checkpoints = CheckpointWriter(out / "checkpoints", scene_text=text)
         system.observers.add(checkpoints, every=output["checkpoint"]["every"])
     system.observers.add(recorder, every=every)
-    kymograph = snapshots = None
+    kymograph = snapshots = swellings = None
     if system.fragmentation is not None and len(system.cells):
         from cortexflow.analysis.kymograph import Kymograph, Snapshots
+        from cortexflow.analysis.swellings import SwellingTracker
 
         axis = system.cells[0]._material_profile()["axis"]
         # Slices two lattice spacings thick hold a ring of nodes each (rings lie about 1.4 apart).
@@ -646,6 +647,7 @@ def run(path, out, steps=None, restart=None, progress=None, quiet=False, overwri
             scales = dict(length_unit="um", time_unit="ms", length_scale=1e6 * units.scale("length"),
                           time_scale=1e3 * units.scale("time"))
         kymograph = system.observers.add(Kymograph(axis=np.abs(axis), spacing=spacing, **scales), every=every)
+        swellings = system.observers.add(SwellingTracker(), every=every)
         end = start_step + steps
         snapshots = system.observers.add(Snapshots([start_step + k * steps // 4 for k in range(4)] + [end]),
                                          every=max(1, steps // 40))
@@ -739,6 +741,15 @@ def run(path, out, steps=None, restart=None, progress=None, quiet=False, overwri
                                 volume_um3=1e18 * fragment["volume"] * length ** 3)
         summary["fragmentation_events"] = fragmentation.events
         summary["removed_fragments"] = fragmentation.removed
+    if swellings is not None:
+        # Per record: the swellings (material coordinate s, current position, radius, volume)
+        # and the necks between them of every cell; fusions: two swellings become one uncut.
+        summary["swellings"] = swellings.records
+        summary["fusion_events"] = swellings.fusions
+        if _si_units(units):
+            seconds = units.scale("time")
+            for fusion in summary["fusion_events"]:
+                fusion["time_ms"] = 1e3 * fusion["time"] * seconds
     if appending and (out / "summary.json").exists():
         try:
             earlier = json.loads((out / "summary.json").read_text())
@@ -756,7 +767,8 @@ def run(path, out, steps=None, restart=None, progress=None, quiet=False, overwri
                 summary["plot_error"] = str(problem)
         if kymograph is not None:
             try:
-                kymograph.plot(out / "kymograph.png", events=system.fragmentation.events)
+                kymograph.plot(out / "kymograph.png", events=system.fragmentation.events,
+                               fusions=swellings.fusions if swellings is not None else ())
                 if snapshots is not None and snapshots.frames:
                     snapshots.plot(out / "membranes.png", view=_side_view(kymograph.axis), up=kymograph.axis,
                                    time_unit=kymograph.time_unit, time_scale=kymograph.time_scale)

@@ -1,0 +1,200 @@
+"""Swellings, necks and fusions of tube-like cells (doc/platelet_biogenesis.md).
+
+A proplatelet under cortical contractility grows swellings separated by necks; necks pinch off
+(``cf.Fragmentation`` cuts them), and in shear flow two swellings can merge into a larger
+"preplatelet" (Bächer, Bender & Gekle, PNAS 117, 18969, 2020). This module finds them on the
+radius profile along a cell's material axis (the long axis of its reference shape,
+``core/membrane/fragmentation.hpp``: it follows the tube as it bends) and follows them in time.
+
+- ``find_swellings(s, radius, prominence)``: the swellings of one profile. A swelling is a local
+  maximum of the radius that stands at least ``prominence`` above the higher of the two minima
+  that separate it from the next higher maximum on either side (the topographic prominence;
+  the profile's ends count as radius 0, so the bulbs next to the caps are swellings). Its extent
+  runs between the minima on both sides (the necks) or to the profile's end; its volume is
+  the sum of pi r^2 ds over the extent, the neck slices shared half and half.
+- ``SwellingTracker(relative_prominence=0.1)``: an observer (``system.observers.add(t, every=N)``)
+  that records, at each call and for every cell, the number, positions, radii and volumes of
+  the swellings and the radii of the necks between them (``records``), and detects
+  **fusions** (``fusions``): two swellings of one cell at the previous call whose peaks both
+  lie inside the extent of a single swelling now, the cell not cut in between. The prominence
+  threshold is ``relative_prominence`` times the median radius of the tube at the first call;
+  a swelling once seen is kept down to half of it (hysteresis, so that a swelling whose
+  prominence hovers at the threshold is not counted as merging and reappearing).
+"""
+
+import math
+
+import numpy as np
+
+__all__ = ["SwellingTracker", "find_swellings"]
+
+
+def find_swellings(s, radius, prominence):
+    """The swellings of the profile ``radius(s)`` (slices of equal length, ascending ``s``; a
+    radius of 0 or NaN marks an empty slice): a list of dicts with ``index`` (slice of the peak),
+    ``s``, ``radius``, ``prominence``, ``extent`` (slice indices of the necks or ends on both
+    sides) and ``volume``; and the necks between consecutive swellings (dicts with ``index``,
+    ``s``, ``radius``)."""
+    s = np.asarray(s, dtype=float)
+    r = np.nan_to_num(np.asarray(radius, dtype=float), nan=0.0)
+    if s.ndim != 1 or s.shape != r.shape:
+        raise ValueError("find_swellings: s and radius must be 1-d arrays of one length")
+    if not (math.isfinite(prominence) and prominence > 0):
+        raise ValueError(f"find_swellings: prominence = {prominence!r} is not allowed; allowed: a length > 0")
+    if len(s) < 3:
+        return [], []
+    # An empty slice inside the profile (a cap's apex region holds few nodes) takes the
+    # radius between its neighbours; empty slices at the ends stay 0.
+    filled = np.nonzero(r > 0)[0]
+    if filled.size == 0:
+        return [], []
+    inner = np.arange(filled[0], filled[-1] + 1)
+    r = r.copy()
+    r[inner] = np.interp(inner, filled, r[filled])
+    # Every local maximum (the middle of a plateau) starts as a swelling; then the shallowest
+    # neck, min(r_left, r_right) - r_neck, is removed while it is shallower than `prominence`,
+    # its two swellings merged into the higher. The ends count as radius 0: a bulb next to a
+    # cap is a swelling, the cap itself is no neck.
+    padded = np.concatenate([[0.0], r, [0.0]])
+    up = np.diff(padded)
+    peaks = []
+    k = 1
+    while k < len(padded) - 1:
+        if up[k - 1] > 0:
+            j = k
+            while j + 1 < len(padded) - 1 and padded[j + 1] == padded[k]:
+                j += 1
+            if padded[j + 1] < padded[k]:
+                peaks.append((k + j) // 2 - 1)
+            k = j + 1
+        else:
+            k += 1
+    # Merging changes only the heights next to the removed neck: the neck radii between
+    # neighbours are those of the original profile, found once (O(slices) per merge).
+    heights = [float(r[p]) for p in peaks]
+    necks = [float(r[a:b + 1].min()) for a, b in zip(peaks, peaks[1:])]
+    while necks:
+        depths = [min(heights[k], heights[k + 1]) - necks[k] for k in range(len(necks))]
+        shallowest = min(range(len(depths)), key=depths.__getitem__)
+        if depths[shallowest] >= prominence:
+            break
+        keep = shallowest if heights[shallowest] >= heights[shallowest + 1] else shallowest + 1
+        peaks[shallowest:shallowest + 2] = [peaks[keep]]
+        heights[shallowest:shallowest + 2] = [heights[keep]]
+        del necks[shallowest]
+    found = []
+    for k, peak in enumerate(peaks):
+        left = r[peaks[k - 1]:peak + 1].min() if k > 0 else 0.0
+        right = r[peak:peaks[k + 1] + 1].min() if k + 1 < len(peaks) else 0.0
+        # Prominence: the rise above the higher of the two necks (or ends) around it.
+        found.append({"index": int(peak), "s": float(s[peak]), "radius": float(r[peak]),
+                      "prominence": float(r[peak] - max(left, right))})
+    found = [f for f in found if f["prominence"] >= prominence]
+    return _regroup(s, r, found)
+
+
+class SwellingTracker:
+    """Records swellings and necks of every cell at each call and detects fusions (module
+    docstring)."""
+
+    name = "swellings"
+
+    def __init__(self, relative_prominence=0.1):
+        if isinstance(relative_prominence, bool) or not isinstance(relative_prominence, (int, float)) \
+                or not math.isfinite(relative_prominence) or not 0 < relative_prominence < 1:
+            raise ValueError(f"SwellingTracker: relative_prominence = {relative_prominence!r} is not allowed; "
+                             "allowed: a number in (0, 1)")
+        self.relative_prominence = float(relative_prominence)
+        self.prominence = None
+        self.records = []
+        self.fusions = []
+        self._previous = {}  # cell index -> (node count, swellings)
+
+    def _threshold(self, profiles):
+        if self.prominence is None:
+            radii = np.concatenate([p["radius"][p["count"] > 0] for p in profiles if np.any(p["count"] > 0)])
+            self.prominence = self.relative_prominence * float(np.median(radii)) if radii.size else None
+        return self.prominence
+
+    def __call__(self, system):
+        profiles = []
+        for cell in system.cells:
+            p = cell._material_profile()
+            profiles.append({key: np.asarray(value) for key, value in p.items()})
+        threshold = self._threshold(profiles) if profiles else None
+        cells = []
+        current = {}
+        for index, (cell, profile) in enumerate(zip(system.cells, profiles)):
+            if threshold is None:
+                break
+            radius = np.where(profile["count"] > 0, profile["radius"], 0.0)
+            candidates, _ = find_swellings(profile["s"], radius, 0.5 * threshold)
+            count = len(cell.positions)
+            before = self._previous.get(index)
+            same_cell = before is not None and before[0] == count
+            old = before[1] if same_cell else []
+            kept = []
+            for candidate in candidates:
+                seen = any(candidate["extent"][0] <= o["index"] <= candidate["extent"][1] for o in old)
+                if candidate["prominence"] >= threshold or seen:
+                    kept.append(candidate)
+            # Necks and volumes over the kept swellings only.
+            swellings, necks = _regroup(profile["s"], radius, kept)
+            for swelling in swellings:
+                swelling["position"] = tuple(float(x) for x in profile["centre"][swelling["index"]])
+            for neck in necks:
+                neck["position"] = tuple(float(x) for x in profile["centre"][neck["index"]])
+            if same_cell:
+                self._detect_fusions(system, index, old, swellings)
+            current[index] = (count, swellings)
+            cells.append({"cell": index, "swellings": [_public(w) for w in swellings],
+                          "necks": [{k: n[k] for k in ("s", "radius", "position")} for n in necks]})
+        self._previous = current
+        self.records.append({"step": int(system.step), "time": float(system.time), "cells": cells})
+
+    def _detect_fusions(self, system, index, old, new):
+        for swelling in new:
+            low, high = swelling["extent"]
+            inside = [o for o in old if low <= o["index"] <= high]
+            if len(inside) >= 2:
+                self.fusions.append({
+                    "step": int(system.step), "time": float(system.time), "cell": index,
+                    "s": swelling["s"], "position": swelling["position"],
+                    "merged_s": [o["s"] for o in inside], "merged_volumes": [o["volume"] for o in inside],
+                    "volume": swelling["volume"]})
+
+    def counts(self):
+        """(steps, times, number of swellings over all cells) at each call."""
+        steps = np.array([r["step"] for r in self.records], dtype=int)
+        times = np.array([r["time"] for r in self.records])
+        numbers = np.array([sum(len(c["swellings"]) for c in r["cells"]) for r in self.records], dtype=int)
+        return steps, times, numbers
+
+
+def _regroup(s, radius, peaks):
+    """Necks and extents around the given peaks (a subset of the profile's maxima)."""
+    s = np.asarray(s, dtype=float)
+    ds = float(s[1] - s[0]) if len(s) > 1 else 0.0
+    peaks = sorted(peaks, key=lambda p: p["index"])
+    necks = []
+    for a, b in zip(peaks, peaks[1:]):
+        neck = a["index"] + int(np.argmin(radius[a["index"]:b["index"] + 1]))
+        necks.append({"index": neck, "s": float(s[neck]), "radius": float(radius[neck])})
+    bounds = [None] + [n["index"] for n in necks] + [None]
+    swellings = []
+    for k, peak in enumerate(peaks):
+        low = 0 if bounds[k] is None else bounds[k]
+        high = len(s) - 1 if bounds[k + 1] is None else bounds[k + 1]
+        weights = np.ones(high - low + 1)
+        # A neck slice is shared half and half between the swellings on its two sides.
+        if bounds[k] is not None:
+            weights[0] = 0.5
+        if bounds[k + 1] is not None:
+            weights[-1] = 0.5
+        volume = float(np.sum(weights * math.pi * radius[low:high + 1] ** 2) * ds)
+        swellings.append(dict(peak, extent=(int(low), int(high)), volume=volume))
+    return swellings, necks
+
+
+def _public(swelling):
+    return {k: swelling[k] for k in ("s", "radius", "prominence", "volume", "position")}

@@ -1,0 +1,152 @@
+"""Swellings, necks and fusions along a tube (cf.analysis.swellings; issue 15)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import cortexflow as cf
+from cortexflow.analysis.swellings import SwellingTracker, find_swellings
+
+S = np.linspace(0.0, 30.0, 61)
+
+
+def two_bumps(separation, height=0.4, noise=0.0, seed=1):
+    """A tube of radius 1 with two Gaussian swellings `separation` apart and thin ends."""
+    r = np.ones_like(S) + noise * np.random.default_rng(seed).standard_normal(len(S))
+    for centre in (15 - separation / 2, 15 + separation / 2):
+        r += height * np.exp(-((S - centre) / 2) ** 2)
+    r[:2] = r[-2:] = 0.5
+    return r
+
+
+def test_two_separate_swellings_with_their_neck_and_volumes():
+    swellings, necks = find_swellings(S, two_bumps(10), 0.1)
+    assert [w["s"] for w in swellings] == [10.0, 20.0]
+    assert len(necks) == 1 and necks[0]["s"] == 15.0
+    # The neck between two bumps 10 apart: the base radius plus both tails, 1 + 2 * 0.4 e^-6.25.
+    assert necks[0]["radius"] == pytest.approx(1 + 0.8 * math.exp(-6.25), rel=1e-12)
+    # The volumes split the profile's sum of pi r^2 ds at the neck, the neck slice shared.
+    total = np.sum(math.pi * two_bumps(10) ** 2) * (S[1] - S[0])
+    assert sum(w["volume"] for w in swellings) == pytest.approx(total, rel=1e-12)
+    assert swellings[0]["volume"] == pytest.approx(swellings[1]["volume"], rel=1e-12)
+
+
+def test_noise_below_the_prominence_is_no_swelling():
+    # 1 % noise on a straight tube: one swelling (the tube between its caps), no necks.
+    swellings, necks = find_swellings(S, two_bumps(10, height=0.0, noise=0.01), 0.1)
+    assert len(swellings) == 1 and necks == []
+    # With the bumps, the noise's local maxima merge into the two real swellings.
+    swellings, necks = find_swellings(S, two_bumps(10, noise=0.01), 0.1)
+    assert len(swellings) == 2 and len(necks) == 1
+
+
+def test_two_equal_swellings_without_a_neck_are_one():
+    # Equal peaks 3 apart: the dip between them is 0.004 deep, below the prominence: one
+    # swelling (a plain topographic prominence would give both the full height).
+    swellings, necks = find_swellings(S, two_bumps(3), 0.1)
+    assert len(swellings) == 1 and necks == []
+
+
+def test_bad_input_is_refused():
+    with pytest.raises(ValueError, match="prominence"):
+        find_swellings(S, two_bumps(10), 0.0)
+    with pytest.raises(ValueError, match="one length"):
+        find_swellings(S, two_bumps(10)[:-1], 0.1)
+    with pytest.raises(ValueError, match="relative_prominence"):
+        SwellingTracker(relative_prominence=1.5)
+
+
+class ProfileCell:
+    """A stand-in for a cell: the tracker reads the material profile and the node count."""
+
+    def __init__(self, radius, nodes=500):
+        self.radius = radius
+        self.positions = np.zeros((nodes, 3))
+
+    def _material_profile(self):
+        centre = np.stack([np.zeros_like(S), np.zeros_like(S), S], axis=1)
+        return {"axis": [0.0, 0.0, 1.0], "origin": [0.0, 0.0, 0.0], "s": S, "radius": self.radius,
+                "count": np.full(len(S), 8), "centre": centre}
+
+
+class FakeSystem:
+    def __init__(self):
+        self.cells, self.step, self.time = [], 0, 0.0
+
+
+def run_tracker(separations, nodes=None):
+    tracker = SwellingTracker(relative_prominence=0.1)
+    system = FakeSystem()
+    for k, separation in enumerate(separations):
+        system.cells = [ProfileCell(two_bumps(separation, noise=0.002, seed=k),
+                                    nodes=500 if nodes is None else nodes[k])]
+        system.step, system.time = 100 * k, 0.5 * k
+        tracker(system)
+    return tracker
+
+
+def test_two_swellings_moving_together_fuse_once():
+    tracker = run_tracker([10, 8, 6, 4, 3, 2, 2])
+    counts = tracker.counts()[2]
+    assert list(counts[:4]) == [2, 2, 2, 2] and list(counts[-2:]) == [1, 1]
+    assert len(tracker.fusions) == 1
+    fusion = tracker.fusions[0]
+    assert fusion["step"] == 400 and fusion["cell"] == 0
+    assert len(fusion["merged_s"]) == 2 and fusion["merged_s"][0] < 15 < fusion["merged_s"][1]
+    # The merged swelling holds the two it was made of (the profile changed little in between).
+    assert fusion["volume"] == pytest.approx(sum(fusion["merged_volumes"]), rel=0.05)
+
+
+def test_a_neck_that_forms_is_no_fusion_and_a_cut_cell_is_not_compared():
+    # Swellings separating (the reverse): no fusion.
+    assert run_tracker([2, 3, 4, 6, 10]).fusions == []
+    # The cell's node count changes between the calls (it was cut): not compared, no fusion.
+    assert run_tracker([10, 2], nodes=[500, 420]).fusions == []
+
+
+def test_hysteresis_keeps_a_swelling_whose_prominence_dips_below_the_threshold():
+    # The neck between two bumps 4.4 apart is 0.13 deep at height 0.4 (above 0.1) and 0.065 at
+    # height 0.2 (between half the threshold and the threshold): seen once, kept.
+    tracker = SwellingTracker(relative_prominence=0.1)
+    system = FakeSystem()
+    for k, height in enumerate([0.4, 0.2, 0.4]):
+        system.cells = [ProfileCell(two_bumps(4.4, height=height))]
+        system.step = k
+        tracker(system)
+    assert list(tracker.counts()[2]) == [2, 2, 2] and tracker.fusions == []
+
+
+def test_the_tracker_on_a_membrane():
+    # A capped tube (radius 3, length 40) whose radius is modulated by 1 + 0.25 cos(2 pi z / 20)
+    # along its cylinder: crests at z = 0 and +-20 (the outer two at the caps), troughs of
+    # radius 2.25 at z = +-10. The tracker finds swellings at the crests and the necks at the
+    # troughs; the slices' radius is the mean distance from the local axis, within 5 % of the
+    # trough's radius (a slice spans about one ring of nodes on either side of it).
+    system = cf.System(box_l=[20.0, 20.0, 70.0], time_step=1.0)
+    centre = np.array([10.0, 10.0, 35.0])
+    cell = system.cells.add(cf.meshes.capped_tube(radius=3.0, length=40.0, resolution=16), position=centre)
+    p = cell.positions
+    z = p[:, 2] - centre[2]
+    factor = np.where(np.abs(z) <= 20.0, 1 + 0.25 * np.cos(2 * math.pi * z / 20.0), 1.0)
+    p[:, :2] = centre[:2] + (p[:, :2] - centre[:2]) * factor[:, None]
+    cell.positions = p
+    tracker = SwellingTracker()
+    tracker(system)
+    record = tracker.records[0]["cells"][0]
+    necks = sorted(n["position"][2] - centre[2] for n in record["necks"])
+    assert len(necks) == 2 and necks == pytest.approx([-10.0, 10.0], abs=1.5), record
+    for neck in record["necks"]:
+        assert neck["radius"] == pytest.approx(2.25, rel=0.05)
+    middle = [w for w in record["swellings"] if abs(w["position"][2] - centre[2]) < 1.5]
+    assert len(middle) == 1 and middle[0]["radius"] == pytest.approx(3.75, rel=0.05)
+
+
+def test_an_empty_slice_inside_is_no_neck():
+    # A slice without nodes (a cap's apex region) takes its neighbours' radius; the empty
+    # slices at the ends stay ends.
+    r = two_bumps(10)
+    r[40] = 0.0
+    r[[0, 60]] = np.nan
+    swellings, necks = find_swellings(S, r, 0.1)
+    assert len(swellings) == 2 and len(necks) == 1 and necks[0]["s"] == 15.0
