@@ -447,7 +447,7 @@ void fit_all(const membrane::Mesh& mesh, const interactions::NodeArrays& positio
       if (iteration >= options.max_iterations) {
         // On a strongly distorted stencil the least-squares fit changes with the frame, and the
         // re-orientation may creep instead of contracting; a normal settled to
-        // settled_tolerance (a tilt of 1e-4 rad) is still used, anything worse is an error.
+        // settled_tolerance (a tilt of 1e-3 rad) is still used, anything worse is an error.
         if (std::abs(slope_d) < options.settled_tolerance &&
             std::abs(slope_e) < options.settled_tolerance) {
           break;

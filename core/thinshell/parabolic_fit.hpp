@@ -94,11 +94,13 @@ struct FitOptions {
   int max_iterations = 50;
   double slope_tolerance = 1e-9;
   /// After max_iterations a fit whose slopes are below this is still used (the normal is then
-  /// settled to this tilt); otherwise SimulationError. A tilt of 1e-4 rad changes the fitted
-  /// curvature and forces by relative O(1e-4), far below the fit's own O(h^2) error (1e-2 on
-  /// the meshes in use); on strongly sheared stencils (the tip of a retracting proplatelet)
-  /// the secant iteration creeps at 1e-6..1e-5 without converging further.
-  double settled_tolerance = 1e-4;
+  /// settled to this tilt); otherwise SimulationError. A tilt of 1e-3 rad changes the fitted
+  /// curvature and forces by relative O(1e-3), still an order below the fit's own O(h^2)
+  /// error (1e-2 on the meshes in use); on strongly sheared stencils (the tip of a retracting
+  /// proplatelet, the base of one in fast flow) the secant iteration creeps at 1e-6..2e-4
+  /// without converging further (measured: 1.2e-4 and 1.3e-4 stopped the proplatelet in
+  /// uniform flow at 14 mm/s and in shear at 7 mm/s with 1e-4).
+  double settled_tolerance = 1e-3;
   /// Beyond this the one-ring fit falls back to the two-ring, and the two-ring fit is an error.
   double max_condition = 1e8;
 };

@@ -3,7 +3,7 @@ fragments' sizes for a tethered proplatelet in uniform, shear and Poiseuille flo
 (cortexflow.biogenesis.proplatelet_scene; doc/platelet_biogenesis.md).
 
 Run with:  build/pycortexflow maintainer/studies/platelet_flow_sweep.py [--reduced] [--out DIR]
-               [--flows uniform shear poiseuille] [--velocities 0 1 2 4] [--orientation parallel]
+               [--flows uniform shear poiseuille] [--velocities 0 3.5 7 14] [--orientation parallel]
                [--steps N] [--jobs 2]
 
 For each flow type and velocity (mm/s; the velocity is the inflow speed, the wall speed
@@ -12,9 +12,10 @@ difference, or the centre-line speed) one run of the scene; a run ends at ``--st
 each cut in ms and in units of mu R / zeta, fragment volumes and diameters, the fusions of
 two swellings (cf.analysis.swellings), wall time),
 DIR/fragmentation_time.png (first cut against velocity per flow) and DIR/fragment_sizes.png (the
-released fragments' equivalent diameters, um). ``--reduced`` (what the test suite runs): uniform
-flow only, velocities 0 and 4 mm/s, 9000 steps. CORTEXFLOW_FULL_VALIDATION=1 in the suite runs
-the full default sweep.
+released fragments' equivalent diameters, um). ``--reduced``: what the test suite runs
+(testsuite/validation/test_platelet_flow_trends.py): uniform and Poiseuille flow, 0 and 7 mm/s,
+6000 steps, one cut; with CORTEXFLOW_FULL_VALIDATION=1 the suite's runs go to 12000 steps.
+The defaults are the sweep of doc/platelet_biogenesis.md (0, 3.5, 7, 14 mm/s, 8000 steps).
 """
 
 import argparse
@@ -82,14 +83,14 @@ def main(argv=None):
     parser.add_argument("--reduced", action="store_true", help="the suite's reduced sweep")
     parser.add_argument("--out", default="platelet_flow_sweep")
     parser.add_argument("--flows", nargs="+", default=["uniform", "shear", "poiseuille"])
-    parser.add_argument("--velocities", type=float, nargs="+", default=[0.0, 1.0, 2.0, 4.0], help="mm/s")
+    parser.add_argument("--velocities", type=float, nargs="+", default=[0.0, 3.5, 7.0, 14.0], help="mm/s")
     parser.add_argument("--orientation", default="parallel", choices=["parallel", "perpendicular"])
-    parser.add_argument("--steps", type=int, default=30000)
-    parser.add_argument("--cuts", type=int, default=3, help="stop a run after this many cuts")
+    parser.add_argument("--steps", type=int, default=8000)
+    parser.add_argument("--cuts", type=int, default=2, help="stop a run after this many cuts")
     parser.add_argument("--jobs", type=int, default=1, help="runs in parallel (processes)")
     args = parser.parse_args(argv)
     if args.reduced:
-        args.flows, args.velocities, args.steps, args.cuts = ["uniform"], [0.0, 4.0], 9000, 1
+        args.flows, args.velocities, args.steps, args.cuts = ["uniform", "poiseuille"], [0.0, 7.0], 6000, 1
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     cases = [(flow, v) for flow in args.flows for v in args.velocities if not (v == 0 and flow != args.flows[0])]

@@ -159,7 +159,9 @@ def proplatelet_scene(flow="uniform", velocity="1 mm/s", orientation="parallel",
         rotation = [[1, 0, 0], [0, 0, 1], [0, -1, 0]]
         span = tube + base + 4 * r
         if flow == "uniform":
-            size = [16 * r, span, lateral]
+            # Downstream room for the whole tube: held at its base it bends with the flow like
+            # a flag, its tip swinging towards the outlet (16 R in all gave way within 0.5 ms).
+            size = [9 * r + tube, span, lateral]
             periodic = [False, True, True]
             inlets.append(("x-", [speed, 0.0, 0.0]))
             outlets.append("x+")
