@@ -3,7 +3,7 @@ of Bächer, Bender & Gekle, PNAS 117, 18969 (2020) — flow accelerates fragment
 flow accelerates it most, and without contractility nothing fragments — in the reduced sweep
 (one velocity, 7 mm/s, tube along the flow).
 
-Reduced size: runs end at their first cut or at 6000 steps (1.1 ms); with
+Reduced size: runs end at their first cut or at 6000 steps (1.1 ms; without flow 5100); with
 CORTEXFLOW_FULL_VALIDATION=1 the three flows run to 12000 steps. Measured (2 cores): uniform
 0.63 ms, Poiseuille 0.90 ms, no cut without flow by 1.44 ms.
 """
@@ -23,7 +23,8 @@ def first_cut_ms(record):
 
 def test_flow_accelerates_fragmentation_and_uniform_flow_most(full_validation):
     steps = 12000 if full_validation else 6000
-    none = sweep.run_case("none", 0.0, "parallel", steps, 1, {})
+    # Without flow only as long as the Poiseuille run takes to its cut (step 5000).
+    none = sweep.run_case("none", 0.0, "parallel", 12000 if full_validation else 5100, 1, {})
     uniform = sweep.run_case("uniform", 7.0, "parallel", steps, 1, {})
     poiseuille = sweep.run_case("poiseuille", 7.0, "parallel", steps, 1, {})
     for record in (none, uniform, poiseuille):
@@ -32,7 +33,7 @@ def test_flow_accelerates_fragmentation_and_uniform_flow_most(full_validation):
     assert first_cut_ms(uniform) is not None and first_cut_ms(poiseuille) is not None
     # Uniform flow fragments first (0.63 against 0.90 ms measured): the strongest acceleration.
     assert first_cut_ms(uniform) < first_cut_ms(poiseuille)
-    # Without flow no cut comes before the flows' (none within the whole run, 1.1 ms).
+    # Without flow no cut comes before the flows' (none within its whole run, 0.92 ms).
     rest = first_cut_ms(none)
     assert rest is None or rest > first_cut_ms(poiseuille)
     for record in (uniform, poiseuille):
@@ -48,8 +49,8 @@ def test_without_contractility_the_tube_does_not_fragment_in_uniform_flow(full_v
     # The same tube and flow with the active tension switched off (axial = azimuthal = 0; the
     # units still follow the 50 uN/m of the scene, so the membrane's moduli are those of the
     # contractile runs): the flow stretches and bends it, but nothing pinches. With tension it
-    # was cut at step 3500 (0.63 ms); the run goes a third longer (full: 12000 steps).
-    steps = 12000 if full_validation else 4700
+    # was cut at step 3500 (0.63 ms); the run goes 1000 steps longer (full: 12000 steps).
+    steps = 12000 if full_validation else 4500
     passive = sweep.run_case("uniform", 7.0, "parallel", steps, 1, {"axial": "0 N/m", "azimuthal": "0 N/m"})
     assert passive["failure"] is None, passive["failure"]
     assert passive["steps"] == steps and passive["events"] == []

@@ -28,10 +28,10 @@ What sets the sizes (doc/rayleigh_plateau.md, measured):
 
 Reduced size (default suite) against full size (CORTEXFLOW_FULL_VALIDATION=1): fewer e-folds
 of growth (1.5 against 2.5), the band edges with modes 0.3 instead of 0.15 x_c apart, and
-fewer cases: the isotropic thread at x = 0.6 and 0.75, the stable mode, and tau_z / tau_phi = 2
-(the rate and the band edge). The full set adds x = 0.3 (a 120 x 120 x 105 box), 0.45 and
-0.9, tau_z / tau_phi = 0.5 (rate and band edge), the elastic thread's critical modulus and the
-thread with bending rigidity: about 15 minutes more on 2 cores (measured per case: 55-235 s).
+fewer cases: the isotropic thread at x = 0.6, the stable mode, and the rate at tau_z / tau_phi =
+2 (about 2.5 minutes on 2 cores). The full set adds x = 0.3 (a 120 x 120 x 105 box), 0.45, 0.75
+and 0.9, tau_z / tau_phi = 0.5, both band edges, the elastic thread's critical modulus and the
+thread with bending rigidity: about 20 minutes more (measured per case: 55-235 s).
 """
 
 import math
@@ -62,7 +62,7 @@ def thread(x, full, **parameters):
         e_folds=2.5 if full else 1.5, samples=25 if full else 16, **parameters)
 
 
-@pytest.mark.parametrize("x", [pytest.param(0.45, marks=pytest.mark.full), 0.6, 0.75,
+@pytest.mark.parametrize("x", [pytest.param(0.45, marks=pytest.mark.full), 0.6, pytest.param(0.75, marks=pytest.mark.full),
                                pytest.param(0.9, marks=pytest.mark.full), pytest.param(0.3, marks=pytest.mark.full)])
 def test_isotropic_thread_grows_at_tomotikas_rate(x, full_validation):
     # 5 %: the issue's tolerance (lambda = 1, Tomotika's relation in the unstable band x < 1).
@@ -114,7 +114,7 @@ def test_anisotropic_thread_follows_the_relation_with_tangential_stress(ratio, t
     assert abs(normal_only / m["theory"] - 1) > 0.5
 
 
-@pytest.mark.parametrize("ratio, tension, viscosity", [(2.0, TENSION / 2, 1.0 / 6.0),
+@pytest.mark.parametrize("ratio, tension, viscosity", [pytest.param(2.0, TENSION / 2, 1.0 / 6.0, marks=pytest.mark.full),
                                                        pytest.param(0.5, 2 * TENSION, 1.0 / 6.0, marks=pytest.mark.full)])
 def test_anisotropic_band_edge_lies_between_the_resolvable_modes_around_it(ratio, tension, viscosity, full_validation):
     # A tube whose modes m and m + 1 straddle the theoretical band edge x_c (x_c at m + 1/2):
