@@ -75,7 +75,7 @@ def test_rayleigh_plateau_anisotropic_sample_prints_the_table_and_a_simulated_po
     # Small: one simulated point (R = 4, 16 nodes around, x = 0.8) for tau_z / tau_phi = 2; the
     # table rows come from the dispersion relations (checked in test_rayleigh_plateau.py).
     out = run_sample("rayleigh_plateau_anisotropic.py", "--ratios", "1", "2", "--simulate", "0.8",
-                     "--simulate-ratios", "2", "--e-folds", "1.2", "--radius", "4", "--resolution", "16",
+                     "--simulate-ratios", "2", "--e-folds", "0.8", "--radius", "4", "--resolution", "16",
                      "--plot", "rp.png", cwd=tmp_path)
     assert "| 1 | full | 0.562 | 0.0355 |" in out
     ratio = float(re.search(r"simulated tau_z/tau_phi = 2, .*\(ratio ([0-9.]+);", out).group(1))

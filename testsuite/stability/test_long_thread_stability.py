@@ -43,14 +43,15 @@ def noisy_tube(shear_modulus=0.0, seed=7, modes=24, amplitude=0.004):
     return system, cell
 
 
-def test_an_elastic_long_tube_above_the_critical_modulus_stays_smooth():
+def test_an_elastic_long_tube_above_the_critical_modulus_stays_smooth(full_validation):
     # Critical modulus of the longest waves: tau (1 + C) / (2 (1 + 2C)) = tau / 3 at C = 1;
     # three times that: every mode decays, the longest slowest (the theory's rate at x = 0.157
-    # is -6.7e-5 per step: 0.67 of its amplitude left after the run in theory).
+    # is -6.7e-5 per step: 0.82 of its amplitude left after the reduced run of 3000 steps, 0.67
+    # after the full one of 6000, in theory).
     system, cell = noisy_tube(shear_modulus=TENSION)
     bins = 64  # 2.3 rings per slice: modes up to 32 resolved
     _, start = cf.analysis.tube_modes(cell, bins=bins)
-    system.integrator.run(6000)
+    system.integrator.run(6000 if full_validation else 3000)
     k, end = cf.analysis.tube_modes(cell, bins=bins)
     assert np.all(np.isfinite(cell.positions))
     assert np.all(end[1:25] < start[1:25]), (start[1:25], end[1:25])

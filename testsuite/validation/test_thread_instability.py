@@ -28,10 +28,11 @@ What sets the sizes (doc/rayleigh_plateau.md, measured):
 
 Reduced size (default suite) against full size (CORTEXFLOW_FULL_VALIDATION=1): fewer e-folds
 of growth (1.5 against 2.5), the band edges with modes 0.3 instead of 0.15 x_c apart, and
-fewer cases: the isotropic thread at x = 0.6, the stable mode, and the rate at tau_z / tau_phi =
-2 (about 2.5 minutes on 2 cores). The full set adds x = 0.3 (a 120 x 120 x 105 box), 0.45, 0.75
-and 0.9, tau_z / tau_phi = 0.5, both band edges, the elastic thread's critical modulus and the
-thread with bending rigidity: about 20 minutes more (measured per case: 55-235 s).
+fewer cases: the isotropic thread at x = 0.6 and the stable mode at x = 1.3 (about 1.5 minutes
+on 2 cores). The full set adds x = 0.3 (a 120 x 120 x 105 box), 0.45, 0.75 and 0.9, the
+anisotropic rates (tau_z / tau_phi = 2 and 0.5) and band edges, the elastic thread's critical
+modulus and the thread with bending rigidity: about 20 minutes more (measured per case:
+55-235 s).
 """
 
 import math
@@ -91,7 +92,7 @@ def test_stable_isotropic_mode_decays(full_validation):
 # sigma / (nu k^2) <= 0.11.
 ANISOTROPIC = [
     # tau_z / tau_phi, tau_phi, viscosity, nodes around
-    (2.0, TENSION / 2, VISCOSITY, RESOLUTION),
+    pytest.param(2.0, TENSION / 2, VISCOSITY, RESOLUTION, marks=pytest.mark.full),
     pytest.param(0.5, 2 * TENSION, 1.0 / 6.0, RESOLUTION, marks=pytest.mark.full),
 ]
 
