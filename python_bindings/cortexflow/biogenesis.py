@@ -215,5 +215,6 @@ def proplatelet_scene(flow="uniform", velocity="1 mm/s", orientation="parallel",
     lines += ["[fragmentation]", f'minimum_neck_radius = "{float(p["neck_fraction"]) * radius!r} m"',
               f"check_every = {int(check_every)}", "",
               "[run]", f"steps = {int(steps)}", f"check_every = {int(check_every)}", "",
+              "[observables]", 'cells = ["volume", "area", "centroid", "swellings", "thinnest_neck"]', "",
               "[output.h5md]", f"every = {int(every)}", ""]
     return "\n".join(lines)

@@ -117,12 +117,7 @@ def test_hysteresis_keeps_a_swelling_whose_prominence_dips_below_the_threshold()
     assert list(tracker.counts()[2]) == [2, 2, 2] and tracker.fusions == []
 
 
-def test_the_tracker_on_a_membrane():
-    # A capped tube (radius 3, length 40) whose radius is modulated by 1 + 0.25 cos(2 pi z / 20)
-    # along its cylinder: crests at z = 0 and +-20 (the outer two at the caps), troughs of
-    # radius 2.25 at z = +-10. The tracker finds swellings at the crests and the necks at the
-    # troughs; the slices' radius is the mean distance from the local axis, within 5 % of the
-    # trough's radius (a slice spans about one ring of nodes on either side of it).
+def modulated_tube():
     system = cf.System(box_l=[20.0, 20.0, 70.0], time_step=1.0)
     centre = np.array([10.0, 10.0, 35.0])
     cell = system.cells.add(cf.meshes.capped_tube(radius=3.0, length=40.0, resolution=16), position=centre)
@@ -131,6 +126,31 @@ def test_the_tracker_on_a_membrane():
     factor = np.where(np.abs(z) <= 20.0, 1 + 0.25 * np.cos(2 * math.pi * z / 20.0), 1.0)
     p[:, :2] = centre[:2] + (p[:, :2] - centre[:2]) * factor[:, None]
     cell.positions = p
+    return system, cell, centre
+
+
+def test_the_scene_observables_swellings_and_thinnest_neck():
+    # [observables] cells = ["swellings", "thinnest_neck"] (also written to H5MD): on the tube of
+    # the test below, three swellings (the middle crest and the two at the caps) and the
+    # troughs' radius 2.25 within 5 %; a straight tube: one swelling, its own radius.
+    from cortexflow.scenes.runner import CELL_OBSERVABLES
+
+    system, cell, _ = modulated_tube()
+    assert CELL_OBSERVABLES["swellings"](cell) == 3
+    assert CELL_OBSERVABLES["thinnest_neck"](cell) == pytest.approx(2.25, rel=0.05)
+    straight = cf.System(box_l=[20.0, 20.0, 70.0], time_step=1.0)
+    tube = straight.cells.add(cf.meshes.capped_tube(radius=3.0, length=40.0, resolution=16), position=(10, 10, 35))
+    assert CELL_OBSERVABLES["swellings"](tube) == 1
+    assert CELL_OBSERVABLES["thinnest_neck"](tube) == pytest.approx(3.0, rel=0.05)
+
+
+def test_the_tracker_on_a_membrane():
+    # A capped tube (radius 3, length 40) whose radius is modulated by 1 + 0.25 cos(2 pi z / 20)
+    # along its cylinder: crests at z = 0 and +-20 (the outer two at the caps), troughs of
+    # radius 2.25 at z = +-10. The tracker finds swellings at the crests and the necks at the
+    # troughs; the slices' radius is the mean distance from the local axis, within 5 % of the
+    # trough's radius (a slice spans about one ring of nodes on either side of it).
+    system, cell, centre = modulated_tube()
     tracker = SwellingTracker()
     tracker(system)
     record = tracker.records[0]["cells"][0]

@@ -249,7 +249,28 @@ CELL_OBSERVABLES = {
     # Recorded during the run, when a tube may deform past what the mode analysis accepts.
     "neck_radius": lambda cell: cf.analysis.neck_radius(cell, check_shape=False),
     "tube_modes": lambda cell: cf.analysis.tube_modes(cell, check_shape=False)[1][1:5],
+    # Along the material axis (cf.analysis.swellings, prominence 0.1 of the current median radius).
+    "swellings": lambda cell: len(_swellings_of(cell)[0]),
+    "thinnest_neck": lambda cell: _thinnest_neck(cell),
 }
+
+
+def _swellings_of(cell):
+    from cortexflow.analysis.swellings import find_swellings
+
+    p = cell._material_profile()
+    radius = np.where(np.asarray(p["count"]) > 0, np.asarray(p["radius"], dtype=float), 0.0)
+    filled = radius[radius > 0]
+    return find_swellings(p["s"], radius, 0.1 * float(np.median(filled))) if filled.size else ([], [])
+
+
+def _thinnest_neck(cell):
+    """The thinnest neck between two swellings; with one swelling (a tube without necks) its
+    peak radius, so that the series falls from the tube's radius as a neck forms."""
+    swellings, necks = _swellings_of(cell)
+    if necks:
+        return min(n["radius"] for n in necks)
+    return swellings[0]["radius"] if swellings else 0.0
 FLUID_OBSERVABLES = {
     "max_velocity": lambda lb: float(np.max(np.linalg.norm(lb.velocity, axis=-1))),
     "mean_velocity": lambda lb: np.asarray(lb.velocity, dtype=float).reshape(-1, 3).mean(axis=0),

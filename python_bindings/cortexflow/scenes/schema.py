@@ -257,10 +257,12 @@ SCHEMA = Table("A scene.", tables={
         "every": Field("int", "Steps between two records (default: output.h5md.every, else steps / 200).",
                        default=None, minimum=1),
         "cells": Field("list", "Per-cell observables (tube_modes: the amplitudes of modes 1-4 of a "
-                       "tube along z; neck_radius: its thinnest cross-section).",
+                       "tube along z; neck_radius: its thinnest cross-section; swellings: the number "
+                       "of swellings along the material axis, thinnest_neck: the thinnest neck between "
+                       "two of them, cf.analysis.swellings).",
                        default=["volume", "taylor_deformation", "taylor_deformation_xy", "centroid"],
                        choices=["volume", "area", "taylor_deformation", "taylor_deformation_xy", "centroid",
-                                "velocity", "neck_radius", "tube_modes"]),
+                                "velocity", "neck_radius", "tube_modes", "swellings", "thinnest_neck"]),
         "fluid": Field("list", "Fluid observables.", default=["max_velocity"],
                        choices=["max_velocity", "mean_velocity", "total_mass"]),
         "functions": Field("list", "User observables 'module:function' (next to the scene file first), "
