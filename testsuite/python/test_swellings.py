@@ -62,7 +62,7 @@ class ProfileCell:
 
     def __init__(self, radius, nodes=500):
         self.radius = radius
-        self.positions = np.zeros((nodes, 3))
+        self.node_count = nodes
 
     def _material_profile(self):
         centre = np.stack([np.zeros_like(S), np.zeros_like(S), S], axis=1)

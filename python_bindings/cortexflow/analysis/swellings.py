@@ -112,7 +112,8 @@ class SwellingTracker:
 
     def _threshold(self, profiles):
         if self.prominence is None:
-            radii = np.concatenate([p["radius"][p["count"] > 0] for p in profiles if np.any(p["count"] > 0)])
+            filled = [p["radius"][p["count"] > 0] for p in profiles if np.any(p["count"] > 0)]
+            radii = np.concatenate(filled) if filled else np.zeros(0)
             self.prominence = self.relative_prominence * float(np.median(radii)) if radii.size else None
         return self.prominence
 
@@ -129,7 +130,7 @@ class SwellingTracker:
                 break
             radius = np.where(profile["count"] > 0, profile["radius"], 0.0)
             candidates, _ = find_swellings(profile["s"], radius, 0.5 * threshold)
-            count = len(cell.positions)
+            count = int(cell.node_count)
             before = self._previous.get(index)
             same_cell = before is not None and before[0] == count
             old = before[1] if same_cell else []
