@@ -359,6 +359,16 @@ CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
     const double rest = share - (highest - default_height) * slope[p];
     const double edge = 2.0 * std::numbers::pi * open[p].piece.rim_radius /
                         static_cast<double>(unclosed[p].rim.size());
+    // A collar longer than ten rim radii (a rim seen nearly edge-on: little projected area)
+    // would be a spike of many rings: the dome at its highest instead, and the volume change
+    // reported by the cut.
+    constexpr double longest_collar = 10.0;
+    const double untapered = rest / open[p].piece.rim_area;
+    if (!(std::isfinite(untapered) && untapered > 0.0 &&
+          untapered <= longest_collar * open[p].piece.rim_radius)) {
+      raise_cap(open[p], highest - default_height);
+      continue;
+    }
     // The collar of a given taper whose length restores the volume (linear in the length).
     const auto collar = [&](double taper) {
       const double guess = rest / (open[p].piece.rim_area * taper * taper);
@@ -369,8 +379,10 @@ CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
       };
       const double at_guess = volume_at(guess);
       const double per_length = (volume_at(2.0 * guess) - at_guess) / guess;
-      const double length = guess + (target_volume - at_guess) / per_length;
-      return open_piece(cell, unclosed[p], highest, rings, length > 0.0 ? length : guess, taper);
+      const double length =
+          per_length > 0.0 ? guess + (target_volume - at_guess) / per_length : guess;
+      return open_piece(cell, unclosed[p], highest, rings,
+                        std::isfinite(length) && length > 0.0 ? length : guess, taper);
     };
     const auto area_error = [&](const OpenPiece& trial) {
       return surface_area(trial.piece.triangles, trial.positions) - target_area;

@@ -62,9 +62,10 @@ struct CutResult {
 };
 
 /// Cuts `cell` at slice `neck` of `profile`, removing the slices `span` (neck_span(); by
-/// default the neck alone). The caps' heights are chosen so that the fragments hold the
-/// parent's volume (the removed band's volume goes into them, in proportion to their rims'
-/// areas), within dome heights of 0.25 to 2.5 rim radii. SimulationError if the surgery fails.
+/// default the neck alone). The caps are chosen so that the fragments hold the parent's volume
+/// (the removed band's volume goes into them, in proportion to their rims' areas): a dome of
+/// 0.25 to 1 rim radius, or a dome on a tapered collar (at most ten rim radii long) whose length
+/// restores the volume and whose taper the area. SimulationError if the surgery fails.
 [[nodiscard]] CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
                                  std::array<int, 2> span = {-1, -1});
 

@@ -43,7 +43,7 @@ def test_noise_below_the_prominence_is_no_swelling():
 
 def test_two_equal_swellings_without_a_neck_are_one():
     # Equal peaks 3 apart: the dip between them is 0.004 deep, below the prominence: one
-    # swelling (a plain topographic prominence would give both the full height).
+    # swelling (a rise measured against the ends alone would give both the full height).
     swellings, necks = find_swellings(S, two_bumps(3), 0.1)
     assert len(swellings) == 1 and necks == []
 
@@ -170,3 +170,55 @@ def test_an_empty_slice_inside_is_no_neck():
     r[[0, 60]] = np.nan
     swellings, necks = find_swellings(S, r, 0.1)
     assert len(swellings) == 2 and len(necks) == 1 and necks[0]["s"] == 15.0
+
+
+def test_a_fresh_tracker_merges_two_shallow_swellings_into_one():
+    # Two bumps 4.4 apart of height 0.2: the neck between them is 0.065 deep, between half the
+    # threshold (0.05) and the threshold (0.1), and neither was seen before: one swelling.
+    tracker = SwellingTracker(relative_prominence=0.1)
+    system = FakeSystem()
+    system.cells = [ProfileCell(two_bumps(4.4, height=0.2))]
+    tracker(system)
+    assert list(tracker.counts()[2]) == [1]
+
+
+def bump_profile(bumps):
+    r = np.ones_like(S)
+    for centre, height in bumps:
+        r += height * np.exp(-((S - centre) / 1.5) ** 2)
+    r[:2] = r[-2:] = 0.5
+    return r
+
+
+def test_a_swelling_vouches_only_for_its_nearest_successor():
+    # A bump at 17.5; then a large one at 12.5 and a small one (0.075, below the threshold) at
+    # 20; then the large one alone. The old peak at 17.5 vouches for one swelling only, so the
+    # small bump is no swelling of its own and nothing fuses.
+    tracker = SwellingTracker(relative_prominence=0.1)
+    system = FakeSystem()
+    for k, bumps in enumerate([[(17.5, 0.4)], [(12.5, 0.4), (20.0, 0.075)], [(12.5, 0.4)]]):
+        system.cells = [ProfileCell(bump_profile(bumps))]
+        system.step = k
+        tracker(system)
+    assert tracker.fusions == []
+
+
+def test_the_tracker_fills_empty_slices_in_radius_and_position():
+    tracker = SwellingTracker(relative_prominence=0.1)
+    system = FakeSystem()
+    cell = ProfileCell(two_bumps(10))
+    profile = cell._material_profile()
+    profile["count"][[20, 25]] = 0
+    profile["radius"] = profile["radius"].copy()
+    profile["radius"][[20, 25]] = 0.0
+    profile["centre"][[20, 25]] = 0.0
+    cell._material_profile = lambda: profile
+    system.cells = [cell]
+    tracker(system)
+    record = tracker.records[0]["cells"][0]
+    assert len(record["necks"]) == 1 and record["necks"][0]["s"] == 15.0
+    assert record["necks"][0]["radius"] > 0.9
+    for swelling in record["swellings"]:
+        assert swelling["position"][2] == pytest.approx(swelling["s"])
+    volumes = [w["volume"] for w in record["swellings"]]
+    assert volumes[0] == pytest.approx(volumes[1], rel=0.02)

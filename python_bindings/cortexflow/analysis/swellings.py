@@ -6,20 +6,25 @@ A proplatelet under cortical contractility grows swellings separated by necks; n
 radius profile along a cell's material axis (the long axis of its reference shape,
 ``core/membrane/fragmentation.hpp``: it follows the tube as it bends) and follows them in time.
 
-- ``find_swellings(s, radius, prominence)``: the swellings of one profile. A swelling is a local
-  maximum of the radius that stands at least ``prominence`` above the higher of the two minima
-  that separate it from the next higher maximum on either side (the topographic prominence;
-  the profile's ends count as radius 0, so the bulbs next to the caps are swellings). Its extent
-  runs between the minima on both sides (the necks) or to the profile's end; its volume is
-  the sum of pi r^2 ds over the extent, the neck slices shared half and half.
+- ``find_swellings(s, radius, prominence)``: the swellings of one profile. Every local maximum
+  of the radius starts as a swelling; the shallowest neck between two of them (the lower
+  maximum's rise above the minimum between them) is removed while it is shallower than
+  ``prominence``, its two swellings merged into the higher. The profile's ends count as
+  radius 0 (the bulbs next to the caps are swellings; a straight tube is one swelling), and an
+  empty slice inside takes its neighbours' radius. A swelling's ``prominence`` is its rise above
+  the higher of the necks (or ends) on its two sides; its extent runs between them; its volume
+  is the sum of pi r^2 ds over the extent, the neck slices shared half and half. Fewer than 3
+  slices: no swellings.
 - ``SwellingTracker(relative_prominence=0.1)``: an observer (``system.observers.add(t, every=N)``)
   that records, at each call and for every cell, the number, positions, radii and volumes of
   the swellings and the radii of the necks between them (``records``), and detects
   **fusions** (``fusions``): two swellings of one cell at the previous call whose peaks both
   lie inside the extent of a single swelling now, the cell not cut in between. The prominence
-  threshold is ``relative_prominence`` times the median radius of the tube at the first call;
-  a swelling once seen is kept down to half of it (hysteresis, so that a swelling whose
-  prominence hovers at the threshold is not counted as merging and reappearing).
+  threshold is ``relative_prominence`` times the median radius of the tube at the first call.
+  Hysteresis on the necks: each swelling of the last record vouches for the swelling nearest to
+  its peak now, and a neck between two vouched-for swellings stays down to half the threshold
+  (so that a neck hovering at it does not count as a fusion and a split again); positions of
+  empty slices are interpolated like their radii.
 """
 
 import math
@@ -43,18 +48,27 @@ def find_swellings(s, radius, prominence):
         raise ValueError(f"find_swellings: prominence = {prominence!r} is not allowed; allowed: a length > 0")
     if len(s) < 3:
         return [], []
-    # An empty slice inside the profile (a cap's apex region holds few nodes) takes the
-    # radius between its neighbours; empty slices at the ends stay 0.
-    filled = np.nonzero(r > 0)[0]
-    if filled.size == 0:
+    r = _filled(r)
+    if not np.any(r > 0):
         return [], []
-    inner = np.arange(filled[0], filled[-1] + 1)
-    r = r.copy()
-    r[inner] = np.interp(inner, filled, r[filled])
-    # Every local maximum (the middle of a plateau) starts as a swelling; then the shallowest
-    # neck, min(r_left, r_right) - r_neck, is removed while it is shallower than `prominence`,
-    # its two swellings merged into the higher. The ends count as radius 0: a bulb next to a
-    # cap is a swelling, the cap itself is no neck.
+    peaks, _ = _merge(r, _maxima(r), prominence)
+    return _regroup(s, r, _described(s, r, peaks))
+
+
+def _filled(values):
+    """An empty slice inside the profile (radius 0: a cap's apex region holds few nodes) takes
+    the value between its filled neighbours; empty slices at the ends stay as they are.
+    ``values``: radii (n,) or, with the radii's mask as ``filled``, centres (n, 3)."""
+    r = np.asarray(values, dtype=float).copy()
+    filled = np.nonzero(r > 0)[0]
+    if filled.size:
+        inner = np.arange(filled[0], filled[-1] + 1)
+        r[inner] = np.interp(inner, filled, r[filled])
+    return r
+
+
+def _maxima(r):
+    """Every local maximum of r (the middle of a plateau), the ends counting as radius 0."""
     padded = np.concatenate([[0.0], r, [0.0]])
     up = np.diff(padded)
     peaks = []
@@ -69,28 +83,44 @@ def find_swellings(s, radius, prominence):
             k = j + 1
         else:
             k += 1
-    # Merging changes only the heights next to the removed neck: the neck radii between
-    # neighbours are those of the original profile, found once (O(slices) per merge).
+    return peaks
+
+
+def _merge(r, peaks, prominence, seen=None):
+    """Removes the shallowest neck, min(r_left, r_right) - r_neck, while it is shallower than
+    ``prominence``, merging its two swellings into the higher; a neck between two swellings
+    both ``seen`` (flags per peak) stays. Returns the peaks and their flags. Merging changes
+    only the heights next to the removed neck: the neck radii between neighbours are those
+    of the profile, found once."""
+    peaks = list(peaks)
+    seen = [False] * len(peaks) if seen is None else list(seen)
     heights = [float(r[p]) for p in peaks]
     necks = [float(r[a:b + 1].min()) for a, b in zip(peaks, peaks[1:])]
     while necks:
-        depths = [min(heights[k], heights[k + 1]) - necks[k] for k in range(len(necks))]
+        depths = [min(heights[k], heights[k + 1]) - necks[k] if not (seen[k] and seen[k + 1]) else math.inf
+                  for k in range(len(necks))]
         shallowest = min(range(len(depths)), key=depths.__getitem__)
         if depths[shallowest] >= prominence:
             break
         keep = shallowest if heights[shallowest] >= heights[shallowest + 1] else shallowest + 1
+        flag = seen[shallowest] or seen[shallowest + 1]
         peaks[shallowest:shallowest + 2] = [peaks[keep]]
         heights[shallowest:shallowest + 2] = [heights[keep]]
+        seen[shallowest:shallowest + 2] = [flag]
         del necks[shallowest]
+    return peaks, seen
+
+
+def _described(s, r, peaks):
+    """The peaks as dicts with their prominence: the rise above the higher of the two necks
+    (or ends, radius 0) around each."""
     found = []
     for k, peak in enumerate(peaks):
         left = r[peaks[k - 1]:peak + 1].min() if k > 0 else 0.0
         right = r[peak:peaks[k + 1] + 1].min() if k + 1 < len(peaks) else 0.0
-        # Prominence: the rise above the higher of the two necks (or ends) around it.
         found.append({"index": int(peak), "s": float(s[peak]), "radius": float(r[peak]),
                       "prominence": float(r[peak] - max(left, right))})
-    found = [f for f in found if f["prominence"] >= prominence]
-    return _regroup(s, r, found)
+    return found
 
 
 class SwellingTracker:
@@ -128,19 +158,29 @@ class SwellingTracker:
         for index, (cell, profile) in enumerate(zip(system.cells, profiles)):
             if threshold is None:
                 break
-            radius = np.where(profile["count"] > 0, profile["radius"], 0.0)
-            candidates, _ = find_swellings(profile["s"], radius, 0.5 * threshold)
+            present = profile["count"] > 0
+            radius = _filled(np.where(present, profile["radius"], 0.0))
+            centre = np.asarray(profile["centre"], dtype=float).copy()
+            if np.any(present):
+                inner = np.arange(np.flatnonzero(present)[0], np.flatnonzero(present)[-1] + 1)
+                for axis in range(3):
+                    centre[inner, axis] = np.interp(inner, np.flatnonzero(present), centre[present, axis])
             count = int(cell.node_count)
             before = self._previous.get(index)
             same_cell = before is not None and before[0] == count
             old = before[1] if same_cell else []
-            kept = []
-            for candidate in candidates:
-                seen = any(candidate["extent"][0] <= o["index"] <= candidate["extent"][1] for o in old)
-                if candidate["prominence"] >= threshold or seen:
-                    kept.append(candidate)
-            # Necks and volumes over the kept swellings only.
-            swellings, necks = _regroup(profile["s"], radius, kept)
+            # Hysteresis on the necks: candidates at half the threshold; each swelling of the
+            # last record vouches for the candidate nearest to its peak; a neck shallower than
+            # the threshold stays only between two vouched-for candidates.
+            candidates, _ = _merge(radius, _maxima(radius), 0.5 * threshold)
+            seen = [False] * len(candidates)
+            for o in old:
+                if candidates:
+                    seen[min(range(len(candidates)), key=lambda k: abs(candidates[k] - o["index"]))] = True
+            peaks, _ = _merge(radius, candidates, threshold, seen)
+            described = [w for w in _described(profile["s"], radius, peaks) if w["prominence"] >= 0.5 * threshold]
+            swellings, necks = _regroup(profile["s"], radius, described)
+            profile = dict(profile, centre=centre)
             for swelling in swellings:
                 swelling["position"] = tuple(float(x) for x in profile["centre"][swelling["index"]])
             for neck in necks:
@@ -154,9 +194,11 @@ class SwellingTracker:
         self.records.append({"step": int(system.step), "time": float(system.time), "cells": cells})
 
     def _detect_fusions(self, system, index, old, new):
-        for swelling in new:
-            low, high = swelling["extent"]
-            inside = [o for o in old if low <= o["index"] <= high]
+        for k, swelling in enumerate(new):
+            # Half-open extents: a peak on a neck belongs to the swelling on its right.
+            low = swelling["extent"][0] if k > 0 else -1
+            high = swelling["extent"][1] if k + 1 < len(new) else math.inf
+            inside = [o for o in old if low <= o["index"] < high]
             if len(inside) >= 2:
                 self.fusions.append({
                     "step": int(system.step), "time": float(system.time), "cell": index,
