@@ -58,10 +58,12 @@ def measure(steps=6000, width_in_radii=6.0, hold_tip=True, modes=MODES, amplitud
     scene, units, _ = runner.load(folder / "scene.toml")
     system, _, _ = runner.prepare(scene, folder)
     cell = system.cells[0]
-    radius = 3.0  # lattice units: 3 nodes per radius (cf.biogenesis defaults)
-    tension = 50e-6 / units.scale("tension")
+    defaults = cf.biogenesis._DEFAULTS
+    radius = cf.units.parse_quantity(defaults["radius"], "length") / units.scale("length")
+    tension = cf.units.parse_quantity(defaults["tension"], "tension") / units.scale("tension")
     shear_modulus, bending = 0.1 * tension, 0.02 * tension * radius ** 2
-    viscosity = 1.2e-3 / units.scale("dynamic_viscosity")  # plasma, the scene's default
+    viscosity = (cf.units.parse_quantity(defaults["viscosity"], "dynamic_viscosity")
+                 / units.scale("dynamic_viscosity"))
     modes = tuple(float(q) for q in modes)
     k = np.asarray(modes) / radius
     # The perturbation: r -> r (1 + sum a cos(k z + phase)) on the shaft, faded out over the caps.
@@ -102,8 +104,8 @@ def measure(steps=6000, width_in_radii=6.0, hold_tip=True, modes=MODES, amplitud
                                        bending_modulus=bending)
     # Least-squares slope of log amplitude over the second half of the run (the first lets the
     # start's elastic and end transients pass).
-    later = times >= 0.5 * times[-1]
-    rates = [float(np.polyfit(times[later], np.log(series[later, m]), 1)[0]) for m in range(len(k))]
+    fitted, _ = cf.analysis.growth_rates(times, series, start=0.5 * times[-1])
+    rates = [float(rate) for rate in fitted]
     capillary = viscosity * radius / tension
     fastest = int(np.argmax(rates))
     return {

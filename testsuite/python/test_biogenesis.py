@@ -55,6 +55,8 @@ def test_bad_requests_name_the_parameter():
         cf.biogenesis.proplatelet_scene(tension="1 m/s")
     with pytest.raises(ValueError, match="tension = 0"):
         cf.biogenesis.proplatelet_scene(tension=0.0)
+    with pytest.raises(ValueError, match="width_in_radii = 3.0 is not allowed; allowed: >= 4"):
+        cf.biogenesis.proplatelet_scene(width_in_radii=3.0)
 
 
 def test_the_shipped_main_job_is_the_generators_output():
