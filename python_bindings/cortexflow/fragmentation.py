@@ -18,6 +18,12 @@ where a long thin span went, a dome sits on a tapered collar whose length gives 
 and whose taper the area: in the main job 1e-15 and -0.08 %). ``removed``: dicts with ``step``, ``time``, ``cell``,
 ``volume``, ``diameter`` of the fragments taken out at an outlet. ``cf.stops.NeckRadius`` stops a
 run at the first pinch-off instead.
+
+``history``: what a checkpoint needs to rebuild the cells after cuts (scenes/checkpoint.py): per
+check that changed the cells, its step, the positions just before the cuts of every cell that
+was cut (a cut is a deterministic function of the cell's reference shape, interactions and
+positions) and the indices removed at outlets. ``replay(system, history)`` applies them again to
+the cells of the scene, in order, and checks that each check cuts as many necks as it did.
 """
 
 import math
@@ -54,6 +60,7 @@ class Fragmentation:
         self.outlet_margin = None if outlet_margin is None else float(outlet_margin)
         self.events = []
         self.removed = []
+        self.history = []
 
     def steps_to_next(self, step):
         """Steps from ``step`` to the next check."""
@@ -61,6 +68,8 @@ class Fragmentation:
 
     def __call__(self, system):
         """Cuts the necks now and removes fragments at outlets; returns the new events."""
+        # The positions before the cuts, kept for the cells that are cut (the history).
+        before = [cell.positions for cell in system.cells]
         events = []
         for event in system._core._fragment_cells(self.minimum_neck_radius):
             volumes = tuple(float(v) for v in event["volumes"])
@@ -77,7 +86,31 @@ class Fragmentation:
         if events or len(self.removed) > removed_before:
             # The fragments lie where their parent was: not an overlap for the start checks.
             system.integrator._checked_cells = len(system.cells)
+            # A parent index beyond the cells before the check is a fragment of this check cut
+            # again: the replay rebuilds it from its own parent's positions.
+            cut = sorted({e["parent"] for e in events if e["parent"] < len(before)})
+            self.history.append({"step": int(system.step), "cuts": len(events),
+                                 "positions": {index: before[index] for index in cut},
+                                 "removed": [int(r["cell"]) for r in self.removed[removed_before:]]})
         return events
+
+    def replay(self, system, history):
+        """Applies the checks of ``history`` (see ``history``) to ``system``'s cells, in order:
+        the cells of the scene become those of the run that wrote it (a restart after cuts; the
+        caller then loads their state). ValueError when a check does not cut as it did."""
+        for entry in history:
+            for index, positions in entry["positions"].items():
+                if not 0 <= int(index) < len(system.cells):
+                    raise ValueError(f"Fragmentation history: the check at step {entry['step']} cut cell {index}, "
+                                     f"but there are {len(system.cells)} cells")
+                system.cells[int(index)].positions = positions
+            cuts = system._core._fragment_cells(self.minimum_neck_radius)
+            if len(cuts) != entry["cuts"]:
+                raise ValueError(f"Fragmentation history: the check at step {entry['step']} made {entry['cuts']} "
+                                 f"cut(s), its replay {len(cuts)} (another minimum_neck_radius, mesh or version?)")
+            if entry["removed"]:
+                system._core._remove_cells(list(entry["removed"]))
+        self.history = list(history)
 
     def _remove_at_outlets(self, system):
         lb = system.lb

@@ -46,13 +46,20 @@ class H5MDWriter:
 
     When the cells change during the run (``cf.Fragmentation`` cuts or removes one), the
     trajectory continues in ``<name>.part1.h5``, ``<name>.part2.h5``, ... (each a complete H5MD
-    file of its own node set; ``paths`` lists them)."""
+    file of its own node set; ``paths`` lists them). ``part=K`` with ``append_after_step``
+    continues part K (a restart after cuts): a first frame whose cells differ from those of
+    that file opens part K + 1."""
 
     name = "h5md_writer"
 
     def __init__(self, path, observables=None, scene="", units=None, author="cortexflow user",
-                 group="membranes", overwrite=False, append_after_step=None):
-        self.path = pathlib.Path(path)
+                 group="membranes", overwrite=False, append_after_step=None, part=0):
+        if isinstance(part, bool) or not isinstance(part, int) or part < 0 or (part > 0 and append_after_step is None):
+            raise ValueError(f"H5MDWriter: part = {part!r} is not allowed; allowed: an integer >= 0, above 0 only "
+                             "with append_after_step (the part a restart continues)")
+        self._first_path = pathlib.Path(path)
+        self.paths = [self._first_path] + [self._part_path(k) for k in range(1, part + 1)]
+        self.path = self.paths[-1]
         if overwrite and append_after_step is not None:
             raise ValueError("H5MDWriter: overwrite=True and append_after_step are exclusive; allowed: one of them")
         if append_after_step is not None and not self.path.is_file():
@@ -68,11 +75,23 @@ class H5MDWriter:
         self.group = group
         self.append_after_step = append_after_step
         self._writer = None
-        self._layout = None
-        self._segment = 0
-        self._first_path = self.path
+        self._layout = self._stored_layout() if append_after_step is not None else None
+        self._segment = part
         self._overwrite = overwrite
-        self.paths = [self.path]
+
+    def _part_path(self, k):
+        return self._first_path.with_name(f"{self._first_path.stem}.part{k}{self._first_path.suffix}")
+
+    def _stored_layout(self):
+        """The node counts per cell of the file continued, None when it holds no frame."""
+        f = _core.Hdf5File(str(self.path), _core.Hdf5Mode.read)
+        try:
+            cells = f"/particles/{self.group}/cell"
+            if not f.exists(cells) or not f.exists(f"/particles/{self.group}/position/step"):
+                return None
+            return tuple(int(n) for n in np.bincount(np.asarray(f.read_int(cells), dtype=np.int64)))
+        finally:
+            f.close()
 
     def _open(self, system):
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -87,14 +106,15 @@ class H5MDWriter:
 
     def __call__(self, system):
         layout = tuple(c.node_count for c in system.cells)
-        if self._writer is not None and self._layout is not None and layout != self._layout and self._writer.frames:
+        if self._layout is not None and layout != self._layout and (self._writer is None or self._writer.frames):
             # The cells changed (a fragmentation cut, a fragment removed at an outlet): an H5MD
             # particle group has one node set, so the trajectory goes on in a new file next to
             # this one, trajectory.part1.h5, trajectory.part2.h5, ... (self.paths lists them).
+            if self._writer is None:
+                self._open(system)  # a restart: the continued part's frames after the restart go
             self._writer.close()
             self._segment += 1
-            self.path = self._first_path.with_name(f"{self._first_path.stem}.part{self._segment}"
-                                                   f"{self._first_path.suffix}")
+            self.path = self._part_path(self._segment)
             self.paths.append(self.path)
             self.append_after_step = None
             if self.path.exists() and not self._overwrite:

@@ -423,9 +423,8 @@ def test_without_an_outlet_nothing_is_removed():
     assert len(system.cells) == 1 and system.fragmentation.removed == []
 
 
-def test_the_fragment_released_by_a_cut_next_to_the_outlet_is_removed():
-    # The tube reaches z = 46 in a box of 50 with an outlet at z+: its upper fragment, cut free,
-    # lies within the margin of 5 and leaves at the same check; the tethered lower part stays.
+def tube_at_the_outlet():
+    """A squeezed, tethered tube reaching z = 46 in a box of 50 with an outlet at z+."""
     system = cf.System(box_l=[16, 16, 50], time_step=1.0, periodic=(True, True, False))
     system.lb = cf.LBFluid(kinematic_viscosity=1 / 6, density=1.0, agrid=1.0, tau=1.0)
     system.lb.add_outlet("z+")
@@ -439,6 +438,13 @@ def test_the_fragment_released_by_a_cut_next_to_the_outlet_is_removed():
     cell.add(cf.interactions.VolumeConservation(modulus=0.05))
     cell.add(cf.interactions.Tether(np.nonzero(p[:, 2] < p[:, 2].min() + 2.0)[0].tolist(), 0.1))
     system.fragmentation = cf.Fragmentation(minimum_neck_radius=1.0, check_every=5, outlet_margin=5.0)
+    return system
+
+
+def test_the_fragment_released_by_a_cut_next_to_the_outlet_is_removed():
+    # The tube reaches z = 46 in a box of 50 with an outlet at z+: its upper fragment, cut free,
+    # lies within the margin of 5 and leaves at the same check; the tethered lower part stays.
+    system = tube_at_the_outlet()
     system.integrator.run(5)
     events, removed = system.fragmentation.events, system.fragmentation.removed
     assert len(events) == 1 and len(removed) == 1
@@ -473,3 +479,89 @@ def test_kymograph_and_snapshots_refuse_bad_arguments_and_record_the_radius(tmp_
     snapshots = Snapshots([0])
     snapshots(system)
     assert len(snapshots.frames) == 1 and snapshots.plot(tmp_path / "m.png").exists()
+
+
+# --- Checkpoints after cuts -----------------------------------------------------------------------
+
+
+def restarted_after_cuts(make, steps_before, steps_after, tmp_path):
+    """Runs ``make()``'s system, writes a checkpoint after its cuts, goes on; a second system from
+    ``make()`` restores the checkpoint and goes on as far. Returns both."""
+    from cortexflow.scenes import checkpoint
+
+    whole = make()
+    whole.integrator.run(steps_before)
+    events = [dict(e) for e in whole.fragmentation.events]
+    assert events, "the case must cut before the checkpoint"
+    path = checkpoint.write(whole, tmp_path / "checkpoint.h5", "scene")
+    whole.integrator.run(steps_after)
+    restarted = make()
+    assert checkpoint.restore(restarted, path, "scene") == steps_before
+    # The records come back as they were (floats through JSON are exact: repr round-trips).
+    assert restarted.fragmentation.events == events
+    restarted.integrator.run(steps_after)
+    return whole, restarted
+
+
+def test_a_restart_after_a_cut_rebuilds_the_fragments_and_goes_on_bit_for_bit(tmp_path):
+    def make():
+        system, _, _ = tube_system()
+        system.fragmentation = cf.Fragmentation(minimum_neck_radius=1.0, check_every=10)
+        return system
+
+    whole, restarted = restarted_after_cuts(make, 20, 30, tmp_path)
+    assert len(whole.cells) == len(restarted.cells) == 2
+    for a, b in zip(whole.cells, restarted.cells):
+        assert a.node_count == b.node_count and a.interactions == b.interactions
+        assert np.array_equal(a.positions, b.positions)  # bit for bit
+        assert np.array_equal(a.velocities, b.velocities)
+    assert whole.fragmentation.events == restarted.fragmentation.events
+
+
+def test_a_restart_after_a_fragment_left_at_the_outlet_goes_on_bit_for_bit(tmp_path):
+    whole, restarted = restarted_after_cuts(tube_at_the_outlet, 10, 10, tmp_path)
+    assert len(whole.fragmentation.removed) == len(restarted.fragmentation.removed) == 1
+    assert len(whole.cells) == len(restarted.cells) == 1
+    assert np.array_equal(whole.cells[0].positions, restarted.cells[0].positions)
+
+
+def test_a_checkpoint_whose_cuts_cannot_be_replayed_is_refused(tmp_path):
+    from cortexflow.scenes import checkpoint
+
+    system, _, _ = tube_system()
+    system.fragmentation = cf.Fragmentation(minimum_neck_radius=1.0, check_every=10)
+    system.integrator.run(10)
+    path = checkpoint.write(system, tmp_path / "checkpoint.h5", "scene")
+    # A neck threshold below the neck: the replay does not cut, the restart says so.
+    other, _, _ = tube_system()
+    other.fragmentation = cf.Fragmentation(minimum_neck_radius=0.01, check_every=10)
+    with pytest.raises(OSError, match=r"cannot be cut again as they were: .*step 10 made 1 cut\(s\), its replay 0"):
+        checkpoint.restore(other, path, "scene")
+    without, _, _ = tube_system()
+    with pytest.raises(OSError, match="fragmentation the scene does not have"):
+        checkpoint.restore(without, path, "scene")
+
+
+def test_a_restart_continues_the_trajectory_part_of_its_step_and_drops_later_parts(tmp_path):
+    from cortexflow.scenes.runner import _continued_part
+
+    system = cf.System(box_l=[8, 8, 8], time_step=1.0)
+    system.lb = cf.LBFluid()
+    system.cells.add(cf.meshes.icosphere(2.0, 1), position=(4, 4, 4))
+    first = tmp_path / "trajectory.h5"
+    # Parts as a run with two cuts writes them: frames 0-10, 15-20, 25-30.
+    for path, steps in ((first, 10), (tmp_path / "trajectory.part1.h5", 10), (tmp_path / "trajectory.part2.h5", 5)):
+        writer = system.observers.add(cf.io.H5MDWriter(path), every=5)
+        system.integrator.run(steps)
+        writer.close()
+        system.observers.remove(writer)
+        system.integrator.run(5)
+    assert cf.io.read_h5md(tmp_path / "trajectory.part1.h5").steps.tolist() == [15, 20, 25]
+    # A checkpoint at step 21: part 1 holds it; part 2 came after it and goes.
+    assert _continued_part(first, 21) == 1
+    assert not (tmp_path / "trajectory.part2.h5").exists() and (tmp_path / "trajectory.part1.h5").exists()
+    writer = cf.io.H5MDWriter(first, append_after_step=21, part=1)
+    assert writer.path == tmp_path / "trajectory.part1.h5" and writer.paths[0] == first
+    assert _continued_part(first, 12) == 0 and not (tmp_path / "trajectory.part1.h5").exists()
+    with pytest.raises(ValueError, match="part = 1 is not allowed"):
+        cf.io.H5MDWriter(tmp_path / "other.h5", part=1)

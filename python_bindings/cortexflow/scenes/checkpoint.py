@@ -8,6 +8,12 @@ Contents (through core/io's HDF5 wrapper, parallel HDF5 under MPI):
   /lb/counters      [lb_steps, random numbers drawn]; the thermal noise is keyed by (seed,
                     LB step, global node), so the counter restores the same noise
   /cells/<k>/state  positions, velocities, forces (x, y, z blocks) and energies of cell k
+  /fragmentation/history/<check>/<cell>  after cuts (attribute cuts > 0): the positions of each
+                    cell cut at that check just before it was cut; the attribute fragmentation
+                    (JSON) holds the events, the removed fragments and per check its step, its
+                    number of cuts and the cells removed at outlets. The scene's cells are cut
+                    again from these (cf.Fragmentation.replay: the cuts are deterministic) before
+                    the states are loaded, so a restart after cuts goes on bit for bit.
 Every dataset carries a CRC-32 of its values (attribute crc32), checked on restart together
 with the finiteness of every value: a damaged or blown-up file is refused at load, naming the
 file and the dataset. Everything else (boundaries, meshes, reference shapes, interaction
@@ -21,6 +27,7 @@ state of a failed run goes to failure_<step>.h5, outside the rotation: it never 
 checkpoint, and a restart refuses it.
 """
 
+import json
 import os
 import pathlib
 import re
@@ -108,8 +115,18 @@ def write(system, path, scene_text, failure=None):
                                                        dtype=np.int64))
         for k, cell in enumerate(system.cells):
             _write_checked(f, f"/cells/{k}/state", cell._state())
-        cuts = len(system.fragmentation.events) if system.fragmentation is not None else 0
+        fragmentation = system.fragmentation
+        cuts = len(fragmentation.events) if fragmentation is not None else 0
         f.set_attribute("/", "cuts", [int(cuts)])
+        if fragmentation is not None and fragmentation.history:
+            checks = []
+            for k, entry in enumerate(fragmentation.history):
+                for index, positions in entry["positions"].items():
+                    _write_checked(f, f"/fragmentation/history/{k}/{index}", np.asarray(positions, dtype=float))
+                checks.append({"step": entry["step"], "cuts": entry["cuts"], "cells": sorted(entry["positions"]),
+                               "removed": entry["removed"]})
+            f.set_attribute("/", "fragmentation", json.dumps({"checks": checks, "events": fragmentation.events,
+                                                               "removed": fragmentation.removed}))
         f.flush()
     finally:
         f.close()
@@ -133,6 +150,36 @@ def _read_checked(f, path, dataset, integer=False):
         raise OSError(f"checkpoint {path}: dataset {dataset} holds a non-finite value (NaN or inf, first at "
                       f"index {bad}); a blown-up state cannot be continued: restart from an earlier checkpoint")
     return values
+
+
+def _replay_fragmentation(system, f, path):
+    """Cuts the scene's cells as the run that wrote the checkpoint did (cf.Fragmentation.replay)
+    and restores the fragmentation's records."""
+    fragmentation = system.fragmentation
+    stored = json.loads(f.string_attribute("/", "fragmentation"))
+    if fragmentation is None:
+        raise OSError(f"checkpoint {path}: holds cells cut by a fragmentation the scene does not have")
+    history = []
+    for k, check in enumerate(stored["checks"]):
+        positions = {}
+        for index in check["cells"]:
+            values = _read_checked(f, path, f"/fragmentation/history/{k}/{index}")
+            positions[int(index)] = np.asarray(values, dtype=float).reshape(-1, 3)
+        history.append({"step": int(check["step"]), "cuts": int(check["cuts"]), "positions": positions,
+                        "removed": [int(i) for i in check["removed"]]})
+    try:
+        fragmentation.replay(system, history)
+    except (ValueError, RuntimeError) as error:
+        raise OSError(f"checkpoint {path}: the cells cannot be cut again as they were: {error}") from None
+    fragmentation.events = [_tuples(e) for e in stored["events"]]
+    fragmentation.removed = stored["removed"]
+    # The fragments lie where their parent was: not an overlap for the start checks.
+    system.integrator._checked_cells = len(system.cells)
+
+
+def _tuples(event):
+    """An event read back from JSON: its pairs as tuples again, as Fragmentation records them."""
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in event.items()}
 
 
 def restore(system, path, scene_text, compare=None):
@@ -164,21 +211,19 @@ def restore(system, path, scene_text, compare=None):
             raise OSError(f"checkpoint {path}: written for a scene of other physics: {'; '.join(differences)} "
                           "(only run, output, observables and stop may change for a restart)")
         step = int(f.int_attribute("/", "step")[0])
-        cuts = int(f.int_attribute("/", "cuts")[0]) if f.has_attribute("/", "cuts") else 0
-        if cuts > 0:
-            # The cells of a fragmented state are no longer the scene's: their meshes are not
-            # stored (yet), so the state cannot be rebuilt.
-            raise OSError(f"checkpoint {path}: holds the state after {cuts} fragmentation cut(s), whose fragment "
-                          "meshes a checkpoint does not store yet; restart from a checkpoint before the first cut "
-                          "or run the scene again")
+        if f.has_attribute("/", "fragmentation"):
+            _replay_fragmentation(system, f, path)
         if system.lb is not None:
             counters = _read_checked(f, path, "/lb/counters", integer=True)
             populations = _read_checked(f, path, "/lb/populations")
             system.lb._restore_populations(populations, int(counters[0]), int(counters[1]))
         for k, cell in enumerate(system.cells):
+            if not f.exists(f"/cells/{k}/state"):
+                raise OSError(f"checkpoint {path}: holds {k} cells, the scene (after the cuts replayed) "
+                              f"{len(system.cells)}")
             cell._set_state(_read_checked(f, path, f"/cells/{k}/state"))
         if f.exists(f"/cells/{len(system.cells)}"):
-            raise OSError(f"checkpoint {path}: holds more cells than the scene")
+            raise OSError(f"checkpoint {path}: holds more cells than the scene (after the cuts replayed)")
     except (RuntimeError, ValueError) as error:
         raise OSError(f"checkpoint {path}: {error}") from None
     finally:

@@ -480,6 +480,31 @@ _RUN_OUTPUT = ("summary.json", "observables.json", "trajectory.h5", "trajectory.
                "profile.csv")
 
 
+def _continued_part(trajectory, after_step):
+    """The part of a trajectory split by cuts (trajectory.h5, trajectory.part1.h5, ...) that a
+    restart continues: the last one whose first frame lies at or before ``after_step``. The parts
+    after it were written after the checkpoint and are removed (the restart writes them again)."""
+    pattern = re.compile(re.escape(trajectory.stem) + r"\.part(\d+)" + re.escape(trajectory.suffix) + "$")
+    parts = sorted((int(m.group(1)), p) for p in trajectory.parent.iterdir() if (m := pattern.match(p.name)))
+    chosen = 0
+    for index, part in parts:
+        f = cf._core.Hdf5File(str(part), cf._core.Hdf5Mode.read)
+        try:
+            steps = "/particles/membranes/position/step"
+            first = int(f.read_int(steps)[0]) if f.exists(steps) else None
+        finally:
+            f.close()
+        if first is not None and first <= after_step:
+            chosen = index
+    if cf.mpi_rank() == 0:
+        for index, part in parts:
+            if index > chosen:
+                part.unlink()
+    if cf.mpi_size() > 1:
+        cf._core._mpi_max(0.0)  # every rank waits for the removal
+    return chosen
+
+
 def resolve_restart(restart):
     """The checkpoint file of --restart: a file, or a run's output folder (or its checkpoints/
     folder) for the newest regular checkpoint in it."""
@@ -642,8 +667,10 @@ def run(path, out, steps=None, restart=None, progress=None, quiet=False, overwri
     if output.get("h5md"):
         trajectory = out / "trajectory.h5"
         resume = after(output["h5md"]["every"]) if appending and trajectory.exists() else None
+        part = _continued_part(trajectory, resume) if resume is not None else 0
         system.observers.add(cf.io.H5MDWriter(trajectory, observables=observables, scene=text, units=units,
-                                              append_after_step=resume, overwrite=resume is None and appending),
+                                              append_after_step=resume, overwrite=resume is None and appending,
+                                              part=part),
                              every=output["h5md"]["every"])
     if output.get("vtk"):
         v = output["vtk"]
