@@ -1,0 +1,581 @@
+"""Dense suspensions: fill a vessel with cells to a hematocrit, ``cf.suspensions``.
+
+``fill(system, region, species, hematocrit=None, seed=0, gap=None)`` places cells of several
+species inside a region without overlap and at least ``gap`` from the walls and from each other,
+and returns the new cells. ``species`` is a list of ``Species(mesh, interactions, fraction=None,
+count=None)``: the species given by ``fraction`` share the ``hematocrit`` (their total volume
+fraction of the region, split by the fractions, which add up to 1), those given by ``count`` are
+added in that number (platelets next to red blood cells). ``region``: a ``cf.shapes`` shape (the
+fluid side, signed distance > 0, as the LB's boundaries use them: ``Pipe``, ``Bifurcation``, a
+``Wall`` pair in a ``Union`` ...) intersected with the LB's fluid, or None for the LB's fluid
+nodes (any boundary or voxel mask the fluid has). The closed faces of the box bound it too.
+``hematocrit(system, region=None)`` measures the volume fraction of the cells (by their centroids)
+in a region.
+
+The packing (a growth packing in the spirit of Lubachevsky & Stillinger, J. Stat. Phys. 60, 561
+(1990), for rigid bodies of any shape): every cell starts at a random position and orientation,
+shrunk to ``initial_scale`` about its centroid, and grows in steps of at most 2 % while overlaps
+are resolved by rigid translations and rotations. Overlaps are measured on the cells' nodes
+against the signed distance of each species' shape, tabulated once on a grid in its body frame
+(the distance to dense surface samples, signed by the nearest face's normal) and
+interpolated trilinearly; the walls' signed distance is tabulated on the lattice. A node closer
+than ``gap`` to another cell's surface (or to a wall) pushes the two apart along that surface's
+normal, by its depth, averaged over the cell's pushed nodes. The cells reach full size, every node
+at least ``gap`` from the others' surfaces and the walls, or ``fill`` raises ValueError with the
+hematocrit reached (a request that cannot be packed, a cell that does not fit the vessel).
+The cells are rigid while they are placed: they start stress-free, as their meshes are.
+"""
+
+import math
+import numbers
+import time
+
+import numpy as np
+
+from . import _core
+
+__all__ = ["Species", "fill", "hematocrit"]
+
+# Random packings of rigid convex bodies jam at volume fractions of 0.64 (spheres) up to about
+# 0.71 (ellipsoids of aspect ratio ~1.5; Donev et al., Science 303, 990 (2004)); a request above
+# this cannot be packed at random and is refused at once. Below it, a packing that stalls says so.
+_RANDOM_CLOSE_PACKING = 0.7
+
+
+class Species:
+    """One kind of cell for ``fill``: its ``mesh`` (closed; placed with its centroid at the
+    position drawn), the ``interactions`` every cell of it gets (``cell.add``), and either
+    ``fraction`` (its share of the hematocrit, 0 < fraction <= 1) or ``count`` (a number of cells)."""
+
+    def __init__(self, mesh, interactions=(), fraction=None, count=None):
+        if not isinstance(mesh, _core.Mesh):
+            raise ValueError(f"Species: mesh = {mesh!r} is not allowed; allowed: a cortexflow.Mesh")
+        if np.any(np.asarray(mesh.period) > 0):
+            raise ValueError("Species: mesh is closed through a periodic axis (a periodic tube); allowed: a closed "
+                             "cell mesh")
+        if (fraction is None) == (count is None):
+            raise ValueError(f"Species: fraction = {fraction!r}, count = {count!r} is not allowed; allowed: exactly "
+                             "one of them (fraction: the share of the hematocrit; count: a number of cells)")
+        if fraction is not None and (isinstance(fraction, bool) or not isinstance(fraction, numbers.Real)
+                                     or not 0 < fraction <= 1):
+            raise ValueError(f"Species: fraction = {fraction!r} is not allowed; allowed: 0 < fraction <= 1")
+        if count is not None and (isinstance(count, bool) or not isinstance(count, numbers.Integral) or count < 0):
+            raise ValueError(f"Species: count = {count!r} is not allowed; allowed: an integer >= 0")
+        self.mesh = mesh
+        self.interactions = list(interactions)
+        self.fraction = None if fraction is None else float(fraction)
+        self.count = None if count is None else int(count)
+        vertices = np.asarray(mesh.vertices, dtype=float)
+        triangles = np.asarray(mesh.triangles, dtype=np.int64)
+        self.volume = _mesh_volume(vertices, triangles)
+        if not self.volume > 0:
+            raise ValueError(f"Species: the mesh encloses the volume {self.volume:.6g}; allowed: a closed mesh with "
+                             "outward normals (positive volume)")
+        self.centroid = vertices.mean(axis=0)
+        self.body = vertices - self.centroid  # the nodes in the body frame
+        self.samples = _spread_subset(self.body, 192)  # the nodes the packing looks at
+        self.radius = float(np.max(np.linalg.norm(self.body, axis=1)))
+        self._triangles = triangles
+        self._distance = None
+
+    def __repr__(self):
+        amount = f"fraction={self.fraction}" if self.fraction is not None else f"count={self.count}"
+        return f"Species({self.mesh.vertex_count} nodes, volume {self.volume:.4g}, {amount})"
+
+    def distance_table(self, padding):
+        """The signed distance of the shape (negative inside) on a grid of the body frame that
+        reaches ``padding`` beyond the shape: (values, gradient (3, ...), origin, spacing)."""
+        if self._distance is not None and self._distance[4] >= padding:
+            return self._distance[:4]
+        from scipy.spatial import cKDTree
+
+        spacing = self.radius / 16.0
+        lower = self.body.min(axis=0) - padding - spacing
+        upper = self.body.max(axis=0) + padding + spacing
+        counts = np.ceil((upper - lower) / spacing).astype(int) + 1
+        axes = [lower[k] + spacing * np.arange(counts[k]) for k in range(3)]
+        points = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+        # Magnitude: the distance to surface samples about a quarter of an edge apart (nodes,
+        # edge midpoints and points inside every triangle). Sign: the side of the nearest sample
+        # inside a triangle, by that triangle's normal (exact for points nearer to a face than
+        # to an edge, which on a smooth closed mesh is all but a sliver along the edges).
+        a, b, c = (self.body[self._triangles[:, k]] for k in range(3))
+        inner = [(a + b + c) / 3]
+        for u, v in ((4, 1), (1, 4), (1, 1)):
+            inner.append((u * a + v * b + (6 - u - v) * c) / 6.0)
+        normals = np.tile(np.cross(b - a, c - a), (len(inner), 1))
+        inner = np.concatenate(inner)
+        distance, _ = cKDTree(np.concatenate([inner, self.body, (a + b) / 2, (b + c) / 2, (c + a) / 2])).query(points)
+        _, nearest = cKDTree(inner).query(points)
+        inside = np.einsum("ij,ij->i", points - inner[nearest], normals[nearest]) < 0
+        values = np.where(inside, -distance, distance).reshape(counts)
+        gradient = np.array(np.gradient(values, spacing))
+        self._distance = (values, gradient, lower, spacing, padding)
+        return self._distance[:4]
+
+
+def _spread_subset(points, count):
+    """At most ``count`` of ``points`` spread evenly over them (farthest-point sampling)."""
+    if len(points) <= count:
+        return points
+    chosen = [0]
+    distance = np.linalg.norm(points - points[0], axis=1)
+    for _ in range(count - 1):
+        chosen.append(int(np.argmax(distance)))
+        distance = np.minimum(distance, np.linalg.norm(points - points[chosen[-1]], axis=1))
+    return points[np.array(chosen)]
+
+
+def _add(target, index, values):
+    """target[index] += values for repeated indices (np.add.at, by bincount: faster)."""
+    for k in range(values.shape[1]):
+        target[:, k] += np.bincount(index, weights=values[:, k], minlength=len(target))
+
+
+def _mesh_volume(vertices, triangles):
+    a, b, c = (vertices[triangles[:, k]] for k in range(3))
+    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+
+class _Walls:
+    """The signed distance to the region's boundary (positive inside the region), tabulated on
+    a grid over the box and interpolated trilinearly, exact within a grid spacing of the walls."""
+
+    def __init__(self, system, region):
+        from scipy import ndimage
+
+        box = np.asarray(system.box_l, dtype=float)
+        self.box, self.periodic = box, np.asarray(system.periodic, dtype=bool)
+        lb = system.lb
+        if lb is not None:
+            spacing = float(lb.agrid)
+            counts = np.asarray(lb.shape, dtype=int)
+        else:
+            if region is None:
+                raise ValueError("fill: region = None needs the LB fluid (system.lb) whose fluid nodes it fills; "
+                                 "allowed: a cf.shapes shape, or attach the fluid first")
+            spacing = float(np.prod(box) / 4e5) ** (1.0 / 3.0)
+            counts = np.maximum(np.round(box / spacing).astype(int), 1)
+        # A finer grid than 2 million nodes costs more than the walls need: coarser for long vessels.
+        while np.prod(counts) > 2_000_000:
+            spacing *= 2.0
+            counts = np.maximum(np.round(box / spacing).astype(int), 1)
+        self.spacing = box / counts
+        centres = [(np.arange(n) + 0.5) * h for n, h in zip(counts, self.spacing)]
+        values = np.full(tuple(counts), np.inf)
+        if lb is not None and len(lb.boundaries):
+            solid = np.asarray(lb.boundary_mask, dtype=bool)
+            if solid.shape != tuple(counts):
+                # The coarser grid: a node is solid when the lattice node at its centre is.
+                index = [np.minimum((c / lb.agrid).astype(int), s - 1) for c, s in zip(centres, solid.shape)]
+                solid = solid[np.ix_(*index)]
+            values = np.minimum(values, self._mask_distance(solid, ndimage))
+        if region is not None:
+            if not isinstance(region, _core.shapes.Shape):
+                raise ValueError(f"fill: region = {region!r} is not allowed; allowed: None (the LB's fluid) or a "
+                                 "cf.shapes shape (the fluid side, signed distance > 0)")
+            grid = np.stack(np.meshgrid(*centres, indexing="ij"), axis=-1).reshape(-1, 3)
+            distance = region.signed_distance
+            values = np.minimum(values, np.array([distance(p) for p in grid.tolist()]).reshape(values.shape))
+        for axis in range(3):
+            if not self.periodic[axis]:
+                shape = [1, 1, 1]
+                shape[axis] = counts[axis]
+                c = centres[axis].reshape(shape)
+                values = np.minimum(values, np.minimum(c, box[axis] - c))
+        self.values = values
+        self.gradient = np.array(np.gradient(values, *self.spacing))
+        self.volume = float(np.count_nonzero(values > 0) * np.prod(self.spacing))
+        if self.volume <= 0:
+            raise ValueError("fill: the region holds no fluid (no grid node inside it)")
+        self.inside = values > 0
+        # Near the walls the table's trilinear interpolation errs at the kinks of the distance
+        # (the staircase of a voxel mask, the corners of shapes): there the distance is computed
+        # exactly, from the solid nodes next to the fluid and from the region's shape.
+        self.exact_below = float(np.max(self.spacing))
+        self.region = region
+        self._solid = None
+        if lb is not None and len(lb.boundaries):
+            from scipy.spatial import cKDTree
+
+            solid = np.asarray(lb.boundary_mask, dtype=bool)
+            near_fluid = solid & ~ndimage.binary_erosion(solid, border_value=1)
+            for axis in range(3):
+                if self.periodic[axis]:
+                    near_fluid |= solid & ~np.roll(solid, 1, axis) | solid & ~np.roll(solid, -1, axis)
+            centres_solid = (np.argwhere(near_fluid) + 0.5) * float(lb.agrid)
+            if len(centres_solid):
+                size = np.where(self.periodic, box, 1e12 * float(box.max()))
+                self._solid = (cKDTree(np.mod(centres_solid, size), boxsize=size), centres_solid,
+                               0.5 * float(lb.agrid), size)
+
+    def _mask_distance(self, solid, ndimage):
+        """Signed distance from a solid mask (positive in the fluid) to the faces of the solid
+        nodes' cells, where the LB's bounce-back puts the wall (halfway between a fluid and a
+        solid node); the nearest solid node by the Euclidean transform, periodic axes wrapped."""
+        pad = [(min(n, 16), min(n, 16)) if p else (0, 0) for n, p in zip(solid.shape, self.periodic)]
+        padded = np.pad(solid, pad, mode="wrap")
+        _, nearest = ndimage.distance_transform_edt(~padded, sampling=self.spacing, return_indices=True)
+        index = np.indices(padded.shape)
+        offset = np.abs(index - nearest) * self.spacing.reshape(3, 1, 1, 1)
+        fluid = np.sqrt((np.maximum(offset - 0.5 * self.spacing.reshape(3, 1, 1, 1), 0.0) ** 2).sum(axis=0))
+        inner = ndimage.distance_transform_edt(padded, sampling=self.spacing)
+        half = 0.5 * float(np.min(self.spacing))
+        signed = np.where(padded, -(inner - half), fluid)
+        crop = tuple(slice(a, a + n) for (a, _), n in zip(pad, solid.shape))
+        return signed[crop]
+
+    def _coordinates(self, points):
+        wrapped = np.where(self.periodic, np.mod(points, self.box), points)
+        return (wrapped / self.spacing - 0.5).T
+
+    def distance(self, points):
+        from scipy import ndimage
+
+        values = ndimage.map_coordinates(self.values, self._coordinates(points), order=1, mode="nearest")
+        near = np.flatnonzero(values < self.exact_below)
+        if len(near):
+            values[near] = self._exact(points[near])
+        return values
+
+    def _exact(self, points):
+        """The distance to the region's boundary at ``points`` near it, without interpolation."""
+        from scipy import ndimage
+
+        exact = np.full(len(points), np.inf)
+        for axis in range(3):
+            if not self.periodic[axis]:
+                exact = np.minimum(exact, np.minimum(points[:, axis], self.box[axis] - points[:, axis]))
+        if self.region is not None:
+            distance = self.region.signed_distance
+            exact = np.minimum(exact, np.array([distance(p) for p in points.tolist()]))
+        if self._solid is not None:
+            tree, centres, half, size = self._solid
+            k = min(8, len(centres))
+            _, nearest = tree.query(np.where(self.periodic, np.mod(points, size), points), k=k)
+            nearest = nearest.reshape(len(points), k)
+            offset = points[:, None, :] - centres[nearest]
+            offset = np.where(self.periodic, offset - self.box * np.round(offset / self.box), offset)
+            cube = np.sqrt((np.maximum(np.abs(offset) - half, 0.0) ** 2).sum(axis=-1)).min(axis=1)
+            # Inside a solid node's cell the distance is negative (the table's, deeper in).
+            table = ndimage.map_coordinates(self.values, self._coordinates(points), order=1, mode="nearest")
+            exact = np.minimum(exact, np.where(cube > 0, cube, np.minimum(table, 0.0)))
+        return exact
+
+    def normal(self, points):
+        from scipy import ndimage
+
+        coordinates = self._coordinates(points)
+        g = np.stack([ndimage.map_coordinates(self.gradient[k], coordinates, order=1, mode="nearest")
+                      for k in range(3)], axis=1)
+        return g / np.maximum(np.linalg.norm(g, axis=1), 1e-12)[:, None]
+
+    def random_points(self, rng, count, clearance):
+        """``count`` uniform random points of the region at least ``clearance`` from its walls."""
+        allowed = np.argwhere(self.values > clearance)
+        if len(allowed) == 0:
+            return None
+        picks = allowed[rng.integers(0, len(allowed), size=count)]
+        return (picks + rng.uniform(0.0, 1.0, size=(count, 3))) * self.spacing
+
+
+def _rotations(rng, count):
+    """Uniformly random rotation matrices (from unit quaternions, Shoemake 1992)."""
+    u1, u2, u3 = rng.uniform(size=(3, count))
+    q = np.stack([np.sqrt(1 - u1) * np.sin(2 * np.pi * u2), np.sqrt(1 - u1) * np.cos(2 * np.pi * u2),
+                  np.sqrt(u1) * np.sin(2 * np.pi * u3), np.sqrt(u1) * np.cos(2 * np.pi * u3)], axis=1)
+    x, y, z, w = q.T
+    return np.stack([np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+                     np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+                     np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)], axis=1)
+
+
+def _rotate(matrices, angles):
+    """Each matrix turned by its rotation vector (Rodrigues)."""
+    theta = np.linalg.norm(angles, axis=1)
+    axis = angles / np.maximum(theta, 1e-300)[:, None]
+    k = np.zeros((len(angles), 3, 3))
+    k[:, 0, 1], k[:, 0, 2], k[:, 1, 2] = -axis[:, 2], axis[:, 1], -axis[:, 0]
+    k[:, 1, 0], k[:, 2, 0], k[:, 2, 1] = axis[:, 2], -axis[:, 1], axis[:, 0]
+    s, c = np.sin(theta)[:, None, None], np.cos(theta)[:, None, None]
+    turn = np.eye(3)[None] + s * k + (1 - c) * (k @ k)
+    return turn @ matrices
+
+
+class _Packing:
+    """The cells being packed: centres, orientations, species, a common scale."""
+
+    def __init__(self, walls, species, kinds, gap, rng, initial_scale):
+        self.walls, self.species, self.kinds, self.gap = walls, species, np.asarray(kinds), float(gap)
+        self.count = len(kinds)
+        self.radius = np.array([species[k].radius for k in kinds])
+        self.scale = float(initial_scale)
+        self.all_nodes = False
+        self.rotation = _rotations(rng, self.count)
+        # Centres at random in the region, clear of the walls and of each other's bounding spheres
+        # at the initial size (random sequential addition), so that the growth starts apart.
+        self.centre = np.empty((self.count, 3))
+        radius = self.scale * self.radius + 0.5 * self.gap
+        placed = 0
+        for attempt in range(200):
+            todo = self.count - placed
+            if todo == 0:
+                break
+            candidates = walls.random_points(rng, 4 * todo, 0.0)
+            if candidates is None:
+                break
+            for point in candidates:
+                kind = self.kinds[placed]
+                clearance = self.scale * species[kind].radius
+                if walls.distance(point[None, :])[0] < clearance:
+                    continue
+                if placed:
+                    separation = np.linalg.norm(self._minimum_image(self.centre[:placed] - point), axis=1)
+                    if np.any(separation < radius[:placed] + radius[placed]):
+                        continue
+                self.centre[placed] = point
+                placed += 1
+                if placed == self.count:
+                    break
+        self.placed = placed
+        self.tables = [s.distance_table(padding=2.0 * gap + 0.1 * s.radius) for s in species]
+
+    def _minimum_image(self, delta):
+        box, periodic = self.walls.box, self.walls.periodic
+        return np.where(periodic, delta - box * np.round(delta / box), delta)
+
+    def nodes(self, members):
+        """The world positions of the sample nodes of cells ``members`` (one species): (m, K, 3)
+        (all nodes once ``self.all_nodes`` is set: the last sweeps)."""
+        species = self.species[self.kinds[members[0]]]
+        body = species.body if self.all_nodes else species.samples
+        return self.centre[members, None, :] + self.scale * np.matmul(body, self.rotation[members].transpose(0, 2, 1))
+
+    def pairs(self):
+        from scipy.spatial import cKDTree
+
+        box = np.where(self.walls.periodic, self.walls.box, 1e12 * np.max(self.walls.box))
+        wrapped = np.where(self.walls.periodic, np.mod(self.centre, self.walls.box), self.centre)
+        tree = cKDTree(wrapped, boxsize=box)
+        reach = 2.0 * self.scale * float(self.radius.max()) + self.gap
+        pairs = tree.query_pairs(reach, output_type="ndarray")
+        if len(pairs) == 0:
+            return pairs
+        distance = np.linalg.norm(self._minimum_image(self.centre[pairs[:, 0]] - self.centre[pairs[:, 1]]), axis=1)
+        keep = distance < self.scale * (self.radius[pairs[:, 0]] + self.radius[pairs[:, 1]]) + self.gap
+        return pairs[keep]
+
+    def violations(self):
+        """Per cell the push (translation, rotation vector) that resolves its overlaps and the
+        deepest violation of the gap (0 when none)."""
+        from scipy import ndimage
+
+        push = np.zeros((self.count, 3))
+        turn = np.zeros((self.count, 3))
+        pushed = np.zeros(self.count)
+        deepest = 0.0
+        pairs = self.pairs()
+        # Every cell's nodes in the world frame, once per sweep: per species, rows by cell.
+        row = np.empty(self.count, dtype=np.int64)
+        world = []
+        for kind in range(len(self.species)):
+            members = np.flatnonzero(self.kinds == kind)
+            row[members] = np.arange(len(members))
+            world.append(self.nodes(members) if len(members) else None)
+        directed = np.concatenate([pairs, pairs[:, ::-1]]) if len(pairs) else np.zeros((0, 2), dtype=int)
+        for host_kind in range(len(self.species)):
+            values, gradient, origin, spacing = self.tables[host_kind]
+            for guest_kind in range(len(self.species)):
+                chosen = directed[(self.kinds[directed[:, 0]] == host_kind) & (self.kinds[directed[:, 1]] == guest_kind)]
+                if len(chosen) == 0:
+                    continue
+                host, guest = chosen[:, 0], chosen[:, 1]
+                points = world[guest_kind][row[guest]]  # (m, K, 3)
+                relative = self._minimum_image(points - self.centre[host, None, :])
+                body = np.matmul(relative, self.rotation[host]) / self.scale  # R^T r, row-wise
+                coordinates = ((body - origin) / spacing).reshape(-1, 3).T
+                distance = self.scale * ndimage.map_coordinates(values, coordinates, order=1, mode="nearest")
+                depth = self.gap - distance.reshape(body.shape[:2])
+                hit = depth > 0
+                if not hit.any():
+                    continue
+                deepest = max(deepest, float(depth.max()))
+                m, k = np.nonzero(hit)
+                c = coordinates.reshape(3, *body.shape[:2])[:, m, k]
+                g = np.stack([ndimage.map_coordinates(gradient[a], c, order=1, mode="nearest") for a in range(3)], 1)
+                g = np.matmul(self.rotation[host[m]], g[:, :, None])[:, :, 0]  # to the world frame
+                n = g / np.maximum(np.linalg.norm(g, axis=1), 1e-12)[:, None]
+                force = depth[m, k][:, None] ** 2 * n  # pushes the guest out of the host
+                lever_guest = points[m, k] - self.centre[guest[m]]
+                lever_host = relative[m, k]
+                _add(push, guest[m], 0.5 * force)
+                _add(push, host[m], -0.5 * force)
+                _add(turn, guest[m], 0.5 * np.cross(lever_guest, force) / np.maximum(
+                    (lever_guest ** 2).sum(1), 1e-12)[:, None])
+                _add(turn, host[m], -0.5 * np.cross(lever_host, force) / np.maximum(
+                    (lever_host ** 2).sum(1), 1e-12)[:, None])
+                weight = depth[m, k]
+                pushed += np.bincount(guest[m], weight, self.count) + np.bincount(host[m], weight, self.count)
+        for kind in range(len(self.species)):
+            members = np.flatnonzero(self.kinds == kind)
+            if len(members) == 0:
+                continue
+            points = world[kind]
+            flat = points.reshape(-1, 3)
+            depth = (self.gap - self.walls.distance(flat)).reshape(points.shape[:2])
+            hit = depth > 0
+            if not hit.any():
+                continue
+            deepest = max(deepest, float(depth.max()))
+            m, k = np.nonzero(hit)
+            force = depth[m, k][:, None] ** 2 * self.walls.normal(points[m, k])
+            lever = points[m, k] - self.centre[members[m]]
+            index = members[m]
+            _add(push, index, force)
+            _add(turn, index, np.cross(lever, force) / np.maximum((lever ** 2).sum(1), 1e-12)[:, None])
+            pushed += np.bincount(index, depth[m, k], self.count)
+        # The pushes averaged with the depths as weights: about the deepest violation, in the
+        # direction the violations share.
+        share = 1.0 / np.where(pushed > 0, pushed, 1.0)[:, None]
+        return push * share, turn * share, deepest
+
+    def relax(self, push, turn):
+        # A little beyond the averaged depth: the pushes of the other cells partly undo each one.
+        self.centre += 1.2 * push
+        self.centre = np.where(self.walls.periodic, np.mod(self.centre, self.walls.box), self.centre)
+        self.rotation = _rotate(self.rotation, 1.2 * turn)
+
+
+def _counts(species, hematocrit, volume):
+    counts = []
+    fractions = [s.fraction for s in species if s.fraction is not None]
+    if fractions and hematocrit is None:
+        raise ValueError("fill: species given by fraction need hematocrit = ...; allowed: a hematocrit, or counts "
+                         "for every species")
+    if hematocrit is not None:
+        if isinstance(hematocrit, bool) or not isinstance(hematocrit, numbers.Real) or not 0 < hematocrit < 1:
+            raise ValueError(f"fill: hematocrit = {hematocrit!r} is not allowed; allowed: 0 < hematocrit < 1")
+        if not fractions:
+            raise ValueError("fill: hematocrit is given but no species has a fraction; allowed: species with "
+                             "fraction = ... to share it")
+        if abs(sum(fractions) - 1.0) > 1e-9:
+            raise ValueError(f"fill: the species' fractions add up to {sum(fractions):.6g}; allowed: fractions "
+                             "that add up to 1 (their shares of the hematocrit)")
+    for s in species:
+        if s.count is not None:
+            counts.append(s.count)
+        else:
+            counts.append(int(round(s.fraction * hematocrit * volume / s.volume)))
+    return counts
+
+
+def fill(system, region, species, hematocrit=None, seed=0, gap=None, initial_scale=0.4, max_sweeps=4000,
+         progress=None):
+    """Places cells of ``species`` in ``region`` (module docstring) and returns them.
+
+    ``gap``: the least distance of every node from the other cells' surfaces and from the walls
+    (default half a lattice spacing, 0.5 without a fluid). ``initial_scale``: the size the cells
+    start at (0 < s <= 1); ``max_sweeps``: the relaxation sweeps allowed. ``progress``: a
+    callable(scale, sweeps, deepest) called every 50 sweeps. ValueError, with the hematocrit
+    reached, when the cells cannot be packed."""
+    from .interactions import Interaction
+
+    started = time.perf_counter()
+    if isinstance(species, Species):
+        species = [species]
+    species = list(species)
+    if not species or not all(isinstance(s, Species) for s in species):
+        raise ValueError(f"fill: species = {species!r} is not allowed; allowed: a list of cf.suspensions.Species")
+    for s in species:
+        for interaction in s.interactions:
+            if not isinstance(interaction, Interaction):
+                raise ValueError(f"fill: {interaction!r} in a species' interactions is not allowed; allowed: "
+                                 "cf.interactions objects")
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
+        raise ValueError(f"fill: seed = {seed!r} is not allowed; allowed: an integer")
+    if gap is None:
+        gap = 0.5 * system.lb.agrid if system.lb is not None else 0.5
+    if isinstance(gap, bool) or not isinstance(gap, numbers.Real) or not (math.isfinite(gap) and gap >= 0):
+        raise ValueError(f"fill: gap = {gap!r} is not allowed; allowed: a finite length >= 0")
+    if isinstance(initial_scale, bool) or not isinstance(initial_scale, numbers.Real) or not 0 < initial_scale <= 1:
+        raise ValueError(f"fill: initial_scale = {initial_scale!r} is not allowed; allowed: 0 < initial_scale <= 1")
+    walls = _Walls(system, region)
+    counts = _counts(species, hematocrit, walls.volume)
+    total = sum(c * s.volume for c, s in zip(counts, species))
+    if total >= _RANDOM_CLOSE_PACKING * walls.volume:
+        raise ValueError(f"fill: the cells would take {total / walls.volume:.3g} of the region's volume "
+                         f"({walls.volume:.6g}); allowed: below {_RANDOM_CLOSE_PACKING} (random close packing: 0.64 "
+                         "for spheres, up to about 0.7 for ellipsoids; a lower hematocrit or fewer cells)")
+    deepest_room = float(walls.values.max())
+    for s in species:
+        half_thickness = float(np.min(np.ptp(s.body, axis=0))) / 2.0
+        if half_thickness + gap >= deepest_room:
+            raise ValueError(f"fill: a cell of {s!r} is {2 * half_thickness:.4g} thick at its thinnest, but the region "
+                             f"is at most {2 * deepest_room:.4g} wide (with the gap {gap:.4g} on both sides); "
+                             "allowed: cells that fit the vessel")
+    kinds = np.concatenate([np.full(c, k, dtype=int) for k, c in enumerate(counts)]) if sum(counts) else np.zeros(0, int)
+    if len(kinds) == 0:
+        return []
+    rng = np.random.default_rng(int(seed))
+    # The packing keeps the cells a quarter gap further apart than asked and accepts violations
+    # of that quarter: every node ends at least ``gap`` from the other surfaces and the walls.
+    margin = 0.25 * gap if gap > 0 else 0.02 * float(min(s.radius for s in species))
+    packing = _Packing(walls, species, kinds, gap + margin, rng, initial_scale)
+    if packing.placed < len(kinds):
+        raise ValueError(f"fill: only {packing.placed} of {len(kinds)} cells found room at {initial_scale:.3g} of their "
+                         "size (random sequential addition); allowed: a smaller initial_scale, a lower hematocrit or "
+                         "fewer cells")
+    grown_at = 0
+    sweep = 0
+    while True:
+        sweep += 1
+        if sweep > max_sweeps:
+            reached = packing.scale ** 3 * total / walls.volume
+            raise ValueError(f"fill: {max_sweeps} sweeps did not pack the cells (scale {packing.scale:.3g}, volume "
+                             f"fraction {reached:.3g} of the {total / walls.volume:.3g} requested); allowed: more "
+                             "max_sweeps, a lower hematocrit or fewer cells")
+        push, turn, deepest = packing.violations()
+        if progress is not None and sweep % 50 == 0:
+            progress(packing.scale, sweep, deepest)
+        if deepest <= margin:
+            if packing.scale >= 1.0:
+                if packing.all_nodes:
+                    break
+                packing.all_nodes = True  # the last check (and sweeps) on every node
+                continue
+            # Free cells grow faster; touching ones by 1 %.
+            packing.scale = min(1.0, packing.scale * (1.04 if deepest == 0.0 else 1.01))
+            grown_at = sweep
+            continue
+        packing.relax(push, turn)
+        if sweep - grown_at > 200:
+            reached = packing.scale ** 3 * total / walls.volume
+            raise ValueError(f"fill: the packing stalled at {packing.scale:.3g} of the cells' size after {sweep} sweeps "
+                             f"(volume fraction {reached:.3g} of the {total / walls.volume:.3g} requested); allowed: "
+                             "a lower hematocrit or fewer cells for this region, or a smaller gap")
+    cells = []
+    for c in range(len(kinds)):
+        s = species[kinds[c]]
+        r = packing.rotation[c]
+        cell = system.cells.add(s.mesh, position=packing.centre[c] - r @ s.centroid, rotation=r)
+        for interaction in s.interactions:
+            cell.add(interaction)
+        cells.append(cell)
+    fill.last = {"sweeps": sweep, "seconds": time.perf_counter() - started, "counts": counts,
+                 "hematocrit": total / walls.volume}
+    return cells
+
+
+fill.last = None
+
+
+def hematocrit(system, region=None):
+    """The volume fraction of the cells whose centroid lies in ``region`` (a cf.shapes shape,
+    or None for the LB's fluid nodes): their volumes over the region's volume."""
+    walls = _Walls(system, region)
+    total = 0.0
+    for cell in system.cells:
+        centre = np.asarray(cell.positions, dtype=float).mean(axis=0)[None, :]
+        if walls.distance(centre)[0] > 0:
+            total += cell.volume()
+    return total / walls.volume
