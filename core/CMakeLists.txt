@@ -36,6 +36,7 @@ add_library(cortexflow_core STATIC
   parallel/exchange.cpp
   parallel/reductions.cpp
   system/build_info.cpp
+  suspensions/packing_pushes.cpp
   system/system.cpp
   thinshell/parabolic_fit.cpp
 )

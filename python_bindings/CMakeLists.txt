@@ -10,6 +10,7 @@ pybind11_add_module(_core MODULE NO_EXTRAS
   io_bindings.cpp
   lb_bindings.cpp
   membrane_bindings.cpp
+  suspensions_bindings.cpp
   system_bindings.cpp
   thinshell_bindings.cpp
 )

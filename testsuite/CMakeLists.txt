@@ -16,6 +16,7 @@ add_executable(cortexflow_unit_tests
   unit/test_membrane_elasticity.cpp
   unit/test_dihedral_angle.cpp
   unit/test_fragmentation.cpp
+  unit/test_packing_pushes.cpp
 )
 target_link_libraries(cortexflow_unit_tests PRIVATE cortexflow_core cortexflow_options GTest::gtest_main)
 gtest_discover_tests(cortexflow_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

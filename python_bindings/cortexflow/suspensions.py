@@ -13,16 +13,19 @@ nodes (any boundary or voxel mask the fluid has). The closed faces of the box bo
 in a region.
 
 The packing (a growth packing in the spirit of Lubachevsky & Stillinger, J. Stat. Phys. 60, 561
-(1990), for rigid bodies of any shape): every cell starts at a random position and orientation,
-shrunk to ``initial_scale`` about its centroid, and grows in steps of at most 2 % while overlaps
-are resolved by rigid translations and rotations. Overlaps are measured on the cells' nodes
+(1990), for rigid bodies of any shape; doc/suspensions.md): every cell starts at
+``initial_scale`` of its size, at a random orientation, placed by random sequential addition
+clear of the walls and of the others' bounding spheres; once no node violates the gap, all grow
+by 8 % (4 % while none touches), and violations are resolved by rigid translations and rotations.
+Violations are measured on 192 spread sample nodes per species (every node in the last sweeps)
 against the signed distance of each species' shape, tabulated once on a grid in its body frame
-(the distance to dense surface samples, signed by the nearest face's normal) and
-interpolated trilinearly; the walls' signed distance is tabulated on the lattice. A node closer
-than ``gap`` to another cell's surface (or to a wall) pushes the two apart along that surface's
-normal, by its depth, averaged over the cell's pushed nodes. The cells reach full size, every node
-at least ``gap`` from the others' surfaces and the walls, or ``fill`` raises ValueError with the
-hematocrit reached (a request that cannot be packed, a cell that does not fit the vessel).
+(the distance to dense surface samples, signed by the nearest face's normal), and against the
+walls' signed distance, tabulated on the lattice and exact near the walls. A node closer than
+``gap`` to another cell's surface (or to a wall) pushes the two apart along that surface's
+normal by its depth squared; a cell moves by its pushes averaged with the depths as weights
+(core/suspensions/packing_pushes.hpp). The cells reach full size, every node at least ``gap``
+from the others' surfaces and the walls, or ``fill`` raises ValueError with the hematocrit
+reached (a request that cannot be packed, a cell that does not fit the vessel) and adds no cell.
 The cells are rigid while they are placed: they start stress-free, as their meshes are.
 """
 
@@ -40,6 +43,8 @@ __all__ = ["Species", "fill", "hematocrit"]
 # 0.71 (ellipsoids of aspect ratio ~1.5; Donev et al., Science 303, 990 (2004)); a request above
 # this cannot be packed at random and is refused at once. Below it, a packing that stalls says so.
 _RANDOM_CLOSE_PACKING = 0.7
+_RELAX = 1.5
+_GROW = 1.08
 
 
 class Species:
@@ -126,12 +131,6 @@ def _spread_subset(points, count):
     return points[np.array(chosen)]
 
 
-def _add(target, index, values):
-    """target[index] += values for repeated indices (np.add.at, by bincount: faster)."""
-    for k in range(values.shape[1]):
-        target[:, k] += np.bincount(index, weights=values[:, k], minlength=len(target))
-
-
 def _mesh_volume(vertices, triangles):
     a, b, c = (vertices[triangles[:, k]] for k in range(3))
     return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
@@ -141,7 +140,7 @@ class _Walls:
     """The signed distance to the region's boundary (positive inside the region), tabulated on
     a grid over the box and interpolated trilinearly, exact within a grid spacing of the walls."""
 
-    def __init__(self, system, region):
+    def __init__(self, system, region, gap=0.0):
         from scipy import ndimage
 
         box = np.asarray(system.box_l, dtype=float)
@@ -156,20 +155,19 @@ class _Walls:
                                  "allowed: a cf.shapes shape, or attach the fluid first")
             spacing = float(np.prod(box) / 4e5) ** (1.0 / 3.0)
             counts = np.maximum(np.round(box / spacing).astype(int), 1)
-        # A finer grid than 2 million nodes costs more than the walls need: coarser for long vessels.
-        while np.prod(counts) > 2_000_000:
+        boundaries = lb is not None and len(lb.boundaries)
+        # Without a voxel mask a grid of more than 2 million nodes costs more than a smooth wall
+        # needs: coarser for long vessels. A mask keeps the lattice (its staircase is the wall).
+        while not boundaries and np.prod(counts) > 2_000_000:
             spacing *= 2.0
             counts = np.maximum(np.round(box / spacing).astype(int), 1)
         self.spacing = box / counts
         centres = [(np.arange(n) + 0.5) * h for n, h in zip(counts, self.spacing)]
         values = np.full(tuple(counts), np.inf)
-        if lb is not None and len(lb.boundaries):
-            solid = np.asarray(lb.boundary_mask, dtype=bool)
-            if solid.shape != tuple(counts):
-                # The coarser grid: a node is solid when the lattice node at its centre is.
-                index = [np.minimum((c / lb.agrid).astype(int), s - 1) for c, s in zip(centres, solid.shape)]
-                solid = solid[np.ix_(*index)]
-            values = np.minimum(values, self._mask_distance(solid, ndimage))
+        nearest = None
+        if boundaries:
+            distance, nearest = self._mask_distance(np.asarray(lb.boundary_mask, dtype=bool), ndimage)
+            values = np.minimum(values, distance)
         if region is not None:
             if not isinstance(region, _core.shapes.Shape):
                 raise ValueError(f"fill: region = {region!r} is not allowed; allowed: None (the LB's fluid) or a "
@@ -188,87 +186,39 @@ class _Walls:
         self.volume = float(np.count_nonzero(values > 0) * np.prod(self.spacing))
         if self.volume <= 0:
             raise ValueError("fill: the region holds no fluid (no grid node inside it)")
-        self.inside = values > 0
         # Near the walls the table's trilinear interpolation errs at the kinks of the distance
-        # (the staircase of a voxel mask, the corners of shapes): there the distance is computed
-        # exactly, from the solid nodes next to the fluid and from the region's shape.
-        self.exact_below = float(np.max(self.spacing))
-        self.region = region
-        self._solid = None
-        if lb is not None and len(lb.boundaries):
-            from scipy.spatial import cKDTree
-
-            solid = np.asarray(lb.boundary_mask, dtype=bool)
-            near_fluid = solid & ~ndimage.binary_erosion(solid, border_value=1)
-            for axis in range(3):
-                if self.periodic[axis]:
-                    near_fluid |= solid & ~np.roll(solid, 1, axis) | solid & ~np.roll(solid, -1, axis)
-            centres_solid = (np.argwhere(near_fluid) + 0.5) * float(lb.agrid)
-            if len(centres_solid):
-                size = np.where(self.periodic, box, 1e12 * float(box.max()))
-                self._solid = (cKDTree(np.mod(centres_solid, size), boxsize=size), centres_solid,
-                               0.5 * float(lb.agrid), size)
+        # (the staircase of a voxel mask, the corners of shapes): there the core computes it
+        # exactly, from the faces of the solid nodes' cells and from the region's shape.
+        self.core = _core.suspensions.Packing(
+            [], np.ascontiguousarray(values), np.ascontiguousarray(self.gradient), list(self.spacing), list(box),
+            [bool(p) for p in self.periodic], float(np.max(self.spacing)) + 1.5 * float(gap), region, nearest,
+            float(lb.agrid) if lb is not None else 1.0)
 
     def _mask_distance(self, solid, ndimage):
         """Signed distance from a solid mask (positive in the fluid) to the faces of the solid
         nodes' cells, where the LB's bounce-back puts the wall (halfway between a fluid and a
-        solid node); the nearest solid node by the Euclidean transform, periodic axes wrapped."""
+        solid node), and each node's nearest solid node (lattice indices (3, ...), int32), by
+        the Euclidean feature transform; periodic axes wrapped."""
         pad = [(min(n, 16), min(n, 16)) if p else (0, 0) for n, p in zip(solid.shape, self.periodic)]
         padded = np.pad(solid, pad, mode="wrap")
-        _, nearest = ndimage.distance_transform_edt(~padded, sampling=self.spacing, return_indices=True)
-        index = np.indices(padded.shape)
-        offset = np.abs(index - nearest) * self.spacing.reshape(3, 1, 1, 1)
-        fluid = np.sqrt((np.maximum(offset - 0.5 * self.spacing.reshape(3, 1, 1, 1), 0.0) ** 2).sum(axis=0))
-        inner = ndimage.distance_transform_edt(padded, sampling=self.spacing)
-        half = 0.5 * float(np.min(self.spacing))
-        signed = np.where(padded, -(inner - half), fluid)
+        # The lattice is isotropic (spacing agrid): the transforms run in node units.
+        nearest = ndimage.distance_transform_edt(~padded, return_distances=False, return_indices=True)
+        offset = np.abs(np.indices(padded.shape) - nearest).astype(float)
+        fluid = np.sqrt((np.maximum(offset - 0.5, 0.0) ** 2).sum(axis=0))
+        del offset
+        # Inside the solid only the direction back to the fluid matters (a chessboard distance).
+        inner = ndimage.distance_transform_cdt(padded, metric="chessboard")
+        agrid = float(self.spacing[0])
+        signed = agrid * np.where(padded, -(inner - 0.5), fluid)
         crop = tuple(slice(a, a + n) for (a, _), n in zip(pad, solid.shape))
-        return signed[crop]
-
-    def _coordinates(self, points):
-        wrapped = np.where(self.periodic, np.mod(points, self.box), points)
-        return (wrapped / self.spacing - 0.5).T
+        shifts = np.array([a for a, _ in pad]).reshape(3, 1, 1, 1)
+        sizes = np.array(solid.shape).reshape(3, 1, 1, 1)
+        nearest = np.mod(nearest[(slice(None),) + crop] - shifts, sizes).astype(np.int32)
+        return signed[crop], np.ascontiguousarray(nearest)
 
     def distance(self, points):
-        from scipy import ndimage
-
-        values = ndimage.map_coordinates(self.values, self._coordinates(points), order=1, mode="nearest")
-        near = np.flatnonzero(values < self.exact_below)
-        if len(near):
-            values[near] = self._exact(points[near])
-        return values
-
-    def _exact(self, points):
-        """The distance to the region's boundary at ``points`` near it, without interpolation."""
-        from scipy import ndimage
-
-        exact = np.full(len(points), np.inf)
-        for axis in range(3):
-            if not self.periodic[axis]:
-                exact = np.minimum(exact, np.minimum(points[:, axis], self.box[axis] - points[:, axis]))
-        if self.region is not None:
-            distance = self.region.signed_distance
-            exact = np.minimum(exact, np.array([distance(p) for p in points.tolist()]))
-        if self._solid is not None:
-            tree, centres, half, size = self._solid
-            k = min(8, len(centres))
-            _, nearest = tree.query(np.where(self.periodic, np.mod(points, size), points), k=k)
-            nearest = nearest.reshape(len(points), k)
-            offset = points[:, None, :] - centres[nearest]
-            offset = np.where(self.periodic, offset - self.box * np.round(offset / self.box), offset)
-            cube = np.sqrt((np.maximum(np.abs(offset) - half, 0.0) ** 2).sum(axis=-1)).min(axis=1)
-            # Inside a solid node's cell the distance is negative (the table's, deeper in).
-            table = ndimage.map_coordinates(self.values, self._coordinates(points), order=1, mode="nearest")
-            exact = np.minimum(exact, np.where(cube > 0, cube, np.minimum(table, 0.0)))
-        return exact
-
-    def normal(self, points):
-        from scipy import ndimage
-
-        coordinates = self._coordinates(points)
-        g = np.stack([ndimage.map_coordinates(self.gradient[k], coordinates, order=1, mode="nearest")
-                      for k in range(3)], axis=1)
-        return g / np.maximum(np.linalg.norm(g, axis=1), 1e-12)[:, None]
+        """The signed distance at ``points`` (n, 3)."""
+        return self.core.wall_distance(np.ascontiguousarray(points, dtype=float).reshape(-1, 3))
 
     def random_points(self, rng, count, clearance):
         """``count`` uniform random points of the region at least ``clearance`` from its walls."""
@@ -310,7 +260,6 @@ class _Packing:
         self.count = len(kinds)
         self.radius = np.array([species[k].radius for k in kinds])
         self.scale = float(initial_scale)
-        self.all_nodes = False
         self.rotation = _rotations(rng, self.count)
         # Centres at random in the region, clear of the walls and of each other's bounding spheres
         # at the initial size (random sequential addition), so that the growth starts apart.
@@ -338,18 +287,22 @@ class _Packing:
                 if placed == self.count:
                     break
         self.placed = placed
-        self.tables = [s.distance_table(padding=2.0 * gap + 0.1 * s.radius) for s in species]
+        self._use_nodes(all_nodes=False)
+
+    def _use_nodes(self, all_nodes):
+        """Hands the shapes to the core: their sample nodes, or every node (the last sweeps)."""
+        self.all_nodes = all_nodes
+        shapes = []
+        for s in self.species:
+            values, gradient, origin, spacing = s.distance_table(padding=2.0 * self.gap + 0.1 * s.radius)
+            nodes = s.body if all_nodes else s.samples
+            shapes.append((np.ascontiguousarray(nodes), np.ascontiguousarray(values), np.ascontiguousarray(gradient),
+                           [float(v) for v in origin], float(spacing), float(np.max(np.linalg.norm(nodes, axis=1)))))
+        self.walls.core.set_shapes(shapes)
 
     def _minimum_image(self, delta):
         box, periodic = self.walls.box, self.walls.periodic
         return np.where(periodic, delta - box * np.round(delta / box), delta)
-
-    def nodes(self, members):
-        """The world positions of the sample nodes of cells ``members`` (one species): (m, K, 3)
-        (all nodes once ``self.all_nodes`` is set: the last sweeps)."""
-        species = self.species[self.kinds[members[0]]]
-        body = species.body if self.all_nodes else species.samples
-        return self.centre[members, None, :] + self.scale * np.matmul(body, self.rotation[members].transpose(0, 2, 1))
 
     def pairs(self):
         from scipy.spatial import cKDTree
@@ -367,83 +320,17 @@ class _Packing:
 
     def violations(self):
         """Per cell the push (translation, rotation vector) that resolves its overlaps and the
-        deepest violation of the gap (0 when none)."""
-        from scipy import ndimage
-
-        push = np.zeros((self.count, 3))
-        turn = np.zeros((self.count, 3))
-        pushed = np.zeros(self.count)
-        deepest = 0.0
+        deepest violation of the gap (0 when none): core/suspensions/packing_pushes.hpp."""
         pairs = self.pairs()
-        # Every cell's nodes in the world frame, once per sweep: per species, rows by cell.
-        row = np.empty(self.count, dtype=np.int64)
-        world = []
-        for kind in range(len(self.species)):
-            members = np.flatnonzero(self.kinds == kind)
-            row[members] = np.arange(len(members))
-            world.append(self.nodes(members) if len(members) else None)
-        directed = np.concatenate([pairs, pairs[:, ::-1]]) if len(pairs) else np.zeros((0, 2), dtype=int)
-        for host_kind in range(len(self.species)):
-            values, gradient, origin, spacing = self.tables[host_kind]
-            for guest_kind in range(len(self.species)):
-                chosen = directed[(self.kinds[directed[:, 0]] == host_kind) & (self.kinds[directed[:, 1]] == guest_kind)]
-                if len(chosen) == 0:
-                    continue
-                host, guest = chosen[:, 0], chosen[:, 1]
-                points = world[guest_kind][row[guest]]  # (m, K, 3)
-                relative = self._minimum_image(points - self.centre[host, None, :])
-                body = np.matmul(relative, self.rotation[host]) / self.scale  # R^T r, row-wise
-                coordinates = ((body - origin) / spacing).reshape(-1, 3).T
-                distance = self.scale * ndimage.map_coordinates(values, coordinates, order=1, mode="nearest")
-                depth = self.gap - distance.reshape(body.shape[:2])
-                hit = depth > 0
-                if not hit.any():
-                    continue
-                deepest = max(deepest, float(depth.max()))
-                m, k = np.nonzero(hit)
-                c = coordinates.reshape(3, *body.shape[:2])[:, m, k]
-                g = np.stack([ndimage.map_coordinates(gradient[a], c, order=1, mode="nearest") for a in range(3)], 1)
-                g = np.matmul(self.rotation[host[m]], g[:, :, None])[:, :, 0]  # to the world frame
-                n = g / np.maximum(np.linalg.norm(g, axis=1), 1e-12)[:, None]
-                force = depth[m, k][:, None] ** 2 * n  # pushes the guest out of the host
-                lever_guest = points[m, k] - self.centre[guest[m]]
-                lever_host = relative[m, k]
-                _add(push, guest[m], 0.5 * force)
-                _add(push, host[m], -0.5 * force)
-                _add(turn, guest[m], 0.5 * np.cross(lever_guest, force) / np.maximum(
-                    (lever_guest ** 2).sum(1), 1e-12)[:, None])
-                _add(turn, host[m], -0.5 * np.cross(lever_host, force) / np.maximum(
-                    (lever_host ** 2).sum(1), 1e-12)[:, None])
-                weight = depth[m, k]
-                pushed += np.bincount(guest[m], weight, self.count) + np.bincount(host[m], weight, self.count)
-        for kind in range(len(self.species)):
-            members = np.flatnonzero(self.kinds == kind)
-            if len(members) == 0:
-                continue
-            points = world[kind]
-            flat = points.reshape(-1, 3)
-            depth = (self.gap - self.walls.distance(flat)).reshape(points.shape[:2])
-            hit = depth > 0
-            if not hit.any():
-                continue
-            deepest = max(deepest, float(depth.max()))
-            m, k = np.nonzero(hit)
-            force = depth[m, k][:, None] ** 2 * self.walls.normal(points[m, k])
-            lever = points[m, k] - self.centre[members[m]]
-            index = members[m]
-            _add(push, index, force)
-            _add(turn, index, np.cross(lever, force) / np.maximum((lever ** 2).sum(1), 1e-12)[:, None])
-            pushed += np.bincount(index, depth[m, k], self.count)
-        # The pushes averaged with the depths as weights: about the deepest violation, in the
-        # direction the violations share.
-        share = 1.0 / np.where(pushed > 0, pushed, 1.0)[:, None]
-        return push * share, turn * share, deepest
+        return self.walls.core.pushes([int(k) for k in self.kinds], np.ascontiguousarray(self.centre),
+                                      np.ascontiguousarray(self.rotation.reshape(-1, 9)), self.scale, self.gap,
+                                      pairs.astype(np.int64).ravel().tolist())
 
     def relax(self, push, turn):
         # A little beyond the averaged depth: the pushes of the other cells partly undo each one.
-        self.centre += 1.2 * push
+        self.centre += _RELAX * push
         self.centre = np.where(self.walls.periodic, np.mod(self.centre, self.walls.box), self.centre)
-        self.rotation = _rotate(self.rotation, 1.2 * turn)
+        self.rotation = _rotate(self.rotation, _RELAX * turn)
 
 
 def _counts(species, hematocrit, volume):
@@ -499,7 +386,7 @@ def fill(system, region, species, hematocrit=None, seed=0, gap=None, initial_sca
         raise ValueError(f"fill: gap = {gap!r} is not allowed; allowed: a finite length >= 0")
     if isinstance(initial_scale, bool) or not isinstance(initial_scale, numbers.Real) or not 0 < initial_scale <= 1:
         raise ValueError(f"fill: initial_scale = {initial_scale!r} is not allowed; allowed: 0 < initial_scale <= 1")
-    walls = _Walls(system, region)
+    walls = _Walls(system, region, gap)
     counts = _counts(species, hematocrit, walls.volume)
     total = sum(c * s.volume for c, s in zip(counts, species))
     if total >= _RANDOM_CLOSE_PACKING * walls.volume:
@@ -541,14 +428,14 @@ def fill(system, region, species, hematocrit=None, seed=0, gap=None, initial_sca
             if packing.scale >= 1.0:
                 if packing.all_nodes:
                     break
-                packing.all_nodes = True  # the last check (and sweeps) on every node
+                packing._use_nodes(all_nodes=True)  # the last check (and sweeps) on every node
                 continue
             # Free cells grow faster; touching ones by 1 %.
-            packing.scale = min(1.0, packing.scale * (1.04 if deepest == 0.0 else 1.01))
+            packing.scale = min(1.0, packing.scale * (1.04 if deepest == 0.0 else _GROW))
             grown_at = sweep
             continue
         packing.relax(push, turn)
-        if sweep - grown_at > 200:
+        if sweep - grown_at > 300:
             reached = packing.scale ** 3 * total / walls.volume
             raise ValueError(f"fill: the packing stalled at {packing.scale:.3g} of the cells' size after {sweep} sweeps "
                              f"(volume fraction {reached:.3g} of the {total / walls.volume:.3g} requested); allowed: "

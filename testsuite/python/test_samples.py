@@ -103,3 +103,10 @@ def test_platelet_biogenesis_sample_cuts_the_proplatelet(tmp_path):
     assert abs(change) < 1.0
     for name in ("kymograph.png", "membranes.png", "summary.json"):
         assert (tmp_path / "pp" / name).exists()
+
+
+def test_suspension_tube_sample_fills_the_tube_and_measures_the_flow(tmp_path):
+    out = run_sample("suspension_tube.py", "--length", "32", "--steps", "100", "--out", str(tmp_path), cwd=tmp_path)
+    assert re.search(r"\d+ cells at hematocrit 0\.(29|30|31)", out), out
+    assert "relative apparent viscosity" in out
+    assert (tmp_path / "suspension_tube.png").exists()

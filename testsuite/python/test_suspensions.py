@@ -182,3 +182,42 @@ def test_species_bad_input():
         suspensions.fill(system, None, [suspensions.Species(rbc(), fraction=1.0)])
     with pytest.raises(ValueError, match="region = 'pipe' is not allowed"):
         suspensions.fill(system, "pipe", [suspensions.Species(rbc(), count=1)])
+
+
+def channel():
+    # Walls at y = 2 and y = 22 (fluid between): the union of the two solids.
+    return cf.shapes.Union([cf.shapes.Wall(normal=(0, 1, 0), dist=2.0), cf.shapes.Wall(normal=(0, -1, 0), dist=-22.0)])
+
+
+def bifurcation():
+    return cf.shapes.Bifurcation(center=(20, 24, 12), axis=(1, 0, 0), spread=(0, 1, 0), parent_radius=7.0,
+                                 daughter_radius=5.5, angle=0.5, parent_length=18.0, daughter_length=18.0)
+
+
+@pytest.mark.parametrize("vessel, box, periodic", [
+    (channel, [32, 24, 24], (True, False, True)),
+    (bifurcation, [40, 48, 24], (False, False, False)),
+])
+def test_a_channel_and_a_bifurcation_are_filled_without_overlap(vessel, box, periodic):
+    region = vessel()
+    system = cf.System(box_l=box, time_step=1.0, periodic=periodic)
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6, density=1.0, agrid=1.0, tau=1.0)
+    system.lb.add_boundary(region)
+    cells = suspensions.fill(system, region, [suspensions.Species(rbc(), fraction=1.0)], hematocrit=0.2, seed=2,
+                             gap=0.5)
+    assert len(cells) >= 8
+    positions = np.concatenate([c.positions for c in cells])
+    # The exact signed distance of the vessel's shape (and of the lattice's staircase: the LB's
+    # boundary is the same shape), so the gap holds from both.
+    assert min(region.signed_distance(tuple(p)) for p in positions) >= 0.5
+    assert np.all(voxel_wall_distance(system)(positions) >= 0.5)
+    owner = np.concatenate([np.full(c.node_count, k) for k, c in enumerate(cells)])
+    wrapped = np.where(periodic, np.mod(positions, box), positions)
+    size = [b if p else 1e9 for b, p in zip(box, periodic)]
+    pairs = cKDTree(wrapped, boxsize=size).query_pairs(0.5, output_type="ndarray")
+    assert not np.any(owner[pairs[:, 0]] != owner[pairs[:, 1]])
+    for a in range(len(cells)):
+        for b in range(a + 1, len(cells)):
+            assert not inside_of(cells[a], np.asarray(cells[b].positions)).any()
+    assert suspensions.hematocrit(system, region) == pytest.approx(sum(c.volume() for c in cells) /
+                                                                    suspensions._Walls(system, region).volume)
