@@ -152,16 +152,17 @@ void bind_suspensions(py::module_& module) {
       .def(
           "pushes",
           [](const Packing& p, const std::vector<int>& kinds, const Array& centres,
-             const Array& rotations, double scale, double gap,
-             const std::vector<std::int64_t>& pairs) {
-            const auto pushes = suspensions::packing_pushes(p.shapes, p.walls, kinds, flat(centres),
-                                                            flat(rotations), scale, gap, pairs);
+             const Array& rotations, const std::vector<double>& scales, double gap,
+             const std::vector<std::int64_t>& pairs, std::size_t fixed_from) {
+            const auto pushes =
+                suspensions::packing_pushes(p.shapes, p.walls, kinds, flat(centres),
+                                            flat(rotations), scales, gap, pairs, fixed_from);
             const auto n = static_cast<py::ssize_t>(kinds.size());
             return py::make_tuple(to_numpy<2>(pushes.translation, {n, 3}),
                                   to_numpy<2>(pushes.rotation, {n, 3}), pushes.deepest);
           },
-          py::arg("kinds"), py::arg("centres"), py::arg("rotations"), py::arg("scale"),
-          py::arg("gap"), py::arg("pairs"),
+          py::arg("kinds"), py::arg("centres"), py::arg("rotations"), py::arg("scales"),
+          py::arg("gap"), py::arg("pairs"), py::arg("fixed_from"),
           "(translation (N, 3), rotation vectors (N, 3), deepest violation) of one sweep.");
 }
 

@@ -190,13 +190,15 @@ double PackingWalls::distance_at(const std::array<double, 3>& point) const {
 
 Pushes packing_pushes(const std::vector<PackingShape>& shapes, const PackingWalls& walls,
                       const std::vector<int>& kinds, const std::vector<double>& centres,
-                      const std::vector<double>& rotations, double scale, double gap,
-                      const std::vector<std::int64_t>& pairs) {
+                      const std::vector<double>& rotations, const std::vector<double>& scales,
+                      double gap, const std::vector<std::int64_t>& pairs, std::size_t fixed_from) {
   const std::size_t count = kinds.size();
-  if (centres.size() != 3 * count || rotations.size() != 9 * count || pairs.size() % 2 != 0) {
+  if (centres.size() != 3 * count || rotations.size() != 9 * count || scales.size() != count ||
+      pairs.size() % 2 != 0) {
     throw ParameterError("packing: " + std::to_string(count) + " cells need " +
-                         std::to_string(3 * count) + " centre and " + std::to_string(9 * count) +
-                         " rotation values and pairs of indices");
+                         std::to_string(3 * count) + " centre, " + std::to_string(9 * count) +
+                         " rotation and " + std::to_string(count) +
+                         " scale values and pairs of indices");
   }
   for (const int kind : kinds) {
     if (kind < 0 || static_cast<std::size_t>(kind) >= shapes.size()) {
@@ -239,18 +241,21 @@ Pushes packing_pushes(const std::vector<PackingShape>& shapes, const PackingWall
       const double* host_rotation = &rotations[9 * host];
       const double* guest_rotation = &rotations[9 * guest];
       const Vec between = minimum_image(minus(centre_of(guest), centre_of(host)), walls);
-      const double reach = scale * host_shape.radius + gap;
+      const double host_scale = scales[host];
+      const double guest_scale = scales[guest];
+      const double reach = host_scale * host_shape.radius + gap;
       for (std::size_t k = 0; k < guest_shape.samples.size(); k += 3) {
         const Vec q{guest_shape.samples[k], guest_shape.samples[k + 1], guest_shape.samples[k + 2]};
-        const Vec lever = rotate(guest_rotation, {scale * q[0], scale * q[1], scale * q[2]});
+        const Vec lever =
+            rotate(guest_rotation, {guest_scale * q[0], guest_scale * q[1], guest_scale * q[2]});
         const Vec relative{between[0] + lever[0], between[1] + lever[1], between[2] + lever[2]};
         if (dot(relative, relative) > reach * reach) {
           continue; // beyond the host's bounding sphere and the gap
         }
         const Vec body = rotate_back(host_rotation, relative);
-        const Vec unscaled{body[0] / scale, body[1] / scale, body[2] / scale};
+        const Vec unscaled{body[0] / host_scale, body[1] / host_scale, body[2] / host_scale};
         const double depth =
-            gap - scale * host_shape.distance.at(unscaled[0], unscaled[1], unscaled[2]);
+            gap - host_scale * host_shape.distance.at(unscaled[0], unscaled[1], unscaled[2]);
         if (depth <= 0.0) {
           continue;
         }
@@ -276,15 +281,17 @@ Pushes packing_pushes(const std::vector<PackingShape>& shapes, const PackingWall
     }
   }
   // Cell against the walls: pushed into the region along the walls' gradient (each cell's own
-  // share, no sums across cells).
-  std::vector<double> wall_deepest(count, 0.0);
+  // share, no sums across cells). Fixed cells are obstacles: where they meet the walls is theirs.
+  const std::size_t moving = std::min(fixed_from, count);
+  std::vector<double> wall_deepest(moving, 0.0);
 #pragma omp parallel for schedule(dynamic, 16)
-  for (std::size_t c = 0; c < count; ++c) {
+  for (std::size_t c = 0; c < moving; ++c) {
     const PackingShape& shape = shapes[static_cast<std::size_t>(kinds[c])];
     const double* rotation = &rotations[9 * c];
     const Vec centre = centre_of(c);
     std::array<double, 7> share{};
     for (std::size_t k = 0; k < shape.samples.size(); k += 3) {
+      const double scale = scales[c];
       const Vec lever = rotate(rotation, {scale * shape.samples[k], scale * shape.samples[k + 1],
                                           scale * shape.samples[k + 2]});
       const Vec point{centre[0] + lever[0], centre[1] + lever[1], centre[2] + lever[2]};

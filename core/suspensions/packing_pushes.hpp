@@ -63,13 +63,16 @@ struct Pushes {
 };
 
 /// The pushes for cells of `kinds` (index into `shapes`) at `centres` (3 per cell) with
-/// `rotations` (9 per cell, row-major body-to-world), all scaled by `scale` about their centres,
-/// for the candidate `pairs` (2 per pair, each pair once) and the walls. ParameterError for
-/// inconsistent sizes or indices.
+/// `rotations` (9 per cell, row-major body-to-world), each scaled by its `scales` entry about its
+/// centre, for the candidate `pairs` (2 per pair, each pair once) and the walls. Cells from index
+/// `fixed_from` on are fixed obstacles (cells already in the system): they push the others but
+/// are not checked against the walls (their pushes are returned and ignored by the caller).
+/// ParameterError for inconsistent sizes or indices.
 [[nodiscard]] Pushes packing_pushes(const std::vector<PackingShape>& shapes,
                                     const PackingWalls& walls, const std::vector<int>& kinds,
                                     const std::vector<double>& centres,
-                                    const std::vector<double>& rotations, double scale, double gap,
-                                    const std::vector<std::int64_t>& pairs);
+                                    const std::vector<double>& rotations,
+                                    const std::vector<double>& scales, double gap,
+                                    const std::vector<std::int64_t>& pairs, std::size_t fixed_from);
 
 } // namespace cortexflow::suspensions

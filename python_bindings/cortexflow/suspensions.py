@@ -77,15 +77,23 @@ class Species:
             raise ValueError(f"Species: the mesh encloses the volume {self.volume:.6g}; allowed: a closed mesh with "
                              "outward normals (positive volume)")
         self.centroid = vertices.mean(axis=0)
-        self.body = vertices - self.centroid  # the nodes in the body frame
-        self.samples = _spread_subset(self.body, 192)  # the nodes the packing looks at
-        self.radius = float(np.max(np.linalg.norm(self.body, axis=1)))
-        self._triangles = triangles
-        self._distance = None
+        self.shape = _Shape(vertices - self.centroid, triangles)
+        self.radius = self.shape.radius
 
     def __repr__(self):
         amount = f"fraction={self.fraction}" if self.fraction is not None else f"count={self.count}"
         return f"Species({self.mesh.vertex_count} nodes, volume {self.volume:.4g}, {amount})"
+
+class _Shape:
+    """A rigid body for the packing: its nodes in the body frame (origin at their centroid), the
+    192 spread samples the growth looks at, its bounding radius and its signed distance table."""
+
+    def __init__(self, body, triangles):
+        self.body = np.ascontiguousarray(body, dtype=float)
+        self.samples = _spread_subset(self.body, 192)
+        self.radius = float(np.max(np.linalg.norm(self.body, axis=1)))
+        self._triangles = triangles
+        self._distance = None
 
     def distance_table(self, padding):
         """The signed distance of the shape (negative inside) on a grid of the body frame that
@@ -253,18 +261,27 @@ def _rotate(matrices, angles):
 
 
 class _Packing:
-    """The cells being packed: centres, orientations, species, a common scale."""
+    """The cells being packed (centres, orientations, shapes, a common scale) and the fixed
+    obstacles: the cells already in the system, at full size, where they are."""
 
-    def __init__(self, walls, species, kinds, gap, rng, initial_scale):
-        self.walls, self.species, self.kinds, self.gap = walls, species, np.asarray(kinds), float(gap)
-        self.count = len(kinds)
-        self.radius = np.array([species[k].radius for k in kinds])
+    def __init__(self, walls, shapes, kinds, gap, rng, initial_scale, fixed=()):
+        self.walls, self.gap = walls, float(gap)
+        self.count = len(kinds)  # the cells that move
+        fixed = list(fixed)
+        self.shapes = list(shapes) + [shape for shape, _ in fixed]
+        self.kinds = np.concatenate([np.asarray(kinds, dtype=int),
+                                     len(shapes) + np.arange(len(fixed), dtype=int)]).astype(int)
+        self.radius = np.array([self.shapes[k].radius for k in self.kinds])
         self.scale = float(initial_scale)
-        self.rotation = _rotations(rng, self.count)
-        # Centres at random in the region, clear of the walls and of each other's bounding spheres
-        # at the initial size (random sequential addition), so that the growth starts apart.
-        self.centre = np.empty((self.count, 3))
-        radius = self.scale * self.radius + 0.5 * self.gap
+        self.rotation = np.concatenate([_rotations(rng, self.count), np.tile(np.eye(3), (len(fixed), 1, 1))])
+        # Centres at random in the region, clear of the walls, of the fixed cells and of each
+        # other's bounding spheres at the initial size (random sequential addition), so that the
+        # growth starts apart.
+        self.centre = np.empty((self.count + len(fixed), 3))
+        for j, (_, centre) in enumerate(fixed):
+            self.centre[self.count + j] = centre
+        reach = np.concatenate([self.scale * self.radius[:self.count], self.radius[self.count:]]) + 0.5 * self.gap
+        occupied = list(range(self.count, self.count + len(fixed)))
         placed = 0
         for attempt in range(200):
             todo = self.count - placed
@@ -274,13 +291,12 @@ class _Packing:
             if candidates is None:
                 break
             for point in candidates:
-                kind = self.kinds[placed]
-                clearance = self.scale * species[kind].radius
-                if walls.distance(point[None, :])[0] < clearance:
+                if walls.distance(point[None, :])[0] < self.scale * self.radius[placed]:
                     continue
-                if placed:
-                    separation = np.linalg.norm(self._minimum_image(self.centre[:placed] - point), axis=1)
-                    if np.any(separation < radius[:placed] + radius[placed]):
+                others = np.array(occupied + list(range(placed)), dtype=int)
+                if len(others):
+                    separation = np.linalg.norm(self._minimum_image(self.centre[others] - point), axis=1)
+                    if np.any(separation < reach[others] + reach[placed]):
                         continue
                 self.centre[placed] = point
                 placed += 1
@@ -292,17 +308,20 @@ class _Packing:
     def _use_nodes(self, all_nodes):
         """Hands the shapes to the core: their sample nodes, or every node (the last sweeps)."""
         self.all_nodes = all_nodes
-        shapes = []
-        for s in self.species:
-            values, gradient, origin, spacing = s.distance_table(padding=2.0 * self.gap + 0.1 * s.radius)
-            nodes = s.body if all_nodes else s.samples
-            shapes.append((np.ascontiguousarray(nodes), np.ascontiguousarray(values), np.ascontiguousarray(gradient),
+        tables = []
+        for shape in self.shapes:
+            values, gradient, origin, spacing = shape.distance_table(padding=2.0 * self.gap + 0.1 * shape.radius)
+            nodes = shape.body if all_nodes else shape.samples
+            tables.append((np.ascontiguousarray(nodes), np.ascontiguousarray(values), np.ascontiguousarray(gradient),
                            [float(v) for v in origin], float(spacing), float(np.max(np.linalg.norm(nodes, axis=1)))))
-        self.walls.core.set_shapes(shapes)
+        self.walls.core.set_shapes(tables)
 
     def _minimum_image(self, delta):
         box, periodic = self.walls.box, self.walls.periodic
         return np.where(periodic, delta - box * np.round(delta / box), delta)
+
+    def scales(self):
+        return np.concatenate([np.full(self.count, self.scale), np.ones(len(self.kinds) - self.count)])
 
     def pairs(self):
         from scipy.spatial import cKDTree
@@ -310,27 +329,29 @@ class _Packing:
         box = np.where(self.walls.periodic, self.walls.box, 1e12 * np.max(self.walls.box))
         wrapped = np.where(self.walls.periodic, np.mod(self.centre, self.walls.box), self.centre)
         tree = cKDTree(wrapped, boxsize=box)
-        reach = 2.0 * self.scale * float(self.radius.max()) + self.gap
-        pairs = tree.query_pairs(reach, output_type="ndarray")
+        size = self.scales() * self.radius
+        pairs = tree.query_pairs(2.0 * float(size.max()) + self.gap, output_type="ndarray")
         if len(pairs) == 0:
             return pairs
         distance = np.linalg.norm(self._minimum_image(self.centre[pairs[:, 0]] - self.centre[pairs[:, 1]]), axis=1)
-        keep = distance < self.scale * (self.radius[pairs[:, 0]] + self.radius[pairs[:, 1]]) + self.gap
-        return pairs[keep]
+        keep = (distance < size[pairs[:, 0]] + size[pairs[:, 1]] + self.gap) & (pairs.min(axis=1) < self.count)
+        return pairs[keep]  # two fixed cells do not count
 
     def violations(self):
-        """Per cell the push (translation, rotation vector) that resolves its overlaps and the
-        deepest violation of the gap (0 when none): core/suspensions/packing_pushes.hpp."""
+        """Per moving cell the push (translation, rotation vector) that resolves its overlaps and
+        the deepest violation of the gap (0 when none): core/suspensions/packing_pushes.hpp."""
         pairs = self.pairs()
-        return self.walls.core.pushes([int(k) for k in self.kinds], np.ascontiguousarray(self.centre),
-                                      np.ascontiguousarray(self.rotation.reshape(-1, 9)), self.scale, self.gap,
-                                      pairs.astype(np.int64).ravel().tolist())
+        push, turn, deepest = self.walls.core.pushes(
+            [int(k) for k in self.kinds], np.ascontiguousarray(self.centre),
+            np.ascontiguousarray(self.rotation.reshape(-1, 9)), self.scales().tolist(), self.gap,
+            pairs.astype(np.int64).ravel().tolist(), self.count)
+        return push[:self.count], turn[:self.count], deepest
 
     def relax(self, push, turn):
-        # A little beyond the averaged depth: the pushes of the other cells partly undo each one.
-        self.centre += _RELAX * push
-        self.centre = np.where(self.walls.periodic, np.mod(self.centre, self.walls.box), self.centre)
-        self.rotation = _rotate(self.rotation, _RELAX * turn)
+        # Beyond the averaged depth: the pushes of the other cells partly undo each one.
+        moving = self.centre[:self.count] + _RELAX * push
+        self.centre[:self.count] = np.where(self.walls.periodic, np.mod(moving, self.walls.box), moving)
+        self.rotation[:self.count] = _rotate(self.rotation[:self.count], _RELAX * turn)
 
 
 def _counts(species, hematocrit, volume):
@@ -395,7 +416,7 @@ def fill(system, region, species, hematocrit=None, seed=0, gap=None, initial_sca
                          "for spheres, up to about 0.7 for ellipsoids; a lower hematocrit or fewer cells)")
     deepest_room = float(walls.values.max())
     for s in species:
-        half_thickness = float(np.min(np.ptp(s.body, axis=0))) / 2.0
+        half_thickness = float(np.min(np.ptp(s.shape.body, axis=0))) / 2.0
         if half_thickness + gap >= deepest_room:
             raise ValueError(f"fill: a cell of {s!r} is {2 * half_thickness:.4g} thick at its thinnest, but the region "
                              f"is at most {2 * deepest_room:.4g} wide (with the gap {gap:.4g} on both sides); "
@@ -407,7 +428,15 @@ def fill(system, region, species, hematocrit=None, seed=0, gap=None, initial_sca
     # The packing keeps the cells a quarter gap further apart than asked and accepts violations
     # of that quarter: every node ends at least ``gap`` from the other surfaces and the walls.
     margin = 0.25 * gap if gap > 0 else 0.02 * float(min(s.radius for s in species))
-    packing = _Packing(walls, species, kinds, gap + margin, rng, initial_scale)
+    fixed = []
+    for k, cell in enumerate(system.cells):
+        if np.any(np.asarray(cell.mesh.period) > 0):
+            raise ValueError(f"fill: cell {k} is closed through a periodic axis (a periodic tube); fill places cells "
+                             "around closed cells only")
+        x = np.asarray(cell.positions, dtype=float)
+        centre = x.mean(axis=0)
+        fixed.append((_Shape(x - centre, np.asarray(cell.mesh.triangles, dtype=np.int64)), centre))
+    packing = _Packing(walls, [s.shape for s in species], kinds, gap + margin, rng, initial_scale, fixed)
     if packing.placed < len(kinds):
         raise ValueError(f"fill: only {packing.placed} of {len(kinds)} cells found room at {initial_scale:.3g} of their "
                          "size (random sequential addition); allowed: a smaller initial_scale, a lower hematocrit or "
@@ -430,7 +459,7 @@ def fill(system, region, species, hematocrit=None, seed=0, gap=None, initial_sca
                     break
                 packing._use_nodes(all_nodes=True)  # the last check (and sweeps) on every node
                 continue
-            # Free cells grow faster; touching ones by 1 %.
+            # All grow by _GROW (8 %), by 4 % while none touches.
             packing.scale = min(1.0, packing.scale * (1.04 if deepest == 0.0 else _GROW))
             grown_at = sweep
             continue

@@ -11,6 +11,9 @@ from scipy.spatial import cKDTree
 import cortexflow as cf
 from cortexflow import suspensions
 
+import pathlib
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 RBC_DIAMETER = 7.8  # lattice units: a red blood cell at agrid = 1 um
 
 
@@ -221,3 +224,34 @@ def test_a_channel_and_a_bifurcation_are_filled_without_overlap(vessel, box, per
             assert not inside_of(cells[a], np.asarray(cells[b].positions)).any()
     assert suspensions.hematocrit(system, region) == pytest.approx(sum(c.volume() for c in cells) /
                                                                     suspensions._Walls(system, region).volume)
+
+
+def test_a_scene_fill_section_places_the_cells_after_the_listed_ones(tmp_path):
+    from cortexflow.scenes import runner
+
+    text = (ROOT / "samples" / "scenes" / "suspension_tube.toml").read_text().replace("size = [64, 44, 44]",
+                                                                                    "size = [24, 44, 44]")
+    text = text.replace("\n[fill]\n", '\n[[cells]]\nposition = [12, 22, 22]\nmesh = { type = "icosphere", radius = 3.0, '
+                        'subdivisions = 1 }\n\n[fill]\n')
+    path = tmp_path / "scene.toml"
+    path.write_text(text)
+    scene, _, _ = runner.load(path)
+    system, _, _ = runner.prepare(scene, tmp_path)
+    # The listed sphere first, then round(H V_fluid / V_rbc) RBCs with the species' interactions.
+    assert system.cells[0].node_count == cf.meshes.icosphere(3.0, 1).vertex_count
+    rbcs = list(system.cells)[1:]
+    assert len(rbcs) == round(0.3 * system.lb.fluid_node_count / rbcs[0].volume())
+    # The listed cell is an obstacle the fill packs around: no RBC node inside it or within the
+    # gap (half a lattice spacing) of its nodes.
+    sphere = system.cells[0]
+    nodes = np.concatenate([c.positions for c in rbcs])
+    assert not inside_of(sphere, nodes).any()
+    assert cKDTree(sphere.positions).query(nodes)[0].min() >= 0.5
+    assert sorted(rbcs[0].energies()) == ["helfrich_bending", "skalak", "volume_conservation"]
+    info = runner.report(scene, None, tmp_path)
+    assert "fill: red_blood_cell (fraction 1) at hematocrit 0.3" in runner.format_report(info)
+    bad = text.replace('[fill]\nhematocrit = 0.3', '[fill]\nhematocrit = 0.3\nregion = { type = "mask", path = "x.npy" }')
+    path.write_text(bad)
+    scene, _, _ = runner.load(path)
+    with pytest.raises(ValueError, match="fill.region: type = 'mask' is not allowed"):
+        runner.prepare(scene, tmp_path)

@@ -86,7 +86,8 @@ TEST(PackingPushes, TwoOverlappingSpheresArePushedApartAlongTheirAxis) {
   const auto walls = open_box();
   // Centres 1.8 apart along x: the spheres overlap by 0.2, and the gap 0.1 asks 0.3 more.
   const std::vector<double> centres{9.1, 10.0, 10.0, 10.9, 10.0, 10.0};
-  const auto pushes = packing_pushes(shapes, walls, {0, 0}, centres, identity2, 1.0, 0.1, {0, 1});
+  const auto pushes =
+      packing_pushes(shapes, walls, {0, 0}, centres, identity2, {1.0, 1.0}, 0.1, {0, 1}, 2);
   // The deepest violation: the node at the tip, 0.8 from the other centre, 0.2 inside it, plus
   // the gap (the table's distance |x| - 1 is linear along the axis: exact up to its sampling).
   EXPECT_NEAR(pushes.deepest, 0.3, 1e-3);
@@ -105,11 +106,13 @@ TEST(PackingPushes, TwoOverlappingSpheresArePushedApartAlongTheirAxis) {
   EXPECT_GT(-pushes.translation[0], 0.1 * pushes.deepest);
   // Apart by more than their radii and the gap: nothing.
   const std::vector<double> apart{5.0, 10.0, 10.0, 7.2, 10.0, 10.0};
-  const auto none = packing_pushes(shapes, walls, {0, 0}, apart, identity2, 1.0, 0.1, {0, 1});
+  const auto none =
+      packing_pushes(shapes, walls, {0, 0}, apart, identity2, {1.0, 1.0}, 0.1, {0, 1}, 2);
   EXPECT_EQ(none.deepest, 0.0);
   EXPECT_EQ(none.translation[0], 0.0);
   // The scale shrinks the spheres: at scale 0.8 the same centres leave a gap of 0.2 > 0.1.
-  const auto shrunk = packing_pushes(shapes, walls, {0, 0}, centres, identity2, 0.8, 0.1, {0, 1});
+  const auto shrunk =
+      packing_pushes(shapes, walls, {0, 0}, centres, identity2, {0.8, 0.8}, 0.1, {0, 1}, 2);
   EXPECT_EQ(shrunk.deepest, 0.0);
 }
 
@@ -124,14 +127,14 @@ TEST(PackingPushes, ASphereAtAWallIsPushedAwayFromItAndBadIndicesAreRefused) {
   walls.box = {20.0, 20.0, 20.0};
   const std::vector<double> centre{1.05, 10.0, 10.0};
   const std::vector<double> identity(identity2.begin(), identity2.begin() + 9);
-  const auto pushes = packing_pushes(shapes, walls, {0}, centre, identity, 1.0, 0.2, {});
+  const auto pushes = packing_pushes(shapes, walls, {0}, centre, identity, {1.0}, 0.2, {}, 1);
   // The node at x = 0.05 violates the gap 0.2 by 0.15.
   EXPECT_NEAR(pushes.deepest, 0.15, 1e-12);
   EXPECT_GT(pushes.translation[0], 0.0);
   EXPECT_NEAR(pushes.translation[1], 0.0, 1e-12);
-  EXPECT_THROW((void)packing_pushes(shapes, walls, {1}, centre, identity, 1.0, 0.2, {}),
+  EXPECT_THROW((void)packing_pushes(shapes, walls, {1}, centre, identity, {1.0}, 0.2, {}, 1),
                cortexflow::ParameterError);
-  EXPECT_THROW((void)packing_pushes(shapes, walls, {0}, centre, identity, 1.0, 0.2, {0, 3}),
+  EXPECT_THROW((void)packing_pushes(shapes, walls, {0}, centre, identity, {1.0}, 0.2, {0, 3}, 1),
                cortexflow::ParameterError);
 }
 

@@ -200,6 +200,24 @@ def inlet_velocity(spec):
                                             spec["mean_velocity"])
 
 
+def _fill(system, spec, base_dir):
+    """The cells of a [fill] section (cf.suspensions.fill), after the scene's [[cells]]."""
+    from cortexflow import suspensions
+
+    region = None
+    if spec["region"] is not None:
+        if spec["region"]["type"] == "mask":
+            raise ValueError("fill.region: type = 'mask' is not allowed; allowed: a shape, or no region (the "
+                             "fluid's nodes, which a [[boundaries]] mask already bounds)")
+        region = make_shape(spec["region"])
+    species = []
+    for k, entry in enumerate(spec["species"]):
+        mesh = make_mesh(entry["mesh"], base_dir, f"fill.species[{k}].mesh")
+        interactions = [make_interaction(i, mesh, base_dir) for i in entry["interactions"]]
+        species.append(suspensions.Species(mesh, interactions, fraction=entry["fraction"], count=entry["count"]))
+    suspensions.fill(system, region, species, hematocrit=spec["hematocrit"], seed=spec["seed"], gap=spec["gap"])
+
+
 def build(scene, base_dir="."):
     """The System of a validated scene, with its cells in scene order."""
     box = scene["box"]
@@ -251,6 +269,8 @@ def build(scene, base_dir="."):
             order = np.argsort(p)
             nodes = order[:count] if force["end"][1] == "-" else order[-count:]
             cell.add_force([int(n) for n in nodes], list(np.asarray(force["force"]) / count))
+    if scene["fill"] is not None:
+        _fill(system, scene["fill"], base_dir)
     if scene["fragmentation"] is not None:
         spec = scene["fragmentation"]
         system.fragmentation = cf.Fragmentation(minimum_neck_radius=spec["minimum_neck_radius"],

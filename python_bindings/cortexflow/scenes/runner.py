@@ -197,8 +197,15 @@ def report(scene, units, base_dir=".", system=None, steps=None):
                               "then resolves the membrane no better than a coarser mesh")
         cells.append(entry)
     info["cells"] = cells
-    if cells:
-        types = sorted({t for c in cells for t in c["interactions"]})
+    filled = scene["fill"]["species"] if scene["fill"] is not None else []
+    if filled:
+        # The [fill] cells are placed when the system is built; their species are reported.
+        info["fill"] = {"hematocrit": scene["fill"]["hematocrit"],
+                        "species": [{"mesh": s["mesh"]["type"], "fraction": s["fraction"], "count": s["count"]}
+                                    for s in filled]}
+    if cells or filled:
+        types = sorted({t for c in cells for t in c["interactions"]} |
+                       {i["type"] for s in filled for i in s["interactions"]})
         info["effects"] += ["membrane_forces"] + [f"  {t}" for t in types]
         if fluid is not None:
             info["effects"] += ["ibm_spread", "ibm_advect"]
@@ -228,6 +235,11 @@ def format_report(info):
                   "membrane_stability": "membrane stability estimate (< 1)"}
         extra = "".join(f", {labels[key]} {c[key]:.3g}" for key in labels if key in c)
         lines.append(f"cell {k}: {c['nodes']} nodes, radius {c['radius']:.4g}, mean edge {c['mean_edge']:.3g}{extra}")
+    if "fill" in info:
+        amounts = ", ".join(f"{s['mesh']} ({'fraction ' + format(s['fraction'], 'g') if s['count'] is None else str(s['count']) + ' cells'})"
+                            for s in info["fill"]["species"])
+        hematocrit = info["fill"]["hematocrit"]
+        lines.append(f"fill: {amounts}" + (f" at hematocrit {hematocrit:g}" if hematocrit is not None else ""))
     lines.append("effects: " + ", ".join(e.strip() for e in info["effects"]))
     for a in info["advice"]:
         lines.append(f"advice: {a}")

@@ -232,6 +232,23 @@ SCHEMA = Table("A scene.", tables={
                 "end": Field("string", "Nodes at the lowest or highest coordinate.", choices=["x-", "x+", "y-", "y+", "z-", "z+"]),
                 "fraction": Field("quantity", "Fraction of the nodes.", default=0.05, exclusive_minimum=0),
                 "force": Field("vector", "Total force, shared by the nodes.", dimension="force")})}),
+    "fill": Table("Cells placed at random to a hematocrit in a vessel, after the [[cells]] (cf.suspensions.fill, "
+                  "doc/suspensions.md).", {
+        "hematocrit": Field("quantity", "Volume fraction of the species given by fraction (0 < H < 0.7).",
+                            default=None, exclusive_minimum=0),
+        "seed": Field("int", "Seed of the positions and orientations.", default=0),
+        "gap": Field("quantity", "Least distance of every node from the walls and the other cells (default half "
+                     "a lattice spacing).", default=None, dimension="length", minimum=0)},
+        tables={
+            "region": Table("The vessel, a shape's fluid side (default: the fluid's nodes).", kinds=_SHAPES),
+            "species": Table("A kind of cell: its mesh, interactions and fraction of the hematocrit or count.",
+                             many=True, required=True, fields={
+                "fraction": Field("quantity", "Share of the hematocrit (the fractions add up to 1).", default=None,
+                                  exclusive_minimum=0),
+                "count": Field("int", "Number of cells (instead of a fraction).", default=None, minimum=0)},
+                tables={
+                    "mesh": Table("The mesh.", required=True, kinds=_MESHES),
+                    "interactions": Table("Bonded interactions.", many=True, kinds=_INTERACTIONS)})}),
     "fragmentation": Table("Cut tube-like cells where a neck thins below a radius; the parts go on as separate "
                            "cells (cf.Fragmentation, doc/platelet_biogenesis.md).", {
         "minimum_neck_radius": Field("quantity", "Cut necks thinner than this.", dimension="length",
