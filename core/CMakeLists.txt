@@ -4,6 +4,7 @@ add_library(cortexflow_core STATIC
   analysis/fourier_amplitudes.cpp
   analysis/rayleigh_plateau.cpp
   geometry/box.cpp
+  geometry/near_boxes.cpp
   geometry/shapes.cpp
   ibm/ibm_coupling.cpp
   ibm/routed_coupling.cpp

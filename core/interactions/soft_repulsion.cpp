@@ -67,57 +67,80 @@ double SoftRepulsion::run(const geometry::Box& box,
       sorted[static_cast<std::size_t>(fill[static_cast<std::size_t>(bin_of[k])]++)] = entries[k];
     }
   }
-  auto position = [&](const Entry& e) {
-    const auto& p = cells[static_cast<std::size_t>(e.cell)]->positions();
-    const auto i = static_cast<std::size_t>(e.node);
-    return std::array<double, 3>{p.x[i], p.y[i], p.z[i]};
+  // The sorted nodes' positions, contiguous (the pair loop reads them many times).
+  std::vector<double> sx(sorted.size());
+  std::vector<double> sy(sorted.size());
+  std::vector<double> sz(sorted.size());
+  for (std::size_t k = 0; k < sorted.size(); ++k) {
+    const auto& p = cells[static_cast<std::size_t>(sorted[k].cell)]->positions();
+    const auto i = static_cast<std::size_t>(sorted[k].node);
+    sx[k] = p.x[i];
+    sy[k] = p.y[i];
+    sz[k] = p.z[i];
+  }
+  // The bins next to bin b along each axis, each once (with few bins along a periodic axis,
+  // wrapped offsets coincide; along a closed axis, none beyond the ends).
+  const auto axis_neighbours = [&](int b, std::size_t a, std::array<int, 3>& out) {
+    int count = 0;
+    for (int d = -1; d <= 1; ++d) {
+      int n = b + d;
+      if (n < 0 || n >= bins[a]) {
+        if (period[a] <= 0.0) {
+          continue;
+        }
+        n = (n + bins[a]) % bins[a];
+      }
+      if (std::find(out.begin(), out.begin() + count, n) == out.begin() + count) {
+        out[static_cast<std::size_t>(count++)] = n;
+      }
+    }
+    return count;
   };
-  // Node-node pairs of different cells: each bin against itself and its neighbour bins, every
-  // pair once (the entry with the smaller index in the sorted list acts).
+  // Node-node pairs of different cells: each occupied bin against itself and its neighbour bins
+  // (in increasing order), every pair once (the entry with the smaller index in the sorted list
+  // acts).
+  std::array<int, 27> neighbours{};
   for (int bx = 0; bx < bins[0]; ++bx) {
     for (int by = 0; by < bins[1]; ++by) {
       for (int bz = 0; bz < bins[2]; ++bz) {
         const int home = (bx * bins[1] + by) * bins[2] + bz;
-        // Distinct neighbour bins (with few bins along an axis, wrapped offsets coincide).
-        std::vector<int> neighbours;
-        for (int dx = -1; dx <= 1; ++dx) {
-          for (int dy = -1; dy <= 1; ++dy) {
-            for (int dz = -1; dz <= 1; ++dz) {
-              std::array<int, 3> b = {bx + dx, by + dy, bz + dz};
-              bool valid = true;
-              for (std::size_t a = 0; a < 3; ++a) {
-                if (b[a] < 0 || b[a] >= bins[a]) {
-                  if (period[a] > 0.0) {
-                    b[a] = (b[a] + bins[a]) % bins[a];
-                  } else {
-                    valid = false;
-                  }
-                }
-              }
-              if (valid) {
-                neighbours.push_back((b[0] * bins[1] + b[1]) * bins[2] + b[2]);
-              }
+        if (start[static_cast<std::size_t>(home)] == start[static_cast<std::size_t>(home) + 1]) {
+          continue; // an empty bin acts for no pair
+        }
+        std::array<int, 3> nx{};
+        std::array<int, 3> ny{};
+        std::array<int, 3> nz{};
+        const int cx = axis_neighbours(bx, 0, nx);
+        const int cy = axis_neighbours(by, 1, ny);
+        const int cz = axis_neighbours(bz, 2, nz);
+        int count = 0;
+        for (int i = 0; i < cx; ++i) {
+          for (int j = 0; j < cy; ++j) {
+            for (int k = 0; k < cz; ++k) {
+              neighbours[static_cast<std::size_t>(count++)] =
+                  (nx[static_cast<std::size_t>(i)] * bins[1] + ny[static_cast<std::size_t>(j)]) *
+                      bins[2] +
+                  nz[static_cast<std::size_t>(k)];
             }
           }
         }
-        std::sort(neighbours.begin(), neighbours.end());
-        neighbours.erase(std::unique(neighbours.begin(), neighbours.end()), neighbours.end());
+        std::sort(neighbours.begin(), neighbours.begin() + count);
         for (int i = start[static_cast<std::size_t>(home)];
              i < start[static_cast<std::size_t>(home) + 1]; ++i) {
-          const Entry& a = sorted[static_cast<std::size_t>(i)];
-          const auto pa = position(a);
-          for (int other : neighbours) {
-            for (int j = start[static_cast<std::size_t>(other)];
+          const auto ia_sorted = static_cast<std::size_t>(i);
+          const Entry& a = sorted[ia_sorted];
+          const std::array<double, 3> pa{sx[ia_sorted], sy[ia_sorted], sz[ia_sorted]};
+          for (int n = 0; n < count; ++n) {
+            const int other = neighbours[static_cast<std::size_t>(n)];
+            for (int j = std::max(start[static_cast<std::size_t>(other)], i + 1);
                  j < start[static_cast<std::size_t>(other) + 1]; ++j) {
-              if (j <= i) {
-                continue; // each pair once
-              }
-              const Entry& b = sorted[static_cast<std::size_t>(j)];
+              const auto jb_sorted = static_cast<std::size_t>(j);
+              const Entry& b = sorted[jb_sorted];
               if (b.cell == a.cell) {
                 continue;
               }
               ++pairs_examined_;
-              const auto pb = position(b);
+              const std::array<double, 3> pb{sx[jb_sorted], sy[jb_sorted], sz[jb_sorted]};
               std::array<double, 3> d{};
               for (std::size_t k = 0; k < 3; ++k) {
                 d[k] = membrane::minimum_image(pa[k] - pb[k], period[k]);

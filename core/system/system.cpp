@@ -1,5 +1,6 @@
 #include "system/system.hpp"
 
+#include "geometry/near_boxes.hpp"
 #include "parallel/communicator.hpp"
 #include "parallel/exchange.hpp"
 #include "parallel/reductions.hpp"
@@ -227,7 +228,9 @@ std::vector<std::size_t> System::all_cells() const {
 
 void System::add_repulsion_forces() {
   if (repulsion_ && !cells_.empty()) {
+    const auto start = AccumulatingTimer::Clock::now();
     static_cast<void>(repulsion_->add_forces(box_, cells_, boundary_shapes(lb_)));
+    timers_["repulsion"].add(AccumulatingTimer::Clock::now() - start);
   }
 }
 
@@ -269,6 +272,7 @@ void System::routed_forces() {
     // Repulsion needs the nodes of neighbouring cells: the cells within the cutoff of a cell
     // of another rank send their positions (3 values per node), and each rank evaluates the
     // repulsion of its own cells with their neighbours; the owner keeps its cells' part.
+    const auto start = AccumulatingTimer::Clock::now();
     const auto near = repulsion_neighbourhood(repulsion_->cutoff());
     share_cell_state(owners_, near.shared, membrane::Cell::StatePart::positions);
     std::vector<std::shared_ptr<membrane::Cell>> local;
@@ -276,6 +280,7 @@ void System::routed_forces() {
       local.push_back(cells_[c]);
     }
     static_cast<void>(repulsion_->add_forces(box_, local, boundary_shapes(lb_)));
+    timers_["repulsion"].add(AccumulatingTimer::Clock::now() - start);
   }
 }
 
@@ -299,41 +304,23 @@ System::Neighbourhood System::repulsion_neighbourhood(double cutoff) const {
     }
   }
   parallel::sum_over_ranks_in_place(boxes);
-  const auto& lengths = box_.lengths();
-  // Whether the boxes of cells c and d come within the cutoff (minimum image along periodic
-  // axes: the centre distance wrapped, then the half extents and the cutoff).
-  const auto near = [&](std::size_t c, std::size_t d) {
-    for (std::size_t axis = 0; axis < 3; ++axis) {
-      const double low_c = boxes[6 * c + 2 * axis];
-      const double high_c = boxes[6 * c + 2 * axis + 1];
-      const double low_d = boxes[6 * d + 2 * axis];
-      const double high_d = boxes[6 * d + 2 * axis + 1];
-      double distance = 0.5 * (low_d + high_d) - 0.5 * (low_c + high_c);
-      if (box_.is_periodic(static_cast<int>(axis))) {
-        const double period = lengths[static_cast<int>(axis)];
-        distance -= period * std::round(distance / period);
-      }
-      if (std::abs(distance) > 0.5 * (high_c - low_c) + 0.5 * (high_d - low_d) + cutoff) {
-        return false;
-      }
-    }
-    return true;
-  };
+  // The pairs of cells whose boxes come within the cutoff (geometry/near_boxes.hpp: binned, so
+  // linear in the cell count; the test is the one of a loop over all pairs).
   std::vector<std::uint8_t> shared(n, 0);
   std::vector<std::uint8_t> local(n, 0);
   for (std::size_t c = 0; c < n; ++c) {
     local[c] = static_cast<std::uint8_t>(local[c] | (owners_[c] == rank ? 1 : 0));
-    for (std::size_t d = c + 1; d < n; ++d) {
-      if (owners_[c] == owners_[d] || !near(c, d)) {
-        continue;
-      }
-      shared[c] = shared[d] = 1;
-      if (owners_[c] == rank) {
-        local[d] = 1;
-      }
-      if (owners_[d] == rank) {
-        local[c] = 1;
-      }
+  }
+  for (const auto& [c, d] : geometry::near_box_pairs(boxes, box_, cutoff)) {
+    if (owners_[c] == owners_[d]) {
+      continue;
+    }
+    shared[c] = shared[d] = 1;
+    if (owners_[c] == rank) {
+      local[d] = 1;
+    }
+    if (owners_[d] == rank) {
+      local[c] = 1;
     }
   }
   Neighbourhood result;
@@ -613,10 +600,13 @@ std::map<std::string, double> System::timings() const {
     const auto it = timers_.find(effect.name);
     result[effect.name] = it == timers_.end() ? 0.0 : it->second.seconds() / steps;
   }
-  // Effects run between integrate() calls (fragmentation) report their time per step too.
-  const auto cuts = timers_.find("fragmentation");
-  if (cuts != timers_.end()) {
-    result[cuts->first] = cuts->second.seconds() / steps;
+  // Effects run between integrate() calls (fragmentation) report their time per step too, and
+  // so does the repulsion, a part of membrane_forces (its neighbour search and forces).
+  for (const char* name : {"fragmentation", "repulsion"}) {
+    const auto it = timers_.find(name);
+    if (it != timers_.end()) {
+      result[it->first] = it->second.seconds() / steps;
+    }
   }
   return result;
 }
