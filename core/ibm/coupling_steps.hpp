@@ -8,7 +8,9 @@
 #include "lb/node_moments.hpp"
 
 #include <algorithm>
+#include <exception>
 #include <string>
+#include <vector>
 
 namespace cortexflow::ibm::detail {
 
@@ -76,10 +78,10 @@ template <class T> void Coupling::begin_spread(const lb::LBFluid& fluid, T* fx, 
   }
 }
 
-template <class T, class Force>
-void Coupling::spread_group(const lb::LatticeBlock& block, SupportGrid& grid,
-                            std::span<const PointStencil> stencils, double scale,
-                            const Force& force, T* fx, T* fy, T* fz) {
+template <class Force>
+void Coupling::fill_group(const lb::LatticeBlock& block, SupportGrid& grid,
+                          std::span<const PointStencil> stencils, double scale,
+                          const Force& force) const {
   const int width = support(kernel_);
   grid.reset(stencils, width, block.global_shape(), block.offset());
   if (grid.size() == 0) {
@@ -96,6 +98,12 @@ void Coupling::spread_group(const lb::LatticeBlock& block, SupportGrid& grid,
     });
   }
   grid.collect(block);
+}
+
+template <class T> void Coupling::add_group(const SupportGrid& grid, T* fx, T* fy, T* fz) {
+  if (grid.size() == 0) {
+    return;
+  }
   const std::size_t touched = grid.slots.size();
   for (std::size_t k = 0; k < touched; ++k) {
     if (k + detail::prefetch_distance < touched) {
@@ -156,6 +164,54 @@ void Coupling::grid_velocities(const FluidView& view, SupportGrid& grid, const T
         (m.momentum[1] + 0.5 * (view.uniform[1] + static_cast<double>(fy[s]))) * to_velocity;
     grid.z[q] =
         (m.momentum[2] + 0.5 * (view.uniform[2] + static_cast<double>(fz[s]))) * to_velocity;
+  }
+}
+
+template <class T>
+void Coupling::interpolate_group_in(const FluidView& view, SupportGrid& grid,
+                                    std::span<const PointStencil> stencils, bool grid_marked,
+                                    const T* populations, const T* fx, const T* fy, const T* fz,
+                                    double* sums) const {
+  const int width = support(kernel_);
+  if (!grid_marked) {
+    const auto& block = *view.block;
+    grid.reset(stencils, width, block.global_shape(), block.offset());
+    for (const auto& stencil : stencils) {
+      grid.for_each_owned(stencil, width,
+                          [&](std::size_t q, double /*w*/) { grid.touched[q] = 1; });
+    }
+    grid.collect(block);
+  }
+  std::fill(sums, sums + 3 * stencils.size(), 0.0);
+  if (grid.size() == 0) {
+    return;
+  }
+  grid_velocities(view, grid, populations, fx, fy, fz);
+  for (std::size_t k = 0; k < stencils.size(); ++k) {
+    const auto u = interpolate_point(grid, stencils[k]);
+    sums[3 * k] = u[0];
+    sums[3 * k + 1] = u[1];
+    sums[3 * k + 2] = u[2];
+  }
+}
+
+/// Runs body(k) for k in [0, count) on the OpenMP threads; the exception of the lowest k that
+/// threw (if any) is rethrown after all are done, so the message does not depend on the
+/// thread count.
+template <class Body> void for_each_in_parallel(std::size_t count, const Body& body) {
+  std::vector<std::exception_ptr> errors(count);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::size_t k = 0; k < count; ++k) {
+    try {
+      body(k);
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  }
+  for (const auto& error : errors) {
+    if (error) {
+      std::rethrow_exception(error);
+    }
   }
 }
 

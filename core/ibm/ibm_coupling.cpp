@@ -78,26 +78,29 @@ void Coupling::spread(lb::LBFluid& fluid,
   stencils_valid_ = false;
   const detail::StencilGeometry stencil(kernel_, fluid);
   stencils_.resize(cells.size());
-  for (std::size_t c = 0; c < cells.size(); ++c) {
+  // Threads over cells: each cell's stencils and support box are its own; the boxes are added
+  // into the field one after another in cell order, so the field does not depend on the
+  // thread count.
+  for_each_in_parallel(cells.size(), [&](std::size_t c) {
     const auto& p = cells[c]->positions();
     stencils_[c].resize(cells[c]->node_count());
     for (std::size_t n = 0; n < stencils_[c].size(); ++n) {
       stencils_[c][n] = stencil({p.x[n], p.y[n], p.z[n]}, n, c);
     }
-  }
+  });
   stencils_valid_ = true;
   fluid.visit_fields([&](auto* /*populations*/, auto* fx, auto* fy, auto* fz) {
     begin_spread(fluid, fx, fy, fz); // undoes the last spread through the old grids_
     grids_.resize(cells.size());
     grids_routed_ = false;
-    for (std::size_t c = 0; c < cells.size(); ++c) {
+    for_each_in_parallel(cells.size(), [&](std::size_t c) {
       const auto& f = cells[c]->forces();
-      spread_group(
-          block, grids_[c], stencils_[c], to_lattice,
-          [&](std::size_t n) {
-            return std::array<double, 3>{f.x[n], f.y[n], f.z[n]};
-          },
-          fx, fy, fz);
+      fill_group(block, grids_[c], stencils_[c], to_lattice, [&](std::size_t n) {
+        return std::array<double, 3>{f.x[n], f.y[n], f.z[n]};
+      });
+    });
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      add_group(grids_[c], fx, fy, fz);
     }
   });
 }
@@ -136,30 +139,10 @@ std::array<double, 3> Coupling::interpolate_point(const SupportGrid& grid,
 void Coupling::interpolate_group(lb::LBFluid& fluid, SupportGrid& grid,
                                  std::span<const PointStencil> stencils, bool grid_marked,
                                  double* sums) const {
-  const int width = support(kernel_);
-  if (!grid_marked) {
-    const auto& block = fluid.block();
-    grid.reset(stencils, width, block.global_shape(), block.offset());
-    for (const auto& stencil : stencils) {
-      grid.for_each_owned(stencil, width,
-                          [&](std::size_t q, double /*w*/) { grid.touched[q] = 1; });
-    }
-    grid.collect(block);
-  }
-  std::fill(sums, sums + 3 * stencils.size(), 0.0);
-  if (grid.size() == 0) {
-    return;
-  }
   const FluidView view = fluid_view(fluid);
   fluid.visit_fields([&](auto* populations, auto* fx, auto* fy, auto* fz) {
-    grid_velocities(view, grid, populations, fx, fy, fz);
+    interpolate_group_in(view, grid, stencils, grid_marked, populations, fx, fy, fz, sums);
   });
-  for (std::size_t k = 0; k < stencils.size(); ++k) {
-    const auto u = interpolate_point(grid, stencils[k]);
-    sums[3 * k] = u[0];
-    sums[3 * k + 1] = u[1];
-    sums[3 * k + 2] = u[2];
-  }
 }
 
 interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid, const membrane::Cell& cell,
@@ -186,16 +169,47 @@ void Coupling::advect_substepped(lb::LBFluid& fluid,
                                  const std::vector<std::shared_ptr<membrane::Cell>>& cells,
                                  std::int64_t step, int substeps,
                                  const std::function<void()>& recompute_forces) {
+  if (cells.empty()) {
+    return; // nothing to move (and the fluid's force field stays as it is)
+  }
   const bool cached = stencils_valid_ && !grids_routed_ && stencils_.size() == cells.size() &&
                       grids_.size() == cells.size();
+  // Threads over cells (each its own stencils, box and sums); the sums over the ranks follow
+  // in cell order.
+  std::vector<std::vector<double>> sums(cells.size());
+  std::vector<std::vector<PointStencil>> fresh(cells.size());
+  std::vector<SupportGrid> scratch(cells.size());
+  const FluidView view = fluid_view(fluid);
+  const detail::StencilGeometry stencil(kernel_, fluid);
+  fluid.visit_fields([&](auto* populations, auto* fx, auto* fy, auto* fz) {
+    for_each_in_parallel(cells.size(), [&](std::size_t c) {
+      const auto& cell = *cells[c];
+      sums[c].assign(3 * cell.node_count(), 0.0);
+      // After a spread the cell's support box is marked already: its velocities come out of
+      // the same box the forces went in through.
+      if (cached && stencils_[c].size() == cell.node_count()) {
+        interpolate_group_in(view, grids_[c], stencils_[c], true, populations, fx, fy, fz,
+                             sums[c].data());
+        return;
+      }
+      const auto& p = cell.positions();
+      fresh[c].resize(cell.node_count());
+      for (std::size_t node = 0; node < cell.node_count(); ++node) {
+        fresh[c][node] = stencil({p.x[node], p.y[node], p.z[node]}, node, 0);
+      }
+      interpolate_group_in(view, scratch[c], fresh[c], false, populations, fx, fy, fz,
+                           sums[c].data());
+    });
+  });
   std::vector<interactions::NodeArrays> velocity(cells.size());
   for (std::size_t c = 0; c < cells.size(); ++c) {
-    const auto& cell = *cells[c];
-    // After a spread the cell's support box is marked already: its velocities come out of
-    // the same box the forces went in through.
-    velocity[c] = cached && stencils_[c].size() == cell.node_count()
-                      ? interpolate(fluid, cell, stencils_[c], grids_[c], true)
-                      : interpolate(fluid, cell);
+    parallel::sum_over_ranks_in_place(sums[c]);
+    velocity[c] = interactions::NodeArrays(cells[c]->node_count());
+    for (std::size_t node = 0; node < cells[c]->node_count(); ++node) {
+      velocity[c].x[node] = sums[c][3 * node];
+      velocity[c].y[node] = sums[c][3 * node + 1];
+      velocity[c].z[node] = sums[c][3 * node + 2];
+    }
   }
   stencils_valid_ = false;
   move_cells(fluid, cells, velocity, step, substeps, recompute_forces, false);

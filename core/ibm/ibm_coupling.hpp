@@ -89,12 +89,14 @@ private:
   /// Removes what the previous spread added to the force field (unless the field was
   /// replaced since) and starts a new spread.
   template <class T> void begin_spread(const lb::LBFluid& fluid, T* fx, T* fy, T* fz);
-  /// Spreads force(k) * scale of every point k of `stencils` into the box `grid`, then adds the
-  /// box into the owned lattice nodes (keeping each slot's first value for the restore).
-  template <class T, class Force>
-  void spread_group(const lb::LatticeBlock& block, SupportGrid& grid,
-                    std::span<const PointStencil> stencils, double scale, const Force& force, T* fx,
-                    T* fy, T* fz);
+  /// Spreads force(k) * scale of every point k of `stencils` into the box `grid` (sized,
+  /// zeroed and collected here). Touches nothing shared: groups fill on threads side by side.
+  template <class Force>
+  void fill_group(const lb::LatticeBlock& block, SupportGrid& grid,
+                  std::span<const PointStencil> stencils, double scale, const Force& force) const;
+  /// Adds a filled box into the owned lattice nodes (keeping each slot's first value for the
+  /// restore); groups are added one after another, in their order.
+  template <class T> void add_group(const SupportGrid& grid, T* fx, T* fy, T* fz);
   /// What the interpolation needs of the fluid, looked up once per fluid state (not per
   /// membrane node): the block, the solid mask, the unit conversion and the uniform force.
   struct FluidView {
@@ -117,6 +119,13 @@ private:
   void interpolate_group(lb::LBFluid& fluid, SupportGrid& grid,
                          std::span<const PointStencil> stencils, bool grid_marked,
                          double* sums) const;
+  /// The same from fields already visited (lb::LBFluid::visit_fields): touches nothing shared,
+  /// so that groups interpolate on threads side by side.
+  template <class T>
+  void interpolate_group_in(const FluidView& view, SupportGrid& grid,
+                            std::span<const PointStencil> stencils, bool grid_marked,
+                            const T* populations, const T* fx, const T* fy, const T* fz,
+                            double* sums) const;
 
   [[nodiscard]] interactions::NodeArrays interpolate(lb::LBFluid& fluid, const membrane::Cell& cell,
                                                      const std::vector<PointStencil>& stencils,

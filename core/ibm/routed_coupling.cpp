@@ -130,17 +130,19 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
     begin_spread(fluid, fx, fy, fz); // undoes the last spread through the old grids_
     grids_.resize(routed_groups_.size());
     grids_routed_ = true;
-    for (std::size_t g = 0; g < routed_groups_.size(); ++g) {
+    // Threads over groups (each its own box), then the boxes into the field in group order.
+    for_each_in_parallel(routed_groups_.size(), [&](std::size_t g) {
       const auto [r, first, count] = routed_groups_[g];
       const double* in = received[r].data() + first * values_per_sent_node;
-      spread_group(
-          block, grids_[g],
-          std::span<const PointStencil>(received_stencils_[r]).subspan(first, count), to_lattice,
-          [&](std::size_t k) {
-            const double* v = in + k * values_per_sent_node;
-            return std::array<double, 3>{v[3], v[4], v[5]};
-          },
-          fx, fy, fz);
+      fill_group(block, grids_[g],
+                 std::span<const PointStencil>(received_stencils_[r]).subspan(first, count),
+                 to_lattice, [&](std::size_t k) {
+                   const double* v = in + k * values_per_sent_node;
+                   return std::array<double, 3>{v[3], v[4], v[5]};
+                 });
+    });
+    for (std::size_t g = 0; g < routed_groups_.size(); ++g) {
+      add_group(grids_[g], fx, fy, fz);
     }
   });
 }
@@ -159,12 +161,17 @@ void Coupling::advect_routed(lb::LBFluid& fluid,
   // scratch boxes (grids_ must keep describing the last spread, which the next one undoes).
   const bool marked = grids_routed_ && grids_.size() == routed_groups_.size();
   std::vector<SupportGrid> scratch(marked ? 0 : routed_groups_.size());
-  for (std::size_t g = 0; g < routed_groups_.size(); ++g) {
-    const auto [r, first, count] = routed_groups_[g];
-    interpolate_group(fluid, marked ? grids_[g] : scratch[g],
-                      std::span<const PointStencil>(received_stencils_[r]).subspan(first, count),
-                      marked, parts[r].data() + values_per_returned_node * first);
-  }
+  // Threads over groups: each writes its own range of its rank's part.
+  const FluidView view = fluid_view(fluid);
+  fluid.visit_fields([&](auto* populations, auto* fx, auto* fy, auto* fz) {
+    for_each_in_parallel(routed_groups_.size(), [&](std::size_t g) {
+      const auto [r, first, count] = routed_groups_[g];
+      interpolate_group_in(
+          view, marked ? grids_[g] : scratch[g],
+          std::span<const PointStencil>(received_stencils_[r]).subspan(first, count), marked,
+          populations, fx, fy, fz, parts[r].data() + values_per_returned_node * first);
+    });
+  });
   const auto returned = parallel::exchange(parts);
   std::vector<interactions::NodeArrays> velocity(cells.size());
   for (std::size_t c = 0; c < cells.size(); ++c) {
