@@ -30,14 +30,14 @@ pybind11::array_t<double> to_numpy(const std::vector<double>& values,
 
 } // namespace cortexflow::bindings
 
-namespace cortexflow::interactions {
+namespace cortexflow::membrane {
 struct NodeArrays;
 }
 
 namespace cortexflow::bindings {
 /// (N, 3) array to node arrays (ParameterError naming `owner` and `name` on a bad shape).
-interactions::NodeArrays node_arrays_from_numpy(const pybind11::array& array, const char* owner,
-                                                const char* name);
+membrane::NodeArrays node_arrays_from_numpy(const pybind11::array& array, const char* owner,
+                                            const char* name);
 /// Node arrays to an (N, 3) NumPy array (a copy).
-pybind11::array_t<double> node_arrays_to_numpy(const interactions::NodeArrays& nodes);
+pybind11::array_t<double> node_arrays_to_numpy(const membrane::NodeArrays& nodes);
 } // namespace cortexflow::bindings

@@ -1,13 +1,15 @@
 #include "interactions/area_conservation.hpp"
 
 #include "interactions/dihedral_geometry.hpp"
-#include "interactions/triangle_edges.hpp"
+#include "membrane/triangle_edges.hpp"
 #include "utils/errors.hpp"
 
 #include <cmath>
 #include <sstream>
 
 namespace cortexflow::interactions {
+
+using membrane::TriangleEdges;
 
 namespace {
 

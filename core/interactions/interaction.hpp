@@ -5,6 +5,7 @@
 // and cell per step, none per node.
 
 #include "membrane/mesh.hpp"
+#include "membrane/node_arrays.hpp"
 
 #include <array>
 #include <memory>
@@ -13,28 +14,8 @@
 
 namespace cortexflow::interactions {
 
-/// Node coordinates or forces of one cell, structure of arrays.
-struct NodeArrays {
-  std::vector<double> x, y, z;
-
-  NodeArrays() = default;
-  explicit NodeArrays(std::size_t n) : x(n, 0.0), y(n, 0.0), z(n, 0.0) {}
-  [[nodiscard]] std::size_t size() const { return x.size(); }
-  [[nodiscard]] bool empty() const { return x.empty(); }
-  void fill(double value) {
-    std::fill(x.begin(), x.end(), value);
-    std::fill(y.begin(), y.end(), value);
-    std::fill(z.begin(), z.end(), value);
-  }
-  [[nodiscard]] membrane::Vertex at(std::size_t i) const { return {x[i], y[i], z[i]}; }
-  [[nodiscard]] std::vector<membrane::Vertex> to_vertices() const {
-    std::vector<membrane::Vertex> out(size());
-    for (std::size_t i = 0; i < size(); ++i) {
-      out[i] = at(i);
-    }
-    return out;
-  }
-};
+/// The node arrays of the membrane (membrane/node_arrays.hpp), by their name here too.
+using membrane::NodeArrays;
 
 /// Where the nodes of a fragment come from when mesh surgery cuts a cell in two
 /// (membrane/fragmentation.hpp): the parent's mesh and current positions, and for every node of

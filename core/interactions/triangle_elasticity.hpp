@@ -11,13 +11,15 @@
 
 #include "interactions/interaction.hpp"
 #include "interactions/strain_energy.hpp"
-#include "interactions/triangle_edges.hpp"
+#include "membrane/triangle_edges.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 
 namespace cortexflow::interactions {
+
+using membrane::TriangleEdges;
 
 /// What one triangle keeps from its reference shape: the inverse reference metric G0^-1,
 /// det G0 and the reference area A0.

@@ -1,6 +1,6 @@
 #include "interactions/volume_conservation.hpp"
 
-#include "interactions/triangle_edges.hpp"
+#include "membrane/triangle_edges.hpp"
 
 #include "utils/errors.hpp"
 

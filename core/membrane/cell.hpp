@@ -13,8 +13,6 @@
 
 namespace cortexflow::membrane {
 
-using interactions::NodeArrays;
-
 class Cell {
 public:
   /// `positions` and `reference` have one entry per mesh vertex; the reference is the

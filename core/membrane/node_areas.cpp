@@ -1,6 +1,6 @@
 #include "membrane/node_areas.hpp"
 
-#include "interactions/triangle_edges.hpp"
+#include "membrane/triangle_edges.hpp"
 
 #include <array>
 #include <cmath>
@@ -8,13 +8,13 @@
 
 namespace cortexflow::membrane {
 
-void mixed_voronoi_areas(const Mesh& mesh, const interactions::NodeArrays& positions,
+void mixed_voronoi_areas(const Mesh& mesh, const membrane::NodeArrays& positions,
                          std::vector<double>& area) {
   area.assign(static_cast<std::size_t>(mesh.vertex_count()), 0.0);
   using V = std::array<double, 3>;
   auto dot = [](const V& a, const V& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
   for (const auto& tri : mesh.triangles()) {
-    const auto e = interactions::triangle_edges(mesh, positions, tri);
+    const auto e = membrane::triangle_edges(mesh, positions, tri);
     // Corners relative to x0: the edge vectors of the triangle as seen from each corner.
     const std::array<V, 3> x = {V{0.0, 0.0, 0.0}, V{e.ax, e.ay, e.az}, V{e.bx, e.by, e.bz}};
     std::array<V, 3> side{}; // side[k] = x[k+1] - x[k]

@@ -5,15 +5,15 @@
 // x_k+2)) / 8, and for an obtuse triangle half its area at the obtuse corner and a quarter at the
 // other two. The node areas tile the surface: they sum to its area (to round-off).
 
-#include "interactions/interaction.hpp"
 #include "membrane/mesh.hpp"
+#include "membrane/node_arrays.hpp"
 
 #include <vector>
 
 namespace cortexflow::membrane {
 
 /// Mixed Voronoi area of every node of `positions` (minimum images along periodic mesh axes).
-void mixed_voronoi_areas(const Mesh& mesh, const interactions::NodeArrays& positions,
+void mixed_voronoi_areas(const Mesh& mesh, const membrane::NodeArrays& positions,
                          std::vector<double>& area);
 
 } // namespace cortexflow::membrane

@@ -1,7 +1,7 @@
 #include "thinshell/parabolic_fit.hpp"
 
-#include "interactions/triangle_edges.hpp"
 #include "membrane/node_areas.hpp"
+#include "membrane/triangle_edges.hpp"
 #include "utils/errors.hpp"
 
 #include <algorithm>
@@ -344,7 +344,7 @@ namespace {
 /// fit_geometry for fits of M unknowns (sizes known at compile time, so the small dense
 /// algebra unrolls).
 template <std::size_t M>
-void fit_all(const membrane::Mesh& mesh, const interactions::NodeArrays& positions,
+void fit_all(const membrane::Mesh& mesh, const membrane::NodeArrays& positions,
              const FitStencils& stencils, const FitOptions& options, SurfaceGeometry& out) {
   const auto n = static_cast<std::size_t>(mesh.vertex_count());
   const auto& period = mesh.period();
@@ -370,7 +370,7 @@ void fit_all(const membrane::Mesh& mesh, const interactions::NodeArrays& positio
   // First normals: the area-weighted normals of the triangles at each node.
   std::vector<Vec3> first_normal(n, Vec3{});
   for (const auto& tri : mesh.triangles()) {
-    const auto e = interactions::triangle_edges(mesh, positions, tri);
+    const auto e = membrane::triangle_edges(mesh, positions, tri);
     const Vec3 twice_area_normal = cross({e.ax, e.ay, e.az}, {e.bx, e.by, e.bz});
     for (int v : tri) {
       auto& target = first_normal[static_cast<std::size_t>(v)];
@@ -523,7 +523,7 @@ void fit_all(const membrane::Mesh& mesh, const interactions::NodeArrays& positio
 
 } // namespace
 
-void fit_geometry(const membrane::Mesh& mesh, const interactions::NodeArrays& positions,
+void fit_geometry(const membrane::Mesh& mesh, const membrane::NodeArrays& positions,
                   const FitStencils& stencils, const FitOptions& options, SurfaceGeometry& out) {
   if (stencils.order() == 4) {
     fit_all<quartic_unknowns>(mesh, positions, stencils, options, out);

@@ -24,8 +24,8 @@
 // condition number (of the normal equations, coordinates scaled by the mean neighbour distance)
 // exceeds `max_condition` even on the two-ring is never used: SimulationError naming the node.
 
-#include "interactions/interaction.hpp"
 #include "membrane/mesh.hpp"
+#include "membrane/node_arrays.hpp"
 
 #include <array>
 #include <string>
@@ -108,7 +108,7 @@ struct FitOptions {
 /// Fits every node of `positions` (one entry per mesh vertex; minimum images along the mesh's
 /// periodic axes). SimulationError naming the node for an ill-conditioned fit or one whose
 /// normal does not settle.
-void fit_geometry(const membrane::Mesh& mesh, const interactions::NodeArrays& positions,
+void fit_geometry(const membrane::Mesh& mesh, const membrane::NodeArrays& positions,
                   const FitStencils& stencils, const FitOptions& options, SurfaceGeometry& out);
 
 } // namespace cortexflow::thinshell

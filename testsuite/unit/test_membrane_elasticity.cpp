@@ -13,6 +13,7 @@
 namespace {
 
 using namespace cortexflow::interactions;
+using cortexflow::membrane::TriangleEdges;
 
 /// A unit square (0,0) (1,0) (1,1) (0,1) in the xy plane, triangles (0,1,2) and (0,2,3),
 /// stretched to lambda1 x lambda2. Returns the Cauchy tensions (force per current length on
