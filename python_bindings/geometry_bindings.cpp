@@ -3,6 +3,7 @@
 #include "bindings.hpp"
 
 #include "geometry/shapes.hpp"
+#include "utils/errors.hpp"
 
 #include <pybind11/stl.h>
 
@@ -34,6 +35,23 @@ void bind_geometry(py::module_& module) {
             return shape.signed_distance(to_vector(point));
           },
           py::arg("point"), "Signed distance of a point: < 0 in the solid, > 0 in the fluid.")
+      .def(
+          "signed_distances",
+          [](const geometry::Shape& shape,
+             const py::array_t<double, py::array::c_style | py::array::forcecast>& points) {
+            if (points.ndim() != 2 || points.shape(1) != 3) {
+              throw ParameterError("Shape.signed_distances: points: an (n, 3) array is needed");
+            }
+            const auto n = static_cast<std::size_t>(points.shape(0));
+            py::array_t<double> out(static_cast<py::ssize_t>(n));
+            const double* p = points.data();
+            double* d = out.mutable_data();
+            for (std::size_t i = 0; i < n; ++i) {
+              d[i] = shape.signed_distance(geometry::Vector3(p[3 * i], p[3 * i + 1], p[3 * i + 2]));
+            }
+            return out;
+          },
+          py::arg("points"), "Signed distances of (n, 3) points, one loop in C++.")
       .def("__repr__", &geometry::Shape::describe);
   py::class_<geometry::Wall, geometry::Shape, std::shared_ptr<geometry::Wall>>(
       shapes, "Wall",

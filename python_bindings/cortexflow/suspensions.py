@@ -72,7 +72,7 @@ class Species:
         self.count = None if count is None else int(count)
         vertices = np.asarray(mesh.vertices, dtype=float)
         triangles = np.asarray(mesh.triangles, dtype=np.int64)
-        self.volume = _mesh_volume(vertices, triangles)
+        self.volume = float(mesh.volume())
         if not self.volume > 0:
             raise ValueError(f"Species: the mesh encloses the volume {self.volume:.6g}; allowed: a closed mesh with "
                              "outward normals (positive volume)")
@@ -83,6 +83,7 @@ class Species:
     def __repr__(self):
         amount = f"fraction={self.fraction}" if self.fraction is not None else f"count={self.count}"
         return f"Species({self.mesh.vertex_count} nodes, volume {self.volume:.4g}, {amount})"
+
 
 class _Shape:
     """A rigid body for the packing: its nodes in the body frame (origin at their centroid), the
@@ -139,11 +140,6 @@ def _spread_subset(points, count):
     return points[np.array(chosen)]
 
 
-def _mesh_volume(vertices, triangles):
-    a, b, c = (vertices[triangles[:, k]] for k in range(3))
-    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
-
-
 class _Walls:
     """The signed distance to the region's boundary (positive inside the region), tabulated on
     a grid over the box and interpolated trilinearly, exact within a grid spacing of the walls."""
@@ -181,8 +177,7 @@ class _Walls:
                 raise ValueError(f"fill: region = {region!r} is not allowed; allowed: None (the LB's fluid) or a "
                                  "cf.shapes shape (the fluid side, signed distance > 0)")
             grid = np.stack(np.meshgrid(*centres, indexing="ij"), axis=-1).reshape(-1, 3)
-            distance = region.signed_distance
-            values = np.minimum(values, np.array([distance(p) for p in grid.tolist()]).reshape(values.shape))
+            values = np.minimum(values, region.signed_distances(grid).reshape(values.shape))
         for axis in range(3):
             if not self.periodic[axis]:
                 shape = [1, 1, 1]

@@ -107,3 +107,30 @@ def test_bad_repulsion_parameters():
     system = cf.System(box_l=[10, 10, 10], time_step=1.0)
     with pytest.raises(ValueError, match="repulsion"):
         system.repulsion = 3
+
+
+def test_the_cell_list_gives_the_energy_of_a_sum_over_all_node_pairs_in_a_dense_suspension():
+    # 30 % RBCs in a periodic box, packed with a gap smaller than the cutoff so that many node
+    # pairs of different cells interact: the cell list's energy against the direct sum over all
+    # pairs of nodes of different cells (minimum image), equal to round-off of the sums (1e-12).
+    from scipy.spatial import cKDTree
+
+    from cortexflow import suspensions
+
+    system = cf.System(box_l=[30, 24, 24], time_step=1.0, periodic=(True, True, True))
+    rbc = cf.meshes.red_blood_cell(diameter=7.8, subdivisions=2)
+    # The region: everywhere (the inverse of a box around the whole periodic box: fluid inside).
+    everywhere = cf.shapes.Inverse(cf.shapes.Box(lower=(-1, -1, -1), upper=(31, 25, 25)))
+    suspensions.fill(system, everywhere, [suspensions.Species(rbc, fraction=1.0)], hematocrit=0.3, seed=4, gap=0.2)
+    cutoff, strength = 1.0, 0.1
+    system.repulsion = cf.interactions.SoftRepulsion(strength=strength, cutoff=cutoff)
+    box = np.asarray(system.box_l)
+    x = np.concatenate([c.positions for c in system.cells]) % box
+    owner = np.concatenate([np.full(c.node_count, k) for k, c in enumerate(system.cells)])
+    pairs = cKDTree(x, boxsize=box).query_pairs(cutoff, output_type="ndarray")
+    pairs = pairs[owner[pairs[:, 0]] != owner[pairs[:, 1]]]
+    d = x[pairs[:, 0]] - x[pairs[:, 1]]
+    r = np.linalg.norm(d - box * np.round(d / box), axis=1)
+    expected = strength * np.sum((1 - r / cutoff) ** 2)
+    assert len(pairs) > 100  # a dense contact network, not a few pairs
+    assert system.repulsion_energy() == pytest.approx(expected, rel=1e-12)

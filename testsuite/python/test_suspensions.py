@@ -3,6 +3,8 @@ gap kept from walls and neighbours, the hematocrit reached, several species, rep
 and the requests that cannot be packed."""
 
 import math
+import os
+import pathlib
 
 import numpy as np
 import pytest
@@ -11,9 +13,8 @@ from scipy.spatial import cKDTree
 import cortexflow as cf
 from cortexflow import suspensions
 
-import pathlib
-
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+BUILD = pathlib.Path(os.environ.get("CORTEXFLOW_BUILD_DIR", ROOT / "build"))
 RBC_DIAMETER = 7.8  # lattice units: a red blood cell at agrid = 1 um
 
 
@@ -255,3 +256,51 @@ def test_a_scene_fill_section_places_the_cells_after_the_listed_ones(tmp_path):
     scene, _, _ = runner.load(path)
     with pytest.raises(ValueError, match="fill.region: type = 'mask' is not allowed"):
         runner.prepare(scene, tmp_path)
+
+
+def test_fill_without_a_fluid_uses_the_region_shape_and_signed_distances_match():
+    system = cf.System(box_l=[30, 24, 24], time_step=1.0, periodic=(True, True, True))
+    pipe = cf.shapes.Pipe(center=(0, 12, 12), axis=(1, 0, 0), radius=10.0)
+    cells = suspensions.fill(system, pipe, [suspensions.Species(rbc(), count=6)], seed=3)
+    assert len(cells) == 6
+    positions = np.concatenate([c.positions for c in cells])
+    # The vectorised signed distance is the per-point one, exactly.
+    many = pipe.signed_distances(positions)
+    assert np.array_equal(many, [pipe.signed_distance(tuple(p)) for p in positions])
+    assert many.min() >= 0.5  # the default gap without a fluid
+    with pytest.raises(ValueError, match=r"an \(n, 3\) array is needed"):
+        pipe.signed_distances(np.zeros((4, 2)))
+    with pytest.raises(ValueError, match="region = None needs the LB fluid"):
+        suspensions.fill(cf.System(box_l=[30, 24, 24], time_step=1.0), None, [suspensions.Species(rbc(), count=1)])
+
+
+THREADS_SCRIPT = """
+import sys, numpy as np, cortexflow as cf
+from cortexflow import suspensions
+system = cf.System(box_l=[32, 24, 24], time_step=1.0, periodic=(True, True, True))
+system.lb = cf.LBFluid(kinematic_viscosity=1 / 6, ext_force_density=(1e-5, 0, 0))
+system.lb.add_boundary(cf.shapes.Pipe(center=(0, 12, 12), axis=(1, 0, 0), radius=10.0))
+membrane = [cf.interactions.Skalak(shear_modulus=4e-4, area_dilation=50.0),
+            cf.interactions.VolumeConservation(modulus=0.05)]
+rbc = cf.meshes.red_blood_cell(diameter=7.8, subdivisions=2)
+suspensions.fill(system, None, [suspensions.Species(rbc, membrane, fraction=1.0)], hematocrit=0.25, seed=5)
+system.repulsion = cf.interactions.SoftRepulsion(strength=1e-4, cutoff=1.0)
+system.integrator.run(30)
+np.save(sys.argv[1], np.concatenate([c.positions for c in system.cells]))
+"""
+
+
+def test_fill_spreading_and_interpolation_give_the_same_bits_on_one_and_two_threads(tmp_path):
+    import subprocess
+
+    script = tmp_path / "threads.py"
+    script.write_text(THREADS_SCRIPT)
+    results = []
+    for threads in (1, 2):
+        out = tmp_path / f"positions_{threads}.npy"
+        env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+        done = subprocess.run([str(BUILD / "pycortexflow"), str(script), str(out)], env=env, capture_output=True,
+                              text=True, timeout=600)
+        assert done.returncode == 0, done.stderr
+        results.append(np.load(out))
+    assert np.array_equal(results[0], results[1])  # packing, coupling and repulsion: bit for bit
