@@ -359,9 +359,9 @@ CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
     const double rest = share - (highest - default_height) * slope[p];
     const double edge = 2.0 * std::numbers::pi * open[p].piece.rim_radius /
                         static_cast<double>(unclosed[p].rim.size());
-    // A collar longer than ten rim radii (a rim seen nearly edge-on: little projected area)
-    // would be a spike of many rings: the dome at its highest instead, and the volume change
-    // reported by the cut.
+    // A collar whose untapered length exceeds ten rim radii (a rim seen nearly edge-on: little
+    // projected area; tapered it would be up to four times longer) would be a spike of many
+    // rings: the dome at its highest instead, and the volume change reported by the cut.
     constexpr double longest_collar = 10.0;
     const double untapered = rest / open[p].piece.rim_area;
     if (!(std::isfinite(untapered) && untapered > 0.0 &&

@@ -51,6 +51,9 @@ def test_two_equal_swellings_without_a_neck_are_one():
 def test_bad_input_is_refused():
     with pytest.raises(ValueError, match="prominence"):
         find_swellings(S, two_bumps(10), 0.0)
+    for bad in ("0.1", None, True):
+        with pytest.raises(ValueError, match=r"prominence = .* is not allowed; allowed: a length > 0"):
+            find_swellings(S, two_bumps(10), bad)
     with pytest.raises(ValueError, match="one length"):
         find_swellings(S, two_bumps(10)[:-1], 0.1)
     with pytest.raises(ValueError, match="relative_prominence"):

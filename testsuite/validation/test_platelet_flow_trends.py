@@ -36,6 +36,9 @@ def test_flow_accelerates_fragmentation_and_uniform_flow_most(full_validation):
     # Without flow no cut comes before uniform flow's (none within its whole run: 0.65 ms, full
     # 2.2 ms; the sweep's 8000 steps without flow: none either).
     rest = first_cut_ms(none)
+    # The run without flow must reach past uniform flow's cut for the comparison to mean
+    # anything (its 3600 steps against the cut at step 3500 measured).
+    assert none["steps"] > uniform["events"][0]["step"]
     assert rest is None or rest > first_cut_ms(uniform)
     for record in (uniform, poiseuille):
         for event in record["events"]:

@@ -28,10 +28,15 @@ radius profile along a cell's material axis (the long axis of its reference shap
 """
 
 import math
+import numbers
 
 import numpy as np
 
-__all__ = ["SwellingTracker", "find_swellings"]
+__all__ = ["RELATIVE_PROMINENCE", "SwellingTracker", "cell_swellings", "find_swellings"]
+
+
+# A swelling rises at least this fraction of the tube's median radius above its necks.
+RELATIVE_PROMINENCE = 0.1
 
 
 def find_swellings(s, radius, prominence):
@@ -44,7 +49,8 @@ def find_swellings(s, radius, prominence):
     r = np.nan_to_num(np.asarray(radius, dtype=float), nan=0.0)
     if s.ndim != 1 or s.shape != r.shape:
         raise ValueError("find_swellings: s and radius must be 1-d arrays of one length")
-    if not (math.isfinite(prominence) and prominence > 0):
+    if isinstance(prominence, bool) or not isinstance(prominence, numbers.Real) or not (
+            math.isfinite(prominence) and prominence > 0):
         raise ValueError(f"find_swellings: prominence = {prominence!r} is not allowed; allowed: a length > 0")
     if len(s) < 3:
         return [], []
@@ -53,6 +59,21 @@ def find_swellings(s, radius, prominence):
         return [], []
     peaks, _ = _merge(r, _maxima(r), prominence)
     return _regroup(s, r, _described(s, r, peaks))
+
+
+def cell_swellings(cell, relative_prominence=None):
+    """The swellings and necks of a cell now (find_swellings along its material axis), with the
+    prominence ``relative_prominence`` times its current median radius: the stateless reading of
+    the scene observables ``swellings`` and ``thinnest_neck``. SwellingTracker uses the same rule
+    but fixes the threshold at its first record and adds hysteresis on the necks, so that its
+    counts (summary.json) can differ from these (observables.json) as a tube thins."""
+    relative = RELATIVE_PROMINENCE if relative_prominence is None else relative_prominence
+    p = cell._material_profile()
+    radius = np.where(np.asarray(p["count"]) > 0, np.asarray(p["radius"], dtype=float), 0.0)
+    filled = radius[radius > 0]
+    if not filled.size:
+        return [], []
+    return find_swellings(p["s"], radius, relative * float(np.median(filled)))
 
 
 def _filled(values):
@@ -129,7 +150,7 @@ class SwellingTracker:
 
     name = "swellings"
 
-    def __init__(self, relative_prominence=0.1):
+    def __init__(self, relative_prominence=RELATIVE_PROMINENCE):
         if isinstance(relative_prominence, bool) or not isinstance(relative_prominence, (int, float)) \
                 or not math.isfinite(relative_prominence) or not 0 < relative_prominence < 1:
             raise ValueError(f"SwellingTracker: relative_prominence = {relative_prominence!r} is not allowed; "

@@ -268,12 +268,10 @@ CELL_OBSERVABLES = {
 
 
 def _swellings_of(cell):
-    from cortexflow.analysis.swellings import find_swellings
+    from cortexflow.analysis.swellings import cell_swellings
 
-    p = cell._material_profile()
-    radius = np.where(np.asarray(p["count"]) > 0, np.asarray(p["radius"], dtype=float), 0.0)
-    filled = radius[radius > 0]
-    return find_swellings(p["s"], radius, 0.1 * float(np.median(filled))) if filled.size else ([], [])
+    # The tracker's rule without its state (cell_swellings' docstring).
+    return cell_swellings(cell)
 
 
 def _thinnest_neck(cell):
