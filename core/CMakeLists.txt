@@ -4,6 +4,7 @@ add_library(cortexflow_core STATIC
   analysis/fourier_amplitudes.cpp
   analysis/rayleigh_plateau.cpp
   geometry/box.cpp
+  geometry/lees_edwards.cpp
   geometry/near_boxes.cpp
   geometry/shapes.cpp
   ibm/ibm_coupling.cpp
@@ -21,6 +22,7 @@ add_library(cortexflow_core STATIC
   lb/halo_exchange.cpp
   lb/lattice_block.cpp
   lb/lb_fluid.cpp
+  lb/lees_edwards_streaming.cpp
   lb/lb_parameters.cpp
   lb/streaming_plan.cpp
   membrane/cell.cpp

@@ -11,6 +11,8 @@
 
 #include <pybind11/stl.h>
 
+#include <string>
+
 namespace py = pybind11;
 
 namespace cortexflow::bindings {
@@ -43,6 +45,35 @@ void bind_system(py::module_& module) {
                                return std::array<double, 3>{l[0], l[1], l[2]};
                              })
       .def_property_readonly("periodic", [](const system::System& s) { return s.box().periodic(); })
+      .def(
+          "_set_lees_edwards",
+          [](system::System& s, const std::string& kind, int shear_direction, int normal,
+             double initial_offset, double shear_velocity, double amplitude, double omega,
+             double time_0) {
+            geometry::LeesEdwardsProtocol protocol;
+            if (kind == "linear") {
+              protocol.kind = geometry::LeesEdwardsProtocol::Kind::linear;
+            } else if (kind == "oscillatory") {
+              protocol.kind = geometry::LeesEdwardsProtocol::Kind::oscillatory;
+            } else if (kind != "off") {
+              throw ParameterError("lees_edwards: protocol '" + kind +
+                                   "' is not allowed; allowed: off, linear, oscillatory");
+            }
+            protocol.initial_offset = initial_offset;
+            protocol.shear_velocity = shear_velocity;
+            protocol.amplitude = amplitude;
+            protocol.omega = omega;
+            protocol.time_0 = time_0;
+            s.set_lees_edwards(shear_direction, normal, protocol);
+          },
+          py::arg("kind"), py::arg("shear_direction"), py::arg("normal"), py::arg("initial_offset"),
+          py::arg("shear_velocity"), py::arg("amplitude"), py::arg("omega"), py::arg("time_0"))
+      .def_property_readonly("_lees_edwards_state",
+                             [](const system::System& s) {
+                               const auto& images = s.box().sheared_images();
+                               return py::make_tuple(images.shear_direction, images.normal,
+                                                     images.offset, images.velocity);
+                             })
       .def("effect_names", &system::System::effect_names)
       .def("timings", &system::System::timings)
       .def("call_counts", &system::System::call_counts)

@@ -17,6 +17,7 @@ add_executable(cortexflow_unit_tests
   unit/test_dihedral_angle.cpp
   unit/test_fragmentation.cpp
   unit/test_packing_pushes.cpp
+  unit/test_lees_edwards.cpp
   unit/test_near_boxes.cpp
 )
 target_link_libraries(cortexflow_unit_tests PRIVATE cortexflow_core cortexflow_options GTest::gtest_main)

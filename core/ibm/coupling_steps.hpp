@@ -20,16 +20,22 @@ inline constexpr std::size_t prefetch_distance = 16;
 
 /// What a stencil needs of the fluid, looked up once per spread rather than per node.
 struct StencilGeometry {
-  StencilGeometry(Kernel kernel, const lb::LBFluid& fluid);
+  StencilGeometry(Kernel kernel, const lb::LBFluid& fluid,
+                  const geometry::ShearedImages& images = {});
   /// The stencil of the node at `x` on this rank's block; SimulationError (naming node and
   /// cell) if its support leaves the box through a non-periodic face.
   [[nodiscard]] PointStencil operator()(const membrane::Vertex& x, std::size_t node,
                                         std::size_t cell) const;
+  /// The rows of `s` along the Lees-Edwards normal split by image, with their displaced
+  /// stencils along the shear direction.
+  void shear_stencil(const membrane::Vertex& x, PointStencil& s) const;
 
   Kernel kernel;
   double agrid;
   std::array<int, 3> global, offset, extent;
   std::array<bool, 3> periodic;
+  /// Lees-Edwards images (inactive: plain periodic images).
+  geometry::ShearedImages images;
 };
 
 /// Empty if every node of `u` moves by less than half a lattice spacing in dt; otherwise the
@@ -153,6 +159,18 @@ void Coupling::grid_velocities(const FluidView& view, SupportGrid& grid, const T
       grid.x[q] = grid.y[q] = grid.z[q] = 0.0; // solid nodes are at rest
       continue;
     }
+    // Lees-Edwards: a box node m images along the normal moves with m times the images'
+    // velocity along the shear direction (geometry/lees_edwards.hpp).
+    double image_velocity = 0.0;
+    if (view.sheared_normal >= 0) {
+      const auto n = static_cast<std::size_t>(view.sheared_normal);
+      const std::size_t nz = static_cast<std::size_t>(grid.shape[2]);
+      const std::size_t ny = static_cast<std::size_t>(grid.shape[1]);
+      const std::array<std::size_t, 3> at = {q / (ny * nz), (q / nz) % ny, q % nz};
+      const int g = grid.origin[n] + static_cast<int>(at[n]);
+      const int image = g >= 0 ? g / grid.global[n] : -((-g - 1) / grid.global[n]) - 1;
+      image_velocity = image * view.sheared_velocity;
+    }
     const lb::Index slot = grid.slots[k];
     const auto s = static_cast<std::size_t>(slot);
     const auto m = lb::node_moments(populations, count, slot);
@@ -164,6 +182,10 @@ void Coupling::grid_velocities(const FluidView& view, SupportGrid& grid, const T
         (m.momentum[1] + 0.5 * (view.uniform[1] + static_cast<double>(fy[s]))) * to_velocity;
     grid.z[q] =
         (m.momentum[2] + 0.5 * (view.uniform[2] + static_cast<double>(fz[s]))) * to_velocity;
+    if (image_velocity != 0.0) {
+      (view.sheared_direction == 0 ? grid.x : (view.sheared_direction == 1 ? grid.y : grid.z))[q] +=
+          image_velocity;
+    }
   }
 }
 

@@ -12,10 +12,11 @@ namespace cortexflow::ibm {
 
 namespace detail {
 
-StencilGeometry::StencilGeometry(Kernel kernel_, const lb::LBFluid& fluid)
+StencilGeometry::StencilGeometry(Kernel kernel_, const lb::LBFluid& fluid,
+                                 const geometry::ShearedImages& images_)
     : kernel(kernel_), agrid(fluid.units().parameters().agrid),
       global(fluid.block().global_shape()), offset(fluid.block().offset()),
-      extent(fluid.block().interior()), periodic(fluid.box().periodic()) {}
+      extent(fluid.block().interior()), periodic(fluid.box().periodic()), images(images_) {}
 
 PointStencil StencilGeometry::operator()(const membrane::Vertex& x, std::size_t node,
                                          std::size_t cell) const {
@@ -42,7 +43,52 @@ PointStencil StencilGeometry::operator()(const membrane::Vertex& x, std::size_t 
       s.local[axis][static_cast<std::size_t>(k)] = l >= 0 && l < extent[axis] ? l : -1;
     }
   }
+  if (images.active()) {
+    shear_stencil(x, s);
+  }
   return s;
+}
+
+void StencilGeometry::shear_stencil(const membrane::Vertex& x, PointStencil& s) const {
+  // Lees-Edwards (geometry/lees_edwards.hpp): the support rows along the normal that lie in
+  // image m (unwrapped row g, m = floor(g / N)) reach the lattice of that image, displaced by
+  // m * offset along the shear direction. Their weights along it are those of the point moved
+  // back by that displacement, over the primary lattice's nodes. The displacement is taken
+  // modulo the box length (a whole period changes no node), so that a support box stays
+  // within one period of the cell.
+  const int width = support(kernel);
+  const auto n = static_cast<std::size_t>(images.normal);
+  const auto d = static_cast<std::size_t>(images.shear_direction);
+  const auto image_of = [&](int g) { return g >= 0 ? g / global[n] : -((-g - 1) / global[n]) - 1; };
+  const double length = global[d] * agrid;
+  const auto displaced = [&](int image, AxisStencil& stencil, std::array<int, 4>& local) {
+    double shift = std::fmod(image * images.offset, length);
+    shift = shift < 0.0 ? shift + length : shift;
+    stencil = axis_stencil(kernel, (x[d] - shift) / agrid - 0.5);
+    for (int k = 0; k < width; ++k) {
+      const int g = ((stencil.first + k) % global[d] + global[d]) % global[d];
+      const int l = g - offset[d];
+      local[static_cast<std::size_t>(k)] = l >= 0 && l < extent[d] ? l : -1;
+    }
+  };
+  const int first_image = image_of(s.axes[n].first);
+  int split = width;
+  for (int k = 1; k < width; ++k) {
+    if (image_of(s.axes[n].first + k) != first_image) {
+      split = k;
+      break;
+    }
+  }
+  if (first_image == 0 && split == width) {
+    return; // the whole support in the primary box: the plain stencil
+  }
+  s.sheared_normal = images.normal;
+  s.sheared_direction = images.shear_direction;
+  s.sheared_from = split;
+  displaced(first_image, s.axes[d], s.local[d]);
+  if (s.sheared_from < width) {
+    displaced(first_image + 1, s.upper, s.upper_local);
+  }
 }
 
 std::string check_moves(const interactions::NodeArrays& u, double dt, double agrid,
@@ -76,19 +122,24 @@ void Coupling::spread(lb::LBFluid& fluid,
   // Every stencil first: a node outside the box stops the spread before the field changes
   // (and the stencils kept for the interpolation are not valid until the spread is done).
   stencils_valid_ = false;
-  const detail::StencilGeometry stencil(kernel_, fluid);
+  const detail::StencilGeometry stencil(kernel_, fluid, images_);
   stencils_.resize(cells.size());
+  sheared_cells_.assign(cells.size(), 0);
   // Threads over cells: each cell's stencils and support box are its own; the boxes are added
   // into the field one after another in cell order, so the field does not depend on the
   // thread count.
   for_each_in_parallel(cells.size(), [&](std::size_t c) {
     const auto& p = cells[c]->positions();
     stencils_[c].resize(cells[c]->node_count());
+    std::uint8_t sheared = 0;
     for (std::size_t n = 0; n < stencils_[c].size(); ++n) {
       stencils_[c][n] = stencil({p.x[n], p.y[n], p.z[n]}, n, c);
+      sheared = static_cast<std::uint8_t>(sheared | (stencils_[c][n].sheared_normal >= 0 ? 1 : 0));
     }
+    sheared_cells_[c] = sheared;
   });
   stencils_valid_ = true;
+  images_moved_ = false;
   fluid.visit_fields([&](auto* /*populations*/, auto* fx, auto* fy, auto* fz) {
     begin_spread(fluid, fx, fy, fz); // undoes the last spread through the old grids_
     grids_.resize(cells.size());
@@ -109,20 +160,23 @@ interactions::NodeArrays Coupling::interpolate(lb::LBFluid& fluid,
                                                const membrane::Cell& cell) const {
   std::vector<PointStencil> stencils(cell.node_count());
   const auto& p = cell.positions();
-  const detail::StencilGeometry stencil(kernel_, fluid);
+  const detail::StencilGeometry stencil(kernel_, fluid, images_);
   for (std::size_t node = 0; node < cell.node_count(); ++node) {
     stencils[node] = stencil({p.x[node], p.y[node], p.z[node]}, node, 0);
   }
   return interpolate(fluid, cell, stencils, scratch_grid_, false);
 }
 
-Coupling::FluidView Coupling::fluid_view(const lb::LBFluid& fluid) {
+Coupling::FluidView Coupling::fluid_view(const lb::LBFluid& fluid) const {
   const double force_to_lattice = fluid.units().force_density_to_lattice();
   const auto& ext = fluid.units().parameters().ext_force_density;
   return {&fluid.block(),
           fluid.any_local_solid() ? &fluid.local_solid_mask() : nullptr,
           1.0 / fluid.units().velocity_to_lattice(),
-          {ext[0] * force_to_lattice, ext[1] * force_to_lattice, ext[2] * force_to_lattice}};
+          {ext[0] * force_to_lattice, ext[1] * force_to_lattice, ext[2] * force_to_lattice},
+          images_.active() ? images_.normal : -1,
+          images_.shear_direction,
+          images_.velocity};
 }
 
 std::array<double, 3> Coupling::interpolate_point(const SupportGrid& grid,
@@ -180,14 +234,15 @@ void Coupling::advect_substepped(lb::LBFluid& fluid,
   std::vector<std::vector<PointStencil>> fresh(cells.size());
   std::vector<SupportGrid> scratch(cells.size());
   const FluidView view = fluid_view(fluid);
-  const detail::StencilGeometry stencil(kernel_, fluid);
+  const detail::StencilGeometry stencil(kernel_, fluid, images_);
   fluid.visit_fields([&](auto* populations, auto* fx, auto* fy, auto* fz) {
     for_each_in_parallel(cells.size(), [&](std::size_t c) {
       const auto& cell = *cells[c];
       sums[c].assign(3 * cell.node_count(), 0.0);
       // After a spread the cell's support box is marked already: its velocities come out of
       // the same box the forces went in through.
-      if (cached && stencils_[c].size() == cell.node_count()) {
+      if (cached && stencils_[c].size() == cell.node_count() &&
+          !(images_moved_ && sheared_cells_[c] != 0)) {
         interpolate_group_in(view, grids_[c], stencils_[c], true, populations, fx, fy, fz,
                              sums[c].data());
         return;

@@ -45,6 +45,19 @@ public:
     received_stencils_.clear();
   }
 
+  /// Lees-Edwards images for the next spread and interpolation (geometry/lees_edwards.hpp):
+  /// a kernel support that crosses a sheared face reaches the displaced lattice of the image,
+  /// and the velocities read there move with the image.
+  void set_sheared_images(const geometry::ShearedImages& images) {
+    if (images.active() != images_.active()) {
+      stencils_valid_ = false;
+    } else if (images.offset != images_.offset) {
+      images_moved_ = true; // the sheared stencils of the last spread saw the old offset
+    }
+    images_ = images;
+  }
+  [[nodiscard]] const geometry::ShearedImages& sheared_images() const { return images_; }
+
   /// Removes the previous spread and spreads the current forces of `cells`.
   void spread(lb::LBFluid& fluid, const std::vector<std::shared_ptr<membrane::Cell>>& cells);
   /// Velocities at the node positions of `cell` (physical units), one per node.
@@ -104,8 +117,11 @@ private:
     const std::vector<std::uint8_t>* solid; ///< nullptr: no solid node on this rank
     double to_physical;                     ///< lattice velocity to physical
     std::array<double, 3> uniform{};        ///< uniform force density, lattice units
+    int sheared_normal = -1;                ///< Lees-Edwards normal axis (-1: off)
+    int sheared_direction = -1;
+    double sheared_velocity = 0.0; ///< velocity of the image above (physical units)
   };
-  [[nodiscard]] static FluidView fluid_view(const lb::LBFluid& fluid);
+  [[nodiscard]] FluidView fluid_view(const lb::LBFluid& fluid) const;
   /// The half-force corrected velocity (physical units) of every touched node of `grid`,
   /// stored in the grid (solid nodes are at rest).
   template <class T>
@@ -132,6 +148,11 @@ private:
                                                      SupportGrid& grid, bool grid_marked) const;
 
   Kernel kernel_;
+  geometry::ShearedImages images_;
+  /// The images slid since the last spread; sheared_cells_[c]: a stencil of cell c at that
+  /// spread reached a sheared image (its stencils are then computed again to interpolate).
+  bool images_moved_ = false;
+  std::vector<std::uint8_t> sheared_cells_;
   /// Stencils of every node of every cell at the last spread: the nodes do not move between
   /// spreading and interpolation within a step, so advect reuses them.
   std::vector<std::vector<PointStencil>> stencils_;

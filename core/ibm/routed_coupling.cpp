@@ -72,7 +72,7 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
   sent_nodes_.assign(static_cast<std::size_t>(ranks), {});
   std::string failure;
   std::vector<int> destinations;
-  const detail::StencilGeometry stencil(kernel_, fluid);
+  const detail::StencilGeometry stencil(kernel_, fluid, images_);
   for (std::size_t c = 0; c < cells.size() && failure.empty(); ++c) {
     if (owners[c] != rank) {
       continue;

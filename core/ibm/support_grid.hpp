@@ -32,6 +32,31 @@ namespace cortexflow::ibm {
 struct PointStencil {
   std::array<AxisStencil, 3> axes;
   std::array<std::array<int, 4>, 3> local{};
+  /// Lees-Edwards (geometry/lees_edwards.hpp): the support rows k >= sheared_from along the
+  /// normal axis `sheared_normal` lie one image further along it than the first row, where the
+  /// lattice is displaced along `sheared_direction`; their stencil along that direction is
+  /// `upper` (local indices `upper_local`). sheared_normal < 0: one stencil for all rows.
+  int sheared_normal = -1;
+  int sheared_direction = -1;
+  int sheared_from = 4;
+  AxisStencil upper;
+  std::array<int, 4> upper_local{};
+
+  /// The stencil along `axis` for the support node of per-axis offsets `k`, and its local
+  /// indices.
+  [[nodiscard]] const AxisStencil& axis_for(std::size_t axis, const std::array<int, 3>& k) const {
+    return is_upper(axis, k) ? upper : axes[axis];
+  }
+  [[nodiscard]] const std::array<int, 4>& local_for(std::size_t axis,
+                                                    const std::array<int, 3>& k) const {
+    return is_upper(axis, k) ? upper_local : local[axis];
+  }
+
+private:
+  [[nodiscard]] bool is_upper(std::size_t axis, const std::array<int, 3>& k) const {
+    return sheared_normal >= 0 && static_cast<int>(axis) == sheared_direction &&
+           k[static_cast<std::size_t>(sheared_normal)] >= sheared_from;
+  }
 };
 
 struct SupportGrid {
@@ -65,14 +90,20 @@ struct SupportGrid {
     std::array<int, 3> high{};
     low.fill(std::numeric_limits<int>::max());
     high.fill(std::numeric_limits<int>::min());
+    const auto extend = [&](std::size_t axis, const AxisStencil& a, const std::array<int, 4>& l) {
+      for (int k = 0; k < width; ++k) {
+        if (l[static_cast<std::size_t>(k)] >= 0) {
+          low[axis] = std::min(low[axis], a.first + k);
+          high[axis] = std::max(high[axis], a.first + k);
+        }
+      }
+    };
     for (const auto& s : stencils) {
       for (std::size_t axis = 0; axis < 3; ++axis) {
-        for (int k = 0; k < width; ++k) {
-          if (s.local[axis][static_cast<std::size_t>(k)] >= 0) {
-            low[axis] = std::min(low[axis], s.axes[axis].first + k);
-            high[axis] = std::max(high[axis], s.axes[axis].first + k);
-          }
-        }
+        extend(axis, s.axes[axis], s.local[axis]);
+      }
+      if (s.sheared_normal >= 0 && s.sheared_from < width) {
+        extend(static_cast<std::size_t>(s.sheared_direction), s.upper, s.upper_local);
       }
     }
     for (std::size_t axis = 0; axis < 3; ++axis) {
@@ -100,6 +131,10 @@ struct SupportGrid {
   /// rank owns.
   template <class Function>
   void for_each_owned(const PointStencil& s, int width, Function&& function) const {
+    if (s.sheared_normal >= 0 && s.sheared_from < width) {
+      for_each_owned_sheared(s, width, function);
+      return;
+    }
     const auto box = [&](std::size_t axis, int k) {
       return static_cast<std::size_t>(s.axes[axis].first + k - origin[axis]);
     };
@@ -119,6 +154,34 @@ struct SupportGrid {
         for (int k = 0; k < width; ++k) {
           if (s.local[2][static_cast<std::size_t>(k)] >= 0) {
             function(row + box(2, k), wxy * s.axes[2].weight[static_cast<std::size_t>(k)]);
+          }
+        }
+      }
+    }
+  }
+
+  /// for_each_owned for a stencil whose rows lie in two Lees-Edwards images (the rows past
+  /// the split take the other stencil along the shear direction).
+  template <class Function>
+  void for_each_owned_sheared(const PointStencil& s, int width, Function&& function) const {
+    const auto ny = static_cast<std::size_t>(shape[1]);
+    const auto nz = static_cast<std::size_t>(shape[2]);
+    std::array<int, 3> k{};
+    for (k[0] = 0; k[0] < width; ++k[0]) {
+      for (k[1] = 0; k[1] < width; ++k[1]) {
+        for (k[2] = 0; k[2] < width; ++k[2]) {
+          double weight = 1.0;
+          std::array<std::size_t, 3> box{};
+          bool owned = true;
+          for (std::size_t axis = 0; axis < 3 && owned; ++axis) {
+            const auto j = static_cast<std::size_t>(k[axis]);
+            owned = s.local_for(axis, k)[j] >= 0;
+            const AxisStencil& a = s.axis_for(axis, k);
+            weight *= a.weight[j];
+            box[axis] = static_cast<std::size_t>(a.first + k[axis] - origin[axis]);
+          }
+          if (owned) {
+            function((box[0] * ny + box[1]) * nz + box[2], weight);
           }
         }
       }

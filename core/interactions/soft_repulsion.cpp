@@ -43,12 +43,25 @@ double SoftRepulsion::run(const geometry::Box& box,
     double wrapped = period[a] > 0.0 ? x - period[a] * std::floor(x / period[a]) : x;
     return std::clamp(static_cast<int>(std::floor(wrapped / bin_size[a])), 0, bins[a] - 1);
   };
+  // Lees-Edwards (geometry/lees_edwards.hpp): nodes are binned and compared at their
+  // primary-box positions (folded through the sheared images), and a neighbour bin across a
+  // sheared face is displaced along the shear direction by the images' offset.
+  const geometry::ShearedImages& images = box.sheared_images();
+  const auto position = [&](const membrane::Cell& cell, std::size_t i) {
+    const auto& p = cell.positions();
+    std::array<double, 3> x = {p.x[i], p.y[i], p.z[i]};
+    if (images.active()) {
+      static_cast<void>(images.fold(x, period));
+    }
+    return x;
+  };
   for (std::size_t c = 0; c < cells.size(); ++c) {
     const auto& p = cells[c]->positions();
     for (std::size_t i = 0; i < p.size(); ++i) {
-      const int bx = bin_coordinate(p.x[i], 0);
-      const int by = bin_coordinate(p.y[i], 1);
-      const int bz = bin_coordinate(p.z[i], 2);
+      const auto x = position(*cells[c], i);
+      const int bx = bin_coordinate(x[0], 0);
+      const int by = bin_coordinate(x[1], 1);
+      const int bz = bin_coordinate(x[2], 2);
       bin_of.push_back((bx * bins[1] + by) * bins[2] + bz);
       entries.push_back({static_cast<int>(c), static_cast<int>(i)});
     }
@@ -72,11 +85,11 @@ double SoftRepulsion::run(const geometry::Box& box,
   std::vector<double> sy(sorted.size());
   std::vector<double> sz(sorted.size());
   for (std::size_t k = 0; k < sorted.size(); ++k) {
-    const auto& p = cells[static_cast<std::size_t>(sorted[k].cell)]->positions();
-    const auto i = static_cast<std::size_t>(sorted[k].node);
-    sx[k] = p.x[i];
-    sy[k] = p.y[i];
-    sz[k] = p.z[i];
+    const auto x = position(*cells[static_cast<std::size_t>(sorted[k].cell)],
+                            static_cast<std::size_t>(sorted[k].node));
+    sx[k] = x[0];
+    sy[k] = x[1];
+    sz[k] = x[2];
   }
   // The bins next to bin b along each axis, each once (with few bins along a periodic axis,
   // wrapped offsets coincide; along a closed axis, none beyond the ends).
@@ -99,7 +112,26 @@ double SoftRepulsion::run(const geometry::Box& box,
   // Node-node pairs of different cells: each occupied bin against itself and its neighbour bins
   // (in increasing order), every pair once (the entry with the smaller index in the sorted list
   // acts).
-  std::array<int, 27> neighbours{};
+  // Across a sheared face the bins along the shear direction that a node within the cutoff
+  // can sit in: the home bin's span moved by the image's offset, widened by the cutoff (at
+  // most 4 bins, the bins being at least the cutoff wide).
+  const auto sheared_neighbours = [&](int b, int image, std::array<int, 4>& out) {
+    const auto a = static_cast<std::size_t>(images.shear_direction);
+    const double shift = image * images.offset;
+    const auto low =
+        static_cast<int>(std::floor((b * bin_size[a] - shift - cutoff_) / bin_size[a]));
+    const auto high =
+        static_cast<int>(std::floor(((b + 1) * bin_size[a] - shift + cutoff_) / bin_size[a]));
+    int count = 0;
+    for (int k = low; k <= high && count < 4; ++k) {
+      const int n = ((k % bins[a]) + bins[a]) % bins[a];
+      if (std::find(out.begin(), out.begin() + count, n) == out.begin() + count) {
+        out[static_cast<std::size_t>(count++)] = n;
+      }
+    }
+    return count;
+  };
+  std::array<int, 64> neighbours{};
   for (int bx = 0; bx < bins[0]; ++bx) {
     for (int by = 0; by < bins[1]; ++by) {
       for (int bz = 0; bz < bins[2]; ++bz) {
@@ -107,24 +139,60 @@ double SoftRepulsion::run(const geometry::Box& box,
         if (start[static_cast<std::size_t>(home)] == start[static_cast<std::size_t>(home) + 1]) {
           continue; // an empty bin acts for no pair
         }
-        std::array<int, 3> nx{};
-        std::array<int, 3> ny{};
-        std::array<int, 3> nz{};
-        const int cx = axis_neighbours(bx, 0, nx);
-        const int cy = axis_neighbours(by, 1, ny);
-        const int cz = axis_neighbours(bz, 2, nz);
         int count = 0;
-        for (int i = 0; i < cx; ++i) {
-          for (int j = 0; j < cy; ++j) {
-            for (int k = 0; k < cz; ++k) {
-              neighbours[static_cast<std::size_t>(count++)] =
-                  (nx[static_cast<std::size_t>(i)] * bins[1] + ny[static_cast<std::size_t>(j)]) *
-                      bins[2] +
-                  nz[static_cast<std::size_t>(k)];
+        if (!images.active()) {
+          std::array<int, 3> nx{};
+          std::array<int, 3> ny{};
+          std::array<int, 3> nz{};
+          const int cx = axis_neighbours(bx, 0, nx);
+          const int cy = axis_neighbours(by, 1, ny);
+          const int cz = axis_neighbours(bz, 2, nz);
+          for (int i = 0; i < cx; ++i) {
+            for (int j = 0; j < cy; ++j) {
+              for (int k = 0; k < cz; ++k) {
+                neighbours[static_cast<std::size_t>(count++)] =
+                    (nx[static_cast<std::size_t>(i)] * bins[1] + ny[static_cast<std::size_t>(j)]) *
+                        bins[2] +
+                    nz[static_cast<std::size_t>(k)];
+              }
+            }
+          }
+        } else {
+          const auto n = static_cast<std::size_t>(images.normal);
+          const auto d = static_cast<std::size_t>(images.shear_direction);
+          const std::size_t t = 3 - n - d;
+          const std::array<int, 3> home_bin = {bx, by, bz};
+          std::array<int, 3> third{};
+          const int ct = axis_neighbours(home_bin[t], t, third);
+          for (int step = -1; step <= 1; ++step) {
+            const int raw = home_bin[n] + step;
+            // The image the neighbour row lies in: +1 past the upper face, -1 below the lower.
+            const int image = raw >= bins[n] ? 1 : (raw < 0 ? -1 : 0);
+            const int row = raw - image * bins[n];
+            std::array<int, 4> along{};
+            int cd = 0;
+            if (image == 0) {
+              std::array<int, 3> plain{};
+              cd = axis_neighbours(home_bin[d], d, plain);
+              std::copy(plain.begin(), plain.begin() + cd, along.begin());
+            } else {
+              cd = sheared_neighbours(home_bin[d], image, along);
+            }
+            for (int i = 0; i < cd; ++i) {
+              for (int k = 0; k < ct; ++k) {
+                std::array<int, 3> bin{};
+                bin[n] = row;
+                bin[d] = along[static_cast<std::size_t>(i)];
+                bin[t] = third[static_cast<std::size_t>(k)];
+                neighbours[static_cast<std::size_t>(count++)] =
+                    (bin[0] * bins[1] + bin[1]) * bins[2] + bin[2];
+              }
             }
           }
         }
         std::sort(neighbours.begin(), neighbours.begin() + count);
+        count = static_cast<int>(std::unique(neighbours.begin(), neighbours.begin() + count) -
+                                 neighbours.begin());
         for (int i = start[static_cast<std::size_t>(home)];
              i < start[static_cast<std::size_t>(home) + 1]; ++i) {
           const auto ia_sorted = static_cast<std::size_t>(i);
@@ -142,8 +210,13 @@ double SoftRepulsion::run(const geometry::Box& box,
               ++pairs_examined_;
               const std::array<double, 3> pb{sx[jb_sorted], sy[jb_sorted], sz[jb_sorted]};
               std::array<double, 3> d{};
-              for (std::size_t k = 0; k < 3; ++k) {
-                d[k] = membrane::minimum_image(pa[k] - pb[k], period[k]);
+              if (images.active()) {
+                d = {pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]};
+                images.minimum_image(d, period);
+              } else {
+                for (std::size_t k = 0; k < 3; ++k) {
+                  d[k] = membrane::minimum_image(pa[k] - pb[k], period[k]);
+                }
               }
               const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
               if (r >= cutoff_) {

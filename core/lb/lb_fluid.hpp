@@ -88,6 +88,14 @@ public:
            !plan().outlets().empty();
   }
 
+  /// Lees-Edwards boundary conditions (lb/lees_edwards_streaming.cpp): after streaming and
+  /// before bounce-back, the populations that crossed the sheared faces are interpolated at
+  /// the image's offset and Galilean shifted by its velocity.
+  void apply_lees_edwards(const geometry::ShearedImages& images);
+  /// ParameterError unless the lattice can run `images` (one rank; no obstacle cut by a
+  /// sheared face). Nothing to check when inactive or not attached.
+  void check_lees_edwards(const geometry::ShearedImages& images) const;
+
   /// Uniform body force density (simulation units); may change between runs.
   void set_ext_force_density(const std::array<double, 3>& force_density);
   [[nodiscard]] std::array<double, 3> ext_force_density() const {

@@ -63,11 +63,48 @@ std::shared_ptr<membrane::Cell> System::add_cell(std::shared_ptr<const membrane:
   return cell;
 }
 
+void System::set_lees_edwards(int shear_direction, int normal,
+                              const geometry::LeesEdwardsProtocol& protocol) {
+  protocol.validate();
+  const bool off = protocol.kind == geometry::LeesEdwardsProtocol::Kind::off || shear_direction < 0;
+  geometry::ShearedImages images;
+  if (!off) {
+    images.shear_direction = shear_direction;
+    images.normal = normal;
+    images.offset = protocol.offset(time());
+    images.velocity = protocol.velocity(time());
+  }
+  box_.set_sheared_images(images); // checks the axes
+  if (lb_) {
+    lb_->check_lees_edwards(images);
+  }
+  lees_edwards_protocol_ = off ? geometry::LeesEdwardsProtocol{} : protocol;
+  lees_edwards_shear_direction_ = images.shear_direction;
+  lees_edwards_normal_ = images.normal;
+  coupling_.set_sheared_images(images);
+  ++lees_edwards_version_;
+}
+
+void System::update_sheared_images(std::int64_t step) {
+  if (lees_edwards_shear_direction_ < 0) {
+    return;
+  }
+  const double t = static_cast<double>(step) * time_step_;
+  geometry::ShearedImages images;
+  images.shear_direction = lees_edwards_shear_direction_;
+  images.normal = lees_edwards_normal_;
+  images.offset = lees_edwards_protocol_.offset(t);
+  images.velocity = lees_edwards_protocol_.velocity(t);
+  box_.set_sheared_images(images);
+  coupling_.set_sheared_images(images);
+}
+
 void System::restore_step(std::int64_t step) {
   if (step < 0) {
     throw_parameter_error("System", "step", step, "an integer >= 0");
   }
   step_ = step;
+  update_sheared_images(step_);
 }
 
 void System::set_membrane_substeps(int substeps) {
@@ -371,10 +408,21 @@ void System::rebuild_pipeline_if_needed() {
   }
   const std::int64_t version = lb_ ? lb_->configuration_version() : 0;
   if (version == built_for_version_ && cells_.size() == built_for_cells_ &&
-      cells_version_ == built_for_cells_version_) {
+      cells_version_ == built_for_cells_version_ &&
+      lees_edwards_version_ == built_for_lees_edwards_version_) {
     return;
   }
   pipeline_.clear();
+  const bool sheared = box_.sheared_images().active();
+  if (sheared) {
+    if (lb_) {
+      lb_->check_lees_edwards(box_.sheared_images());
+    }
+    // The images at the time the step starts: the spread, the lattice's sheared faces, the
+    // interpolation and the repulsion of this step all see the same offset.
+    pipeline_.push_back(
+        {"lees_edwards", [this](std::int64_t step) { update_sheared_images(step); }});
+  }
   const bool coupled = !cells_.empty() && lb_;
   const bool routed = coupled && parallel::world_size() > 1;
   if (lb_) {
@@ -405,6 +453,12 @@ void System::rebuild_pipeline_if_needed() {
       pipeline_.push_back(
           {"lb_halo_exchange", [fluid](std::int64_t) { fluid->exchange_halo(); }, period});
     }
+    if (sheared) {
+      pipeline_.push_back(
+          {"lb_lees_edwards",
+           [this, fluid](std::int64_t) { fluid->apply_lees_edwards(box_.sheared_images()); },
+           period});
+    }
     if (fluid->has_bounce_back()) {
       pipeline_.push_back(
           {"lb_bounce_back", [fluid](std::int64_t) { fluid->apply_bounce_back(); }, period});
@@ -420,7 +474,12 @@ void System::rebuild_pipeline_if_needed() {
                            period});
     } else if (coupled) {
       pipeline_.push_back({"ibm_advect",
-                           [this, fluid](std::int64_t step) {
+                           [this, fluid, sheared, period](std::int64_t step) {
+                             if (sheared) {
+                               // The fluid now holds the state at the end of the step, whose
+                               // images have slid on: the nodes read its velocity there.
+                               update_sheared_images(step + period);
+                             }
                              coupling_.advect_substepped(*fluid, cells_, step + 1,
                                                          membrane_substeps_,
                                                          [this]() { compute_forces(); });
@@ -456,6 +515,7 @@ void System::rebuild_pipeline_if_needed() {
   built_for_version_ = version;
   built_for_cells_ = cells_.size();
   built_for_cells_version_ = cells_version_;
+  built_for_lees_edwards_version_ = lees_edwards_version_;
 }
 
 std::vector<System::FragmentationEvent> System::fragment_cells(double minimum_radius) {
@@ -565,6 +625,7 @@ void System::integrate(std::int64_t steps) {
       ++step_;
       ++steps_since_reset_;
     }
+    update_sheared_images(step_); // what a getter or compute_forces() sees between runs
   } catch (const SimulationError&) {
     // The checks run after the step's last update: the step is complete, and the counter
     // says so (the fluid holds it already). A failure earlier in the step leaves the counter
@@ -573,6 +634,7 @@ void System::integrate(std::int64_t steps) {
       ++step_;
       ++steps_since_reset_;
     }
+    update_sheared_images(step_);
     if (routed) {
       share_cell_state(owners_, all_cells());
     }

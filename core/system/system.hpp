@@ -46,6 +46,16 @@ public:
   void set_lb(std::shared_ptr<lb::LBFluid> fluid);
   [[nodiscard]] const std::shared_ptr<lb::LBFluid>& lb() const { return lb_; }
 
+  /// Lees-Edwards boundary conditions (geometry/lees_edwards.hpp): the images along axis
+  /// `normal` slide along `shear_direction` by the protocol's offset. Both axes periodic;
+  /// a protocol of kind off (or shear_direction < 0) switches them off. The box's images are
+  /// set for the current time at once and at the start of every step.
+  void set_lees_edwards(int shear_direction, int normal,
+                        const geometry::LeesEdwardsProtocol& protocol);
+  [[nodiscard]] const geometry::LeesEdwardsProtocol& lees_edwards_protocol() const {
+    return lees_edwards_protocol_;
+  }
+
   /// Adds a cell: `mesh` with node `positions` and the stress-free `reference` (one entry per
   /// vertex each). ParameterError if a node lies outside the box along a non-periodic axis.
   std::shared_ptr<membrane::Cell> add_cell(std::shared_ptr<const membrane::Mesh> mesh,
@@ -118,6 +128,8 @@ public:
 
 private:
   void rebuild_pipeline_if_needed();
+  /// The box's sheared images at the time of `step` (and the coupling's).
+  void update_sheared_images(std::int64_t step);
   /// Forces of the cells that `owners` gives this rank; an error in any cell is raised on
   /// every rank with the owner's message.
   void compute_owned_forces(const std::vector<int>& owners);
@@ -154,6 +166,11 @@ private:
   std::shared_ptr<const interactions::SoftRepulsion> repulsion_;
   ibm::Coupling coupling_{ibm::Kernel::two_point};
   int membrane_substeps_ = 1;
+  geometry::LeesEdwardsProtocol lees_edwards_protocol_;
+  int lees_edwards_shear_direction_ = -1;
+  int lees_edwards_normal_ = -1;
+  std::int64_t lees_edwards_version_ = 0;
+  std::int64_t built_for_lees_edwards_version_ = 0;
   std::vector<int> owners_;
   std::int64_t migrations_ = 0;
   std::size_t built_for_cells_ = 0;

@@ -17,7 +17,7 @@ _os.environ.setdefault("H5PY_ALWAYS_USE_MPI", "1")
 from . import _core  # noqa: E402
 from ._arguments import ArgumentError, install as _install_arguments  # noqa: E402
 _install_arguments(_core)  # before lb.py subclasses the core classes
-from . import analysis, biogenesis, interactions, io, meshes, observers, shapes, stops, suspensions, units  # noqa: E402
+from . import analysis, biogenesis, interactions, io, lees_edwards, meshes, observers, shapes, stops, suspensions, units  # noqa: E402
 from ._core import Mesh  # noqa: E402
 from .fragmentation import Fragmentation  # noqa: E402
 from .lb import LBFluid  # noqa: E402

@@ -280,6 +280,9 @@ class System:
 
         self.observers = ObserverList(self)
         self._reset_step = 0
+        from .lees_edwards import LeesEdwards
+
+        self.lees_edwards = LeesEdwards(self)
         self._fragmentation = None
         # The Python object of the attached fluid is kept so that system.lb returns it (with its
         # Python-level conveniences), not a bare wrapper of the C++ object.
