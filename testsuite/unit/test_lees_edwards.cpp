@@ -60,9 +60,10 @@ TEST(LeesEdwards, MinimumImageIsTheNearestOfTheSlidImages) {
         }
       }
     }
-    // The nearest image along y first, then x: the same distance whenever the pair is within
-    // half a box along y (as every pair the repulsion's cutoff admits).
-    if (std::abs(d[1]) < 0.5 * period[1] - 1e-9) {
+    // The nearest image along y first, then x: a pair closer than half a box (as every pair
+    // the repulsion's cutoff admits) is that close only through the image nearest along y,
+    // so then the distance is the smallest over all images.
+    if (best < 0.25 * period[1] * period[1]) {
       EXPECT_NEAR(d[0] * d[0] + d[1] * d[1] + d[2] * d[2], best, 1e-9);
     }
   }
