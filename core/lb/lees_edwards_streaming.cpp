@@ -162,6 +162,26 @@ void LBFluid::apply_lees_edwards(const geometry::ShearedImages& images) {
               }
             }
           }
+          // Per weight j and node a: where along s the arrived row is read (at[j][a]) and
+          // where the source node's moments are, for each c_s = -1, 0, 1 (source[c_s + 1]).
+          std::array<std::vector<int>, 4> at;
+          std::array<std::array<std::vector<int>, 4>, 3> source;
+          for (std::size_t j = 0; j < 4; ++j) {
+            at[j].resize(static_cast<std::size_t>(ns));
+            for (std::size_t c = 0; c < 3; ++c) {
+              source[c][j].resize(static_cast<std::size_t>(ns));
+            }
+            for (int a = 0; a < ns; ++a) {
+              const int from = wrap(a + k0 + static_cast<int>(j) - 1, ns);
+              at[j][static_cast<std::size_t>(a)] = from;
+              for (int c = -1; c <= 1; ++c) {
+                source[static_cast<std::size_t>(c + 1)][j][static_cast<std::size_t>(a)] =
+                    wrap(from - c, ns);
+              }
+            }
+          }
+          // Slots along a row of s are a fixed stride apart.
+          const Index stride = node_at(1 % ns, plane, 0)[0] - node_at(0, plane, 0)[0];
           for (int i = 1; i < d3q19::q; ++i) {
             const auto& c = d3q19::c[static_cast<std::size_t>(i)];
             if (c[axes.n] != arriving) {
@@ -170,41 +190,45 @@ void LBFluid::apply_lees_edwards(const geometry::ShearedImages& images) {
             const double w = d3q19::w[static_cast<std::size_t>(i)];
             const int cs = c[axes.s];
             const int ct = c[axes.t];
+            const auto& moment_at = source[static_cast<std::size_t>(cs + 1)];
             for (int b = 0; b < nt; ++b) {
-              if (solid_[static_cast<std::size_t>(node_at(0, plane, b)[1])] != 0) {
+              const auto [first_slot, first_interior] = node_at(0, plane, b);
+              if (solid_[static_cast<std::size_t>(first_interior)] != 0) {
                 continue; // a solid row (check_lees_edwards: all or nothing)
               }
+              T* population = data + i * count + first_slot;
               for (int a = 0; a < ns; ++a) {
-                row[static_cast<std::size_t>(a)] = static_cast<double>(
-                    data[static_cast<std::size_t>(i * count + node_at(a, plane, b)[0])]);
+                row[static_cast<std::size_t>(a)] = static_cast<double>(population[a * stride]);
               }
-              const int bt = wrap(b - ct, nt);
+              const std::size_t moment_row =
+                  static_cast<std::size_t>(wrap(b - ct, nt)) * static_cast<std::size_t>(ns);
+              const double* rho_row = rho.data() + moment_row;
+              const double* ux = u[0].data() + moment_row;
+              const double* uy = u[1].data() + moment_row;
+              const double* uz = u[2].data() + moment_row;
+              const double* us_row = u[axes.s].data() + moment_row;
               for (int a = 0; a < ns; ++a) {
                 // The arrived row at a + shift, and the source node's moments at
                 // a - c_s + shift along s, row b - c_t.
+                const auto k = static_cast<std::size_t>(a);
                 double value = 0.0;
                 double density = 0.0;
-                std::array<double, 3> velocity_at{};
-                for (std::size_t j = 0; j < weights.size(); ++j) {
-                  const int at = wrap(a + k0 + static_cast<int>(j) - 1, ns);
-                  const auto q = static_cast<std::size_t>(bt) * static_cast<std::size_t>(ns) +
-                                 static_cast<std::size_t>(wrap(at - cs, ns));
-                  value += weights[j] * row[static_cast<std::size_t>(at)];
-                  density += weights[j] * rho[q];
-                  for (std::size_t axis = 0; axis < 3; ++axis) {
-                    velocity_at[axis] += weights[j] * u[axis][q];
-                  }
+                double cu = 0.0;
+                double us = 0.0;
+                for (std::size_t j = 0; j < 4; ++j) {
+                  const auto r = static_cast<std::size_t>(at[j][k]);
+                  const auto q = static_cast<std::size_t>(moment_at[j][k]);
+                  value += weights[j] * row[r];
+                  density += weights[j] * rho_row[q];
+                  cu += weights[j] * (c[0] * ux[q] + c[1] * uy[q] + c[2] * uz[q]);
+                  us += weights[j] * us_row[q];
                 }
-                const double cu =
-                    c[0] * velocity_at[0] + c[1] * velocity_at[1] + c[2] * velocity_at[2];
-                const double us = velocity_at[axes.s];
                 // f^eq(rho, u + Delta e_s) - f^eq(rho, u), expanded (eq. 3.54).
                 const double correction =
                     w * density *
                     (3.0 * cs * delta + 4.5 * (2.0 * cu * cs * delta + cs * cs * delta * delta) -
                      1.5 * (2.0 * us * delta + delta * delta));
-                data[static_cast<std::size_t>(i * count + node_at(a, plane, b)[0])] =
-                    static_cast<T>(value + correction);
+                population[a * stride] = static_cast<T>(value + correction);
               }
             }
           }

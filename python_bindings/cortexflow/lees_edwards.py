@@ -18,7 +18,9 @@ doc/lees_edwards.md has the method and its validation.
 import math
 import numbers
 
-__all__ = ["Off", "LinearShear", "OscillatoryShear", "LeesEdwards"]
+import numpy as np
+
+__all__ = ["Off", "LinearShear", "OscillatoryShear", "LeesEdwards", "linear_profile"]
 
 _AXES = ("x", "y", "z")
 
@@ -140,3 +142,25 @@ class LeesEdwards:
     def __repr__(self):
         return (f"LeesEdwards(shear_direction={self.shear_direction!r}, "
                 f"shear_plane_normal={self.shear_plane_normal!r}, protocol={self._protocol!r})")
+
+
+def linear_profile(system):
+    """The steady velocity field of the system's linear shear on its lattice, shape (nx, ny, nz,
+    3): u_s = v (y + a/2 - L/2) / L along the shear direction s, with y the node's coordinate
+    along the normal (nodes at (i + 1/2) a) and zero mean (the shear of an initially resting
+    fluid). Assign it to system.lb.velocity to start sheared."""
+    le = system.lees_edwards
+    if le.shear_direction is None or not isinstance(le.protocol, LinearShear):
+        raise ValueError("lees_edwards.linear_profile: needs a LinearShear set by set_boundary_conditions")
+    if system.lb is None:
+        raise ValueError("lees_edwards.linear_profile: needs a fluid (system.lb = ...)")
+    shape = tuple(system.lb.shape)
+    s, n = _AXES.index(le.shear_direction), _AXES.index(le.shear_plane_normal)
+    length = system.box_l[n]
+    y = (np.arange(shape[n]) + 0.5) * (length / shape[n])
+    profile = le.protocol.shear_velocity * (y - length / 2) / length
+    view = [1, 1, 1]
+    view[n] = shape[n]
+    velocity = np.zeros(shape + (3,))
+    velocity[..., s] = profile.reshape(view)
+    return velocity

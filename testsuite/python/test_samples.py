@@ -110,3 +110,13 @@ def test_suspension_tube_sample_fills_the_tube_and_measures_the_flow(tmp_path):
     assert re.search(r"\d+ cells at hematocrit 0\.(29|30|31)", out), out
     assert "relative apparent viscosity" in out
     assert (tmp_path / "suspension_tube.png").exists()
+
+
+def test_homogeneous_shear_sample_straddling_capsule_deforms_as_at_the_centre(tmp_path):
+    # Small size (radius 3, 162 nodes, strain 2): the two capsules' D within 1 % (measured
+    # here 0.56 %; at radius 5 and strain 6 0.16 %, testsuite/python/test_lees_edwards.py).
+    out = run_sample("homogeneous_shear.py", "--radius", "3", "--subdivisions", "2", "--strain", "2",
+                     "--plot", "shear.png", cwd=tmp_path)
+    difference = float(re.search(r"\(([0-9.]+)% apart at most\)", out).group(1))
+    assert difference < 1.0
+    assert (tmp_path / "shear.png").exists()

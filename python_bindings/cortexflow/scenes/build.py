@@ -200,6 +200,24 @@ def inlet_velocity(spec):
                                             spec["mean_velocity"])
 
 
+def _lees_edwards(system, spec):
+    if spec["protocol"] == "linear":
+        protocol = cf.lees_edwards.LinearShear(shear_velocity=spec["shear_velocity"],
+                                               initial_pos_offset=spec["initial_pos_offset"], time_0=spec["time_0"])
+    else:
+        protocol = cf.lees_edwards.OscillatoryShear(amplitude=spec["amplitude"], omega=spec["omega"],
+                                                    initial_pos_offset=spec["initial_pos_offset"],
+                                                    time_0=spec["time_0"])
+    system.lees_edwards.set_boundary_conditions(shear_direction=spec["shear_direction"],
+                                                shear_plane_normal=spec["shear_plane_normal"], protocol=protocol)
+    if spec["start_sheared"]:
+        if system.lb is None:
+            raise ValueError("lees_edwards: start_sheared needs a [fluid]")
+        if spec["protocol"] != "linear":
+            raise ValueError("lees_edwards: start_sheared needs protocol = \"linear\"")
+        system.lb.velocity = cf.lees_edwards.linear_profile(system)
+
+
 def _fill(system, spec, base_dir):
     """The cells of a [fill] section (cf.suspensions.fill), after the scene's [[cells]]."""
     from cortexflow import suspensions
@@ -251,6 +269,8 @@ def build(scene, base_dir="."):
             lb.add_outlet(spec["face"], density=spec["density"])
     elif scene["boundaries"] or scene["inlets"] or scene["outlets"]:
         raise ValueError("boundaries, inlets and outlets need a [fluid]")
+    if scene["lees_edwards"] is not None:
+        _lees_edwards(system, scene["lees_edwards"])
     coupling = scene["coupling"]
     if coupling is not None:
         system.ibm_kernel = coupling["ibm_kernel"]

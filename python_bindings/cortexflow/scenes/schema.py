@@ -221,6 +221,20 @@ SCHEMA = Table("A scene.", tables={
     "outlets": Table("Pressure outlets on faces of non-periodic axes.", many=True, fields={
         "face": Field("string", "The face.", choices=["x-", "x+", "y-", "y+", "z-", "z+"]),
         "density": Field("quantity", "Outlet density (default: the fluid's).", default=None, dimension="density")}),
+    "lees_edwards": Table("Lees-Edwards boundary conditions: the periodic images along the shear-plane normal "
+                          "slide along the shear direction (cf.lees_edwards, doc/lees_edwards.md).", {
+        "shear_direction": Field("string", "The axis the images slide along.", choices=["x", "y", "z"]),
+        "shear_plane_normal": Field("string", "The axis whose images slide.", choices=["x", "y", "z"]),
+        "protocol": Field("string", "linear: offset = initial_pos_offset + shear_velocity (t - time_0); "
+                          "oscillatory: offset = initial_pos_offset + amplitude sin(omega (t - time_0)).",
+                          default="linear", choices=["linear", "oscillatory"]),
+        "shear_velocity": Field("quantity", "Linear: velocity of the image above.", default=0.0, dimension="velocity"),
+        "initial_pos_offset": Field("quantity", "Offset at time_0.", default=0.0, dimension="length"),
+        "amplitude": Field("quantity", "Oscillatory: amplitude of the offset.", default=0.0, dimension="length"),
+        "omega": Field("quantity", "Oscillatory: angular frequency.", default=0.0, dimension="shear_rate", minimum=0),
+        "time_0": Field("quantity", "Time of the initial offset.", default=0.0, dimension="time"),
+        "start_sheared": Field("bool", "Start the fluid on the steady linear profile of the linear protocol "
+                               "(instead of at rest).", default=False)}),
     "cells": Table("Cells: a mesh at a position with interactions.", many=True, fields={
         "position": Field("vector", "Where the mesh's origin goes.", dimension="length"),
         "rotation": Field("matrix", "Rotation matrix applied first.", default=None)},
