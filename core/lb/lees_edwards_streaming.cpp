@@ -174,9 +174,9 @@ void LBFluid::apply_lees_edwards(const geometry::ShearedImages& images) {
             for (int a = 0; a < ns; ++a) {
               const int from = wrap(a + k0 + static_cast<int>(j) - 1, ns);
               at[j][static_cast<std::size_t>(a)] = from;
-              for (int c = -1; c <= 1; ++c) {
-                source[static_cast<std::size_t>(c + 1)][j][static_cast<std::size_t>(a)] =
-                    wrap(from - c, ns);
+              for (std::size_t k = 0; k < 3; ++k) {
+                source[k][j][static_cast<std::size_t>(a)] =
+                    wrap(from - (static_cast<int>(k) - 1), ns);
               }
             }
           }
@@ -190,7 +190,7 @@ void LBFluid::apply_lees_edwards(const geometry::ShearedImages& images) {
             const double w = d3q19::w[static_cast<std::size_t>(i)];
             const int cs = c[axes.s];
             const int ct = c[axes.t];
-            const auto& moment_at = source[static_cast<std::size_t>(cs + 1)];
+            const auto& moment_at = source[cs < 0 ? 0U : (cs == 0 ? 1U : 2U)];
             for (int b = 0; b < nt; ++b) {
               const auto [first_slot, first_interior] = node_at(0, plane, b);
               if (solid_[static_cast<std::size_t>(first_interior)] != 0) {
