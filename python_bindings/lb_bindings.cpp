@@ -253,7 +253,12 @@ void bind_lb(py::module_& module) {
           "switches it off.")
       .def_property_readonly("has_force_density_field", &lb::LBFluid::has_force_density_field)
       .def("total_mass", &lb::LBFluid::total_mass)
-      .def("total_momentum", &lb::LBFluid::total_momentum);
+      .def("total_momentum", &lb::LBFluid::total_momentum)
+      .def("lees_edwards_shear_stress", &lb::LBFluid::lees_edwards_shear_stress,
+           "Mean shear stress sigma_sn through the Lees-Edwards faces since the last reset "
+           "(doc/lees_edwards.md); 0 before any sheared step.")
+      .def_property_readonly("lees_edwards_stress_steps", &lb::LBFluid::lees_edwards_stress_steps)
+      .def("reset_lees_edwards_shear_stress", &lb::LBFluid::reset_lees_edwards_shear_stress);
 }
 
 } // namespace cortexflow::bindings

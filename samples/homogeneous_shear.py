@@ -9,7 +9,9 @@ identical neo-Hookean capsules at the same capillary number as samples/capsule_i
 sheared face, half of it in the image below, where it translates with -v/2 and its membrane
 is spread across both faces. Homogeneous shear looks the same from every height, so both must
 deform alike; the script prints both Taylor deformations, the profile's deviation from the
-linear one, and plots D(t), the profile and the straddling capsule's section.
+linear one, the suspension's relative viscosity measured two ways (the stress through the
+sheared faces and the membrane's stresslet, cf.analysis.rheology), and plots D(t), the profile
+and the straddling capsule's section.
 
 The scene samples/scenes/homogeneous_shear.toml runs the straddling capsule from the command
 line (build/cortexflow run samples/scenes/homogeneous_shear.toml --out shear).
@@ -60,7 +62,16 @@ def main():
     parser.add_argument("--strain", type=float, default=6.0)
     parser.add_argument("--plot", default=None)
     args = parser.parse_args()
-    strains, centre, _, _ = run(0.5, args.radius, args.strain, args.subdivisions)
+    strains, centre, _, centred = run(0.5, args.radius, args.strain, args.subdivisions)
+    # The apparent viscosity two ways (doc/lees_edwards.md): the stress through the sheared
+    # faces (over the last strain unit) and the membranes' stresslets (Batchelor).
+    shear_rate = centred.lees_edwards.shear_velocity / centred.box_l[1]
+    centred.lb.reset_lees_edwards_shear_stress()
+    centred.integrator.run(int(round(1.0 / shear_rate)))
+    params = centred.lb.get_params()
+    eta = params["density"] * params["kinematic_viscosity"]
+    face_viscosity = centred.lb.lees_edwards_shear_stress() / (eta * shear_rate)
+    stresslet_viscosity = cf.analysis.rheology.relative_viscosity(centred)
     _, face, cell, system = run(0.0, args.radius, args.strain, args.subdivisions)
     velocity = system.lb.velocity[..., 0].mean(axis=(0, 2))
     length = system.box_l[1]
@@ -73,8 +84,11 @@ def main():
           f"({difference:.2%} apart at most)")
     print(f"mean velocity profile against the linear one: largest deviation "
           f"{np.abs(velocity - exact).max() / abs(exact).max():.2e} of the image velocity")
+    print(f"relative viscosity with the capsule at the centre: {face_viscosity:.5f} from the stress through "
+          f"the sheared faces, {stresslet_viscosity:.5f} from the membrane's stresslet")
     print(f"images slid by {system.lees_edwards.pos_offset:.2f} (box length {length:g})")
-    print(json.dumps({"D_centre": float(centre[-1]), "D_face": float(face[-1]), "difference": difference}))
+    print(json.dumps({"D_centre": float(centre[-1]), "D_face": float(face[-1]), "difference": difference,
+                      "relative_viscosity_face": face_viscosity, "relative_viscosity_stresslet": stresslet_viscosity}))
     if args.plot:
         import matplotlib
 

@@ -95,6 +95,18 @@ public:
   /// ParameterError unless the lattice can run `images` (one rank; no obstacle cut by a
   /// sheared face). Nothing to check when inactive or not attached.
   void check_lees_edwards(const geometry::ShearedImages& images) const;
+  /// The shear stress sigma_sn the fluid carries through the sheared faces, averaged over the
+  /// face and the Lees-Edwards steps since the last reset (physical units of stress; 0 before
+  /// any): minus the momentum along s that the populations carry across the upper face per
+  /// area and time, counted as they leave it and as they come back corrected. In a steady
+  /// state with no cell cut by the face it is the suspension's total shear stress.
+  [[nodiscard]] double lees_edwards_shear_stress() const;
+  /// Lees-Edwards steps counted by lees_edwards_shear_stress().
+  [[nodiscard]] std::int64_t lees_edwards_stress_steps() const { return face_stress_steps_; }
+  void reset_lees_edwards_shear_stress() {
+    face_momentum_ = 0.0;
+    face_stress_steps_ = 0;
+  }
 
   /// Uniform body force density (simulation units); may change between runs.
   void set_ext_force_density(const std::array<double, 3>& force_density);
@@ -234,6 +246,9 @@ private:
   std::int64_t random_numbers_drawn_ = 0;
   std::uint64_t seed_ = 0;
   double peak_mach_ = 0.0;
+  double face_momentum_ = 0.0;   ///< sum over Lees-Edwards steps of the momentum through the face
+  double face_area_nodes_ = 0.0; ///< nodes of a sheared face
+  std::int64_t face_stress_steps_ = 0;
   bool mach_warned_ = false;
   std::string pending_warning_;
 };

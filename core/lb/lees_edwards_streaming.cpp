@@ -118,6 +118,7 @@ void LBFluid::apply_lees_edwards(const geometry::ShearedImages& images) {
     return std::array<Index, 2>{block_->index(x[0], x[1], x[2]),
                                 (Index{x[0]} * n[1] + x[1]) * n[2] + x[2]}; // slot, interior index
   };
+  double flux = 0.0;
   std::visit(
       [&](auto& storage) {
         using T = typename std::decay_t<decltype(storage.populations)>::value_type;
@@ -229,12 +230,32 @@ void LBFluid::apply_lees_edwards(const geometry::ShearedImages& images) {
                     (3.0 * cs * delta + 4.5 * (2.0 * cu * cs * delta + cs * cs * delta * delta) -
                      1.5 * (2.0 * us * delta + delta * delta));
                 population[a * stride] = static_cast<T>(value + correction);
+                // Momentum along s through the upper face (lattice units): what left the
+                // upper plane upwards arrived in plane 0 (the row as it came, before the
+                // shift), and what comes back down is the corrected value.
+                flux += side == 0 ? cs * row[k] : -cs * (value + correction);
               }
             }
           }
         }
       },
       storage_);
+  face_momentum_ += flux;
+  face_area_nodes_ = static_cast<double>(ns) * static_cast<double>(nt);
+  ++face_stress_steps_;
+}
+
+double LBFluid::lees_edwards_shear_stress() const {
+  if (face_stress_steps_ == 0) {
+    return 0.0;
+  }
+  // The flux along +n of s-momentum is -sigma_sn: per node of the face and per LB step it is
+  // the stress in lattice units, which are physical ones times tau^2 / agrid^2 (the mass unit
+  // makes lattice densities the physical ones, lb_parameters.hpp).
+  const double lattice =
+      -face_momentum_ / (face_area_nodes_ * static_cast<double>(face_stress_steps_));
+  const auto& p = units_.parameters();
+  return lattice * p.agrid * p.agrid / (p.tau * p.tau);
 }
 
 } // namespace cortexflow::lb

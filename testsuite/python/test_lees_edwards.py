@@ -236,3 +236,65 @@ def test_bad_input():
     system.lb.add_boundary(cf.shapes.Sphere(center=(4.0, 0.0, 4.0), radius=2.0))
     with pytest.raises(ValueError, match="cuts the sheared face"):
         system.integrator.run(1)
+
+
+@pytest.mark.parametrize("nu", [1 / 6, 0.05])
+def test_face_stress_of_the_pure_fluid_is_its_viscous_stress(nu):
+    # Steady linear shear: sigma_xy = rho nu gamma everywhere, and the momentum the populations
+    # carry through the sheared face is exactly that (round-off).
+    length, v, rho = 12, 0.03, 1.3
+    system = cf.System(box_l=[6.0, length, 4.0], time_step=1.0)
+    system.lb = cf.LBFluid(kinematic_viscosity=nu, density=rho)
+    system.lees_edwards.set_boundary_conditions(shear_direction="x", shear_plane_normal="y",
+                                                protocol=cf.lees_edwards.LinearShear(shear_velocity=v))
+    assert system.lb.lees_edwards_shear_stress() == 0.0
+    system.lb.velocity = cf.lees_edwards.linear_profile(system)
+    system.integrator.run(50)
+    system.lb.reset_lees_edwards_shear_stress()
+    system.integrator.run(100)
+    assert system.lb.lees_edwards_stress_steps == 100
+    assert system.lb.lees_edwards_shear_stress() == pytest.approx(rho * nu * v / length, rel=1e-12)
+
+
+def test_suspension_stress_through_the_face_equals_the_batchelor_stress():
+    # Momentum balance of a steady homogeneous shear: the stress through a plane that cuts no
+    # cell (the sheared face, with the capsule at the centre) is the volume-averaged stress,
+    # eta gamma + the particle stress (1/V) sum S of the membranes' stresslets (Batchelor
+    # 1970; cf.analysis.rheology). Two independent measurements of the apparent viscosity:
+    # their particle parts agree to 0.26 % here (0.4 % at L = 30, a = 5); 2 % leaves room for the
+    # snapshot average of the stresslet against the time-integrated face flux.
+    nu, g, radius, length, ca = 1 / 6, 0.04 / 28, 3.5, 20, 0.05
+    system = sheared_system([length] * 3, g * length, nu=nu)
+    system.lb.velocity = cf.lees_edwards.linear_profile(system)
+    modulus = nu * g * radius / (3 * ca)
+    cell = system.cells.add(cf.meshes.icosphere(radius, 2), position=(length / 2,) * 3)
+    cell.add(cf.interactions.NeoHookean(shear_modulus=modulus))
+    cell.add(cf.interactions.HelfrichBending(bending_modulus=1e-3 * modulus * radius**2))
+    cell.add(cf.interactions.VolumeConservation(modulus=10 * modulus / radius))
+    steps = int(3 / g)
+    system.integrator.run(steps)
+    system.lb.reset_lees_edwards_shear_stress()
+    batchelor = []
+    for _ in range(10):
+        system.integrator.run(steps // 10)
+        batchelor.append(cf.analysis.rheology.relative_viscosity(system))
+    face = system.lb.lees_edwards_shear_stress() / (nu * g)
+    assert face > 1.03  # the capsule makes the suspension measurably more viscous
+    assert (face - 1) == pytest.approx(np.mean(batchelor) - 1, rel=0.02)
+
+
+def test_rheology_bad_input():
+    system = cf.System(box_l=[8.0, 8.0, 8.0], time_step=1.0)
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6)
+    with pytest.raises(ValueError, match="shear_direction"):
+        cf.analysis.rheology.relative_viscosity(system)
+    with pytest.raises(ValueError, match="shear_rate"):
+        cf.analysis.rheology.relative_viscosity(system, shear_direction="x", shear_plane_normal="y")
+    with pytest.raises(ValueError, match="shear_rate"):
+        cf.analysis.rheology.relative_viscosity(system, shear_rate=0.0, shear_direction="x",
+                                                shear_plane_normal="y")
+    with pytest.raises(ValueError, match="volume"):
+        cf.analysis.rheology.particle_stress(system, volume=-1.0)
+    # No cells: no particle stress, the fluid's viscosity.
+    assert cf.analysis.rheology.relative_viscosity(system, shear_rate=1e-3, shear_direction="x",
+                                                   shear_plane_normal="y") == 1.0

@@ -14,7 +14,7 @@
 - ``thread_growth.measure(x, ...)``: the simulated growth rate of one mode of a periodic thread.
 """
 
-from . import kymograph, poiseuille, rayleigh_plateau, swellings, thread_growth
+from . import kymograph, poiseuille, rayleigh_plateau, rheology, swellings, thread_growth
 from .tubes import growth_rates, neck_radius, radius_profile, tube_mode_series, tube_modes
 
 __all__ = ["growth_rates", "kymograph", "neck_radius", "poiseuille", "radius_profile", "rayleigh_plateau", "swellings",
