@@ -9,7 +9,14 @@ namespace cortexflow::geometry {
 
 bool boxes_near(const std::vector<double>& boxes, std::size_t c, std::size_t d, const Box& box,
                 double distance) {
+  // Lees-Edwards: across the sheared faces the images are displaced along the shear
+  // direction, so along it every pair counts as near (conservative: more cells share their
+  // positions, none that should is missed).
+  const int sheared = box.sheared_images().active() ? box.sheared_images().shear_direction : -1;
   for (std::size_t axis = 0; axis < 3; ++axis) {
+    if (static_cast<int>(axis) == sheared) {
+      continue;
+    }
     const double low_c = boxes[6 * c + 2 * axis];
     const double high_c = boxes[6 * c + 2 * axis + 1];
     const double low_d = boxes[6 * d + 2 * axis];
@@ -62,6 +69,10 @@ std::vector<std::array<std::size_t, 2>> near_box_pairs(const std::vector<double>
     const double span = periodic ? box.lengths()[static_cast<int>(axis)] : highest - lowest;
     bins[axis] = reach > 0.0 ? std::max(1, static_cast<int>(std::floor(span / reach))) : 1;
     bins[axis] = std::min(bins[axis], static_cast<int>(n));
+    if (box.sheared_images().active() &&
+        static_cast<int>(axis) == box.sheared_images().shear_direction) {
+      bins[axis] = 1; // every pair is near along the shear direction (boxes_near)
+    }
     size[axis] = span > 0.0 ? span / bins[axis] : 1.0;
   }
   std::vector<std::array<int, 3>> bin_of(n);

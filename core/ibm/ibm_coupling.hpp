@@ -165,6 +165,8 @@ private:
   /// Routed coupling: the points received from each rank at the last spread (their stencils,
   /// in arrival order), and per destination rank the (cell, node) of each point sent there.
   std::vector<std::vector<PointStencil>> received_stencils_;
+  std::vector<std::vector<double>> received_positions_; ///< 3 per received point
+
   /// The received points by (sending rank, cell): grids_[g] is group g's support box.
   struct RoutedGroup {
     std::size_t rank, first, count;

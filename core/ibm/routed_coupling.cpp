@@ -108,7 +108,9 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
   const double to_lattice = fluid.units().force_density_to_lattice() / (a * a * a);
   const auto& block = fluid.block();
   received_stencils_.assign(static_cast<std::size_t>(ranks), {});
+  received_positions_.assign(static_cast<std::size_t>(ranks), {});
   routed_groups_.clear();
+  images_moved_ = false;
   for (std::size_t r = 0; r < received.size(); ++r) {
     const auto& in = received[r];
     auto& stencils = received_stencils_[r];
@@ -116,6 +118,7 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
     for (std::size_t k = 0; k < stencils.size(); ++k) {
       const double* v = in.data() + k * values_per_sent_node;
       stencils[k] = stencil({v[0], v[1], v[2]}, k, r);
+      received_positions_[r].insert(received_positions_[r].end(), {v[0], v[1], v[2]});
       // A sender's nodes come cell by cell: one support box per (sending rank, cell), so that
       // each box stays as compact as the cell (one box for all of a rank's cells would span
       // the space between them).
@@ -159,7 +162,19 @@ void Coupling::advect_routed(lb::LBFluid& fluid,
   }
   // The boxes of spread_routed, marked already; should another spread have come in between,
   // scratch boxes (grids_ must keep describing the last spread, which the next one undoes).
-  const bool marked = grids_routed_ && grids_.size() == routed_groups_.size();
+  // Lees-Edwards: the images slid since the spread; the stencils that reach a sheared image
+  // are taken again at the received positions, through scratch boxes.
+  if (images_moved_ && images_.active()) {
+    const detail::StencilGeometry stencil(kernel_, fluid, images_);
+    for (std::size_t r = 0; r < received_stencils_.size(); ++r) {
+      for (std::size_t k = 0; k < received_stencils_[r].size(); ++k) {
+        const double* v = received_positions_[r].data() + 3 * k;
+        received_stencils_[r][k] = stencil({v[0], v[1], v[2]}, k, r);
+      }
+    }
+  }
+  const bool marked = grids_routed_ && grids_.size() == routed_groups_.size() &&
+                      !(images_moved_ && images_.active());
   std::vector<SupportGrid> scratch(marked ? 0 : routed_groups_.size());
   // Threads over groups: each writes its own range of its rank's part.
   const FluidView view = fluid_view(fluid);

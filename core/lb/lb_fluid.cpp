@@ -146,8 +146,15 @@ void LBFluid::attach(const geometry::Box& box, double time_step, std::uint64_t s
   }
   // Every rank computes the same decomposition; a rank count that cannot split the lattice is
   // a ParameterError on all of them.
-  auto decomposition =
-      parallel::decompose(nodes, box.periodic(), parallel::world_size(), parallel::world_rank());
+  // Under Lees-Edwards the shear direction and the normal stay whole on every rank: the
+  // sheared faces interpolate along whole rows (lees_edwards_streaming.cpp).
+  std::array<bool, 3> splittable = {true, true, true};
+  if (box.sheared_images().active()) {
+    splittable[static_cast<std::size_t>(box.sheared_images().shear_direction)] = false;
+    splittable[static_cast<std::size_t>(box.sheared_images().normal)] = false;
+  }
+  auto decomposition = parallel::decompose(nodes, box.periodic(), parallel::world_size(),
+                                           parallel::world_rank(), splittable);
   {
     // Refuse a lattice this machine cannot hold before allocating it (a std::bad_alloc, or
     // the kernel's out-of-memory killer, would lose the session): two population arrays, the

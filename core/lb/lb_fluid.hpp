@@ -214,6 +214,10 @@ private:
   void require_attached(const char* what) const;
   void require_open_face(const char* what, int axis, int side) const;
   void rebuild_boundaries();
+  /// Lees-Edwards: the moment rows -1 and nt of a source plane (rows b at index b + 1, ns
+  /// values each), wrapped or from the neighbour ranks along the third axis (collective).
+  void fill_moment_halo(std::size_t axis, int ns, int nt, std::vector<double>& rho,
+                        std::array<std::vector<double>, 3>& u) const;
   [[nodiscard]] std::array<double, 3> node_force_lattice(Index node) const;
 
   LBUnits units_;

@@ -19,8 +19,12 @@
 
 #include "lb/d3q19.hpp"
 #include "lb/lb_fluid.hpp"
+#include "parallel/communicator.hpp"
+#include "parallel/exchange.hpp"
+#include "parallel/reductions.hpp"
 #include "utils/errors.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
@@ -60,17 +64,21 @@ void LBFluid::check_lees_edwards(const geometry::ShearedImages& images) const {
   if (!images.active() || !attached()) {
     return;
   }
-  for (int axis = 0; axis < 3; ++axis) {
-    if (decomposition_.split(axis)) {
-      throw ParameterError("lees_edwards: the sheared lattice runs on one MPI rank for now (the "
-                           "lattice is split along axis " +
-                           std::to_string(axis) + "); run without mpiexec");
+  const ShearAxes axes(images);
+  for (const std::size_t axis : {axes.s, axes.n}) {
+    if (decomposition_.split(static_cast<int>(axis))) {
+      throw ParameterError(
+          "lees_edwards: the lattice is split over MPI ranks along axis " + std::to_string(axis) +
+          ", one of the shear's axes, which must lie whole on every rank: set the Lees-Edwards "
+          "boundary conditions before attaching the fluid (system.lb = ...), with a shear "
+          "along or across z so that x or y can be split");
     }
   }
   // A row along s of a sheared plane is interpolated as a whole: it must be all fluid or all
   // solid (a wall normal to the third axis is fine, an obstacle cut by the plane is not).
-  const ShearAxes axes(images);
+  // Each rank looks at its rows; the ranks agree on the outcome.
   const auto& n = block_->interior();
+  std::string failure;
   for (const int plane : {0, n[axes.n] - 1}) {
     for (int b = 0; b < n[axes.t]; ++b) {
       int solid_count = 0;
@@ -86,13 +94,16 @@ void LBFluid::check_lees_edwards(const geometry::ShearedImages& images) const {
                            ? 1
                            : 0;
       }
-      if (solid_count != 0 && solid_count != n[axes.s]) {
-        throw ParameterError("lees_edwards: a boundary cuts the sheared face (plane " +
-                             std::to_string(plane) + " along the shear-plane normal, row " +
-                             std::to_string(b) +
-                             "): obstacles must keep clear of the faces whose images slide");
+      if (failure.empty() && solid_count != 0 && solid_count != n[axes.s]) {
+        failure = "lees_edwards: a boundary cuts the sheared face (plane " + std::to_string(plane) +
+                  " along the shear-plane normal, row " +
+                  std::to_string(b + decomposition_.offset[axes.t]) +
+                  "): obstacles must keep clear of the faces whose images slide";
       }
     }
+  }
+  if (parallel::agree_on_failure(failure)) {
+    throw ParameterError(failure);
   }
 }
 
@@ -125,7 +136,9 @@ void LBFluid::apply_lees_edwards(const geometry::ShearedImages& images) {
         T* data = storage.populations.data();
         // The state at the start of the step (the second buffer after the swap).
         const T* previous = storage.next_populations.data();
-        std::vector<double> rho(static_cast<std::size_t>(ns) * static_cast<std::size_t>(nt));
+        // Moments of the source plane's rows b = -1 .. nt (index b + 1): the rows next to the
+        // block along the third axis come from the neighbour ranks when it is split.
+        std::vector<double> rho(static_cast<std::size_t>(ns) * static_cast<std::size_t>(nt + 2));
         std::array<std::vector<double>, 3> u;
         for (auto& component : u) {
           component.assign(rho.size(), 0.0);
@@ -146,7 +159,7 @@ void LBFluid::apply_lees_edwards(const geometry::ShearedImages& images) {
           for (int b = 0; b < nt; ++b) {
             for (int a = 0; a < ns; ++a) {
               const auto [slot, interior] = node_at(a, source_plane, b);
-              const std::size_t q = static_cast<std::size_t>(b) * static_cast<std::size_t>(ns) +
+              const std::size_t q = static_cast<std::size_t>(b + 1) * static_cast<std::size_t>(ns) +
                                     static_cast<std::size_t>(a);
               const auto m = node_moments(previous, count, slot);
               rho[q] = m.density;
@@ -163,6 +176,7 @@ void LBFluid::apply_lees_edwards(const geometry::ShearedImages& images) {
               }
             }
           }
+          fill_moment_halo(axes.t, ns, nt, rho, u);
           // Per weight j and node a: where along s the arrived row is read (at[j][a]) and
           // where the source node's moments are, for each c_s = -1, 0, 1 (source[c_s + 1]).
           std::array<std::vector<int>, 4> at;
@@ -202,7 +216,7 @@ void LBFluid::apply_lees_edwards(const geometry::ShearedImages& images) {
                 row[static_cast<std::size_t>(a)] = static_cast<double>(population[a * stride]);
               }
               const std::size_t moment_row =
-                  static_cast<std::size_t>(wrap(b - ct, nt)) * static_cast<std::size_t>(ns);
+                  static_cast<std::size_t>(b - ct + 1) * static_cast<std::size_t>(ns);
               const double* rho_row = rho.data() + moment_row;
               const double* ux = u[0].data() + moment_row;
               const double* uy = u[1].data() + moment_row;
@@ -245,6 +259,63 @@ void LBFluid::apply_lees_edwards(const geometry::ShearedImages& images) {
   ++face_stress_steps_;
 }
 
+void LBFluid::fill_moment_halo(std::size_t axis, int ns, int nt, std::vector<double>& rho,
+                               std::array<std::vector<double>, 3>& u) const {
+  const auto row = static_cast<std::size_t>(ns);
+  const auto copy_row = [&](std::size_t from, std::size_t to) {
+    std::copy_n(rho.begin() + static_cast<std::ptrdiff_t>(from * row), row,
+                rho.begin() + static_cast<std::ptrdiff_t>(to * row));
+    for (auto& component : u) {
+      std::copy_n(component.begin() + static_cast<std::ptrdiff_t>(from * row), row,
+                  component.begin() + static_cast<std::ptrdiff_t>(to * row));
+    }
+  };
+  const auto last = static_cast<std::size_t>(nt); // row nt - 1 sits at index nt
+  if (!decomposition_.split(static_cast<int>(axis))) {
+    copy_row(last, 0);                             // row -1 is row nt - 1
+    copy_row(1, static_cast<std::size_t>(nt + 1)); // row nt is row 0
+    return;
+  }
+  // Split along the third axis: the lower neighbour needs this block's first row (as its row
+  // nt) and the upper neighbour its last (as its row -1); with two blocks both are one rank,
+  // which gets [first, last] in that order.
+  const int lower = decomposition_.neighbours[axis][0];
+  const int upper = decomposition_.neighbours[axis][1];
+  const auto pack = [&](std::size_t index, std::vector<double>& out) {
+    out.insert(out.end(), rho.begin() + static_cast<std::ptrdiff_t>(index * row),
+               rho.begin() + static_cast<std::ptrdiff_t>((index + 1) * row));
+    for (const auto& component : u) {
+      out.insert(out.end(), component.begin() + static_cast<std::ptrdiff_t>(index * row),
+                 component.begin() + static_cast<std::ptrdiff_t>((index + 1) * row));
+    }
+  };
+  const auto unpack = [&](const double* in, std::size_t index) {
+    std::copy_n(in, row, rho.begin() + static_cast<std::ptrdiff_t>(index * row));
+    for (std::size_t k = 0; k < 3; ++k) {
+      std::copy_n(in + (k + 1) * row, row, u[k].begin() + static_cast<std::ptrdiff_t>(index * row));
+    }
+  };
+  std::vector<std::vector<double>> send(static_cast<std::size_t>(parallel::world_size()));
+  if (lower >= 0) {
+    pack(1, send[static_cast<std::size_t>(lower)]);
+  }
+  if (upper >= 0) {
+    pack(last, send[static_cast<std::size_t>(upper)]);
+  }
+  const auto received = parallel::exchange(send);
+  const std::size_t block = 4 * row;
+  if (upper >= 0) {
+    // The upper neighbour's first row: the first block it sent (it is our upper, we its lower).
+    unpack(received[static_cast<std::size_t>(upper)].data(), static_cast<std::size_t>(nt + 1));
+  }
+  if (lower >= 0) {
+    // The lower neighbour's last row: the second block if it is our upper neighbour too.
+    const double* in =
+        received[static_cast<std::size_t>(lower)].data() + (lower == upper ? block : 0);
+    unpack(in, 0);
+  }
+}
+
 double LBFluid::lees_edwards_shear_stress() const {
   if (face_stress_steps_ == 0) {
     return 0.0;
@@ -252,8 +323,10 @@ double LBFluid::lees_edwards_shear_stress() const {
   // The flux along +n of s-momentum is -sigma_sn: per node of the face and per LB step it is
   // the stress in lattice units, which are physical ones times tau^2 / agrid^2 (the mass unit
   // makes lattice densities the physical ones, lb_parameters.hpp).
-  const double lattice =
-      -face_momentum_ / (face_area_nodes_ * static_cast<double>(face_stress_steps_));
+  // Collective: the face is spread over the ranks along the third axis.
+  const double momentum = parallel::sum_over_ranks(face_momentum_);
+  const double area = parallel::sum_over_ranks(face_area_nodes_);
+  const double lattice = -momentum / (area * static_cast<double>(face_stress_steps_));
   const auto& p = units_.parameters();
   return lattice * p.agrid * p.agrid / (p.tau * p.tau);
 }

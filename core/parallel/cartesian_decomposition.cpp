@@ -51,7 +51,8 @@ int CartesianDecomposition::block_coordinate(int axis, int node) const {
 }
 
 CartesianDecomposition decompose(const std::array<int, 3>& global_shape,
-                                 const std::array<bool, 3>& periodic, int ranks, int rank) {
+                                 const std::array<bool, 3>& periodic, int ranks, int rank,
+                                 const std::array<bool, 3>& splittable) {
   if (ranks < 1 || rank < 0 || rank >= ranks) {
     throw_parameter_error("CartesianDecomposition", "rank", rank,
                           "0 <= rank < ranks = " + std::to_string(ranks));
@@ -67,7 +68,7 @@ CartesianDecomposition decompose(const std::array<int, 3>& global_shape,
       continue;
     }
     const int py = ranks / px;
-    if (px > nx || py > ny) {
+    if (px > nx || py > ny || (px > 1 && !splittable[0]) || (py > 1 && !splittable[1])) {
       continue;
     }
     const double bx = static_cast<double>(nx) / px;
@@ -82,7 +83,12 @@ CartesianDecomposition decompose(const std::array<int, 3>& global_shape,
     std::ostringstream allowed;
     allowed << "a count that splits the lattice (" << nx << ", " << ny << ", " << nz
             << ") into px x py blocks of at least one node, px * py = ranks, px <= " << nx
-            << ", py <= " << ny << " (z is not split); run fewer ranks or a larger box";
+            << ", py <= " << ny << " (z is not split"
+            << (!splittable[0] || !splittable[1]
+                    ? "; nor are the axes of the Lees-Edwards shear, which must lie on one rank: "
+                      "with mpiexec, shear along or across z so that x or y can be split"
+                    : "")
+            << "); run fewer ranks or a larger box";
     throw_parameter_error("LBFluid", "number of MPI ranks", ranks, allowed.str());
   }
   CartesianDecomposition d;

@@ -44,7 +44,9 @@ struct CartesianDecomposition {
 /// px * py = ranks with px <= nx and py <= ny it takes the one with the smallest halo per
 /// block (ties: more blocks along x, whose halo planes are contiguous). ParameterError when no
 /// such grid exists (too many ranks for the lattice).
+/// `splittable[a]` false keeps axis a on one block (the axes of a Lees-Edwards shear).
 CartesianDecomposition decompose(const std::array<int, 3>& global_shape,
-                                 const std::array<bool, 3>& periodic, int ranks, int rank);
+                                 const std::array<bool, 3>& periodic, int ranks, int rank,
+                                 const std::array<bool, 3>& splittable = {true, true, true});
 
 } // namespace cortexflow::parallel

@@ -465,7 +465,10 @@ void System::rebuild_pipeline_if_needed() {
     }
     if (coupled && routed) {
       pipeline_.push_back({"ibm_advect",
-                           [this, fluid](std::int64_t step) {
+                           [this, fluid, sheared, period](std::int64_t step) {
+                             if (sheared) {
+                               update_sheared_images(step + period); // as below
+                             }
                              coupling_.advect_routed(*fluid, cells_, owners_, step + 1,
                                                      membrane_substeps_,
                                                      [this]() { routed_forces(); });

@@ -94,8 +94,9 @@ class LeesEdwards:
     def set_boundary_conditions(self, shear_direction, shear_plane_normal, protocol):
         """Shears the images along `shear_plane_normal` ("x", "y" or "z") along
         `shear_direction` with `protocol` (Off, LinearShear, OscillatoryShear). Both axes must be
-        periodic; the lattice must not be split over MPI ranks and no obstacle may cut the
-        sheared faces (ValueError otherwise)."""
+        periodic and no obstacle may cut the sheared faces (ValueError otherwise). Under MPI
+        the lattice may be split only along the third axis: set this before system.lb, with a
+        shear along or across z (doc/lees_edwards.md)."""
         for name, value in (("shear_direction", shear_direction), ("shear_plane_normal", shear_plane_normal)):
             if value not in _AXES:
                 raise ValueError(f"lees_edwards: {name} = {value!r} is not allowed; allowed: 'x', 'y' or 'z'")
