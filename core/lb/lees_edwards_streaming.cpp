@@ -273,7 +273,7 @@ void LBFluid::fill_moment_halo(std::size_t axis, int ns, int nt, std::vector<dou
   const auto last = static_cast<std::size_t>(nt); // row nt - 1 sits at index nt
   if (!decomposition_.split(static_cast<int>(axis))) {
     copy_row(last, 0);                             // row -1 is row nt - 1
-    copy_row(1, static_cast<std::size_t>(nt + 1)); // row nt is row 0
+    copy_row(1, static_cast<std::size_t>(nt) + 1); // row nt is row 0
     return;
   }
   // Split along the third axis: the lower neighbour needs this block's first row (as its row
@@ -306,7 +306,7 @@ void LBFluid::fill_moment_halo(std::size_t axis, int ns, int nt, std::vector<dou
   const std::size_t block = 4 * row;
   if (upper >= 0) {
     // The upper neighbour's first row: the first block it sent (it is our upper, we its lower).
-    unpack(received[static_cast<std::size_t>(upper)].data(), static_cast<std::size_t>(nt + 1));
+    unpack(received[static_cast<std::size_t>(upper)].data(), static_cast<std::size_t>(nt) + 1);
   }
   if (lower >= 0) {
     // The lower neighbour's last row: the second block if it is our upper neighbour too.

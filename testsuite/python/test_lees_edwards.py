@@ -298,3 +298,64 @@ def test_rheology_bad_input():
     # No cells: no particle stress, the fluid's viscosity.
     assert cf.analysis.rheology.relative_viscosity(system, shear_rate=1e-3, shear_direction="x",
                                                    shear_plane_normal="y") == 1.0
+
+
+SHEARED_SCENE = """
+[box]
+size = [12, 12, 12]
+
+[fluid]
+viscosity = 0.16666666666666666
+
+[lees_edwards]
+shear_direction = "x"
+shear_plane_normal = "y"
+shear_velocity = 0.02
+initial_pos_offset = 0.7
+start_sheared = true
+
+[[cells]]
+position = [6, 0.3, 6]
+mesh = { type = "icosphere", radius = 2.5, subdivisions = 1 }
+interactions = [{ type = "neo_hookean", shear_modulus = 2e-3 }]
+
+[run]
+steps = 40
+
+[output.checkpoint]
+every = 20
+"""
+
+
+def test_a_sheared_scene_restarts_bit_for_bit(tmp_path):
+    # The images' offset follows from the time, so a restart needs nothing but the step: the
+    # run continued from step 20 ends where the uninterrupted one does, bit for bit.
+    import os
+    import pathlib
+    import subprocess
+
+    build = pathlib.Path(os.environ.get("CORTEXFLOW_BUILD_DIR", pathlib.Path(__file__).resolve().parents[2] / "build"))
+    scene = tmp_path / "sheared.toml"
+    scene.write_text(SHEARED_SCENE)
+
+    def cli(*args):
+        result = subprocess.run([str(build / "cortexflow"), *map(str, args)], capture_output=True, text=True,
+                                timeout=300)
+        assert result.returncode == 0, result.stderr
+        return result
+
+    cli("run", scene, "--out", tmp_path / "whole", "--no-progress")
+    cli("run", scene, "--out", tmp_path / "half", "--steps", "20", "--no-progress")
+    cli("run", scene, "--out", tmp_path / "rest", "--steps", "20", "--restart",
+        tmp_path / "half" / "checkpoints" / "checkpoint_0000000020.h5", "--no-progress")
+
+    def state(directory):
+        f = cf._core.Hdf5File(str(directory / "checkpoints" / "checkpoint_0000000040.h5"), cf._core.Hdf5Mode.read)
+        try:
+            return f.read_double("/lb/populations"), f.read_double("/cells/0/state")
+        finally:
+            f.close()
+
+    whole, rest = state(tmp_path / "whole"), state(tmp_path / "rest")
+    assert np.array_equal(whole[0], rest[0])
+    assert np.array_equal(whole[1], rest[1])
