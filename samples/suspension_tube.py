@@ -49,23 +49,11 @@ system.integrator.run(args.steps, progress=False)
 velocity = np.asarray(system.lb.velocity)[..., 0]
 flow = velocity.sum(axis=(1, 2)).mean()  # lattice volume per step through a cross-section
 # The cell-free tube: Hagen-Poiseuille on the same staircase (analysis.poiseuille).
-from cortexflow.analysis import poiseuille  # noqa: E402
-
-
-
-def pries_relative_viscosity(diameter_um, discharge_hematocrit):
-    """The in vitro fit of Pries, Neuhaus & Gaehtgens, Am. J. Physiol. 263, H1770 (1992), eq. 7-9:
-    relative apparent viscosity of blood in a glass tube of that diameter."""
-    d, h = diameter_um, discharge_hematocrit
-    at_45 = 220 * np.exp(-1.3 * d) + 3.2 - 2.44 * np.exp(-0.06 * d ** 0.645)
-    shape = 1 / (1 + 1e-11 * d ** 12)
-    c = (0.8 + np.exp(-0.075 * d)) * (-1 + shape) + shape
-    return 1 + (at_45 - 1) * ((1 - h) ** c - 1) / ((1 - 0.45) ** c - 1)
-
+from cortexflow.analysis import poiseuille, rheology  # noqa: E402
 
 empty = poiseuille.pipe_flow_rate(radius, force, 1.0, 1 / 6)
 print(f"after {args.steps} steps: flow rate {flow:.4g}, cell-free {empty:.4g}; relative apparent viscosity "
-      f"{empty / flow:.3f} (Pries et al. 1992 for a 20 um tube: {pries_relative_viscosity(20, args.hematocrit):.3f} at "
+      f"{empty / flow:.3f} (Pries et al. 1992 for a 20 um tube: {rheology.pries_relative_viscosity(20, args.hematocrit):.3f} at "
       "this discharge hematocrit; not a validation: the tube hematocrit here is below the discharge one (Fahraeus), "
       "and the cells, placed at random, form their core and cell-free layer over many transits)")
 end = radial(cells)

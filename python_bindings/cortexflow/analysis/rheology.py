@@ -1,4 +1,6 @@
-"""Suspension rheology from the membranes' stresslets (Batchelor, J. Fluid Mech. 41, 545 (1970)).
+"""Suspension rheology: the particle stress from the membranes' stresslets (Batchelor, J. Fluid
+Mech. 41, 545 (1970)), and the in vitro fits of blood's apparent viscosity and Fahraeus effect
+in tubes (Pries, Neuhaus & Gaehtgens 1992) to compare against.
 
 The bulk stress of a suspension averaged over the volume V is the fluid's viscous stress plus
 the particle stress
@@ -22,7 +24,8 @@ suspensions: Gross, Kruger & Varnik, arXiv 1401.2914).
 
 import numpy as np
 
-__all__ = ["particle_stress", "relative_viscosity"]
+__all__ = ["particle_stress", "relative_viscosity", "pries_relative_viscosity", "fahraeus_tube_hematocrit",
+           "discharge_hematocrit"]
 
 
 def particle_stress(system, volume=None):
@@ -67,3 +70,49 @@ def relative_viscosity(system, shear_rate=None, shear_direction=None, shear_plan
     eta = params["density"] * params["kinematic_viscosity"]
     sigma = particle_stress(system, volume)
     return 1.0 + sigma[s, n] / (eta * shear_rate)
+
+
+def pries_relative_viscosity(diameter_um, discharge_hematocrit):
+    """Relative apparent viscosity of blood in a glass tube: the in vitro fit of Pries, Neuhaus &
+    Gaehtgens, Am. J. Physiol. 263, H1770 (1992), eq. 7-9 (physics-reference.md section 13).
+    `diameter_um` in micrometres (the fit's variable), `discharge_hematocrit` in [0, 1). The
+    fit scatters by several % around the data."""
+    d = np.asarray(diameter_um, dtype=float)
+    h = np.asarray(discharge_hematocrit, dtype=float)
+    if np.any(~np.isfinite(d)) or np.any(d <= 0):
+        raise ValueError(f"pries_relative_viscosity: diameter_um = {diameter_um!r} is not allowed; allowed: "
+                         "a diameter > 0 in micrometres")
+    if np.any(~np.isfinite(h)) or np.any(h < 0) or np.any(h >= 1):
+        raise ValueError(f"pries_relative_viscosity: discharge_hematocrit = {discharge_hematocrit!r} is not "
+                         "allowed; allowed: 0 <= H_D < 1")
+    at_45 = 220 * np.exp(-1.3 * d) + 3.2 - 2.44 * np.exp(-0.06 * d**0.645)
+    shape = 1 / (1 + 1e-11 * d**12)
+    c = (0.8 + np.exp(-0.075 * d)) * (-1 + shape) + shape
+    result = 1 + (at_45 - 1) * ((1 - h) ** c - 1) / ((1 - 0.45) ** c - 1)
+    return float(result) if np.ndim(result) == 0 else result
+
+
+def fahraeus_tube_hematocrit(diameter_um, discharge_hematocrit):
+    """The tube hematocrit H_T of a discharge hematocrit H_D (Fahraeus effect), Pries et al.
+    (1992): H_T / H_D = H_D + (1 - H_D)(1 + 1.7 e^(-0.415 D) - 0.6 e^(-0.011 D)), D in um."""
+    d = np.asarray(diameter_um, dtype=float)
+    h = np.asarray(discharge_hematocrit, dtype=float)
+    result = h * (h + (1 - h) * (1 + 1.7 * np.exp(-0.415 * d) - 0.6 * np.exp(-0.011 * d)))
+    return float(result) if np.ndim(result) == 0 else result
+
+
+def discharge_hematocrit(diameter_um, tube_hematocrit):
+    """The discharge hematocrit whose Fahraeus tube hematocrit is `tube_hematocrit` (what a
+    periodic simulation fixes), by bisection on fahraeus_tube_hematocrit (monotonic in H_D)."""
+    target = float(tube_hematocrit)
+    if not 0 <= target < 1:
+        raise ValueError(f"discharge_hematocrit: tube_hematocrit = {tube_hematocrit!r} is not allowed; allowed: "
+                         "0 <= H_T < 1")
+    low, high = 0.0, 1.0 - 1e-12
+    for _ in range(200):
+        middle = 0.5 * (low + high)
+        if fahraeus_tube_hematocrit(diameter_um, middle) < target:
+            low = middle
+        else:
+            high = middle
+    return 0.5 * (low + high)
