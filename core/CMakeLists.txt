@@ -2,6 +2,7 @@
 # benchmarks.
 add_library(cortexflow_core STATIC
   analysis/fourier_amplitudes.cpp
+  analysis/particle_stress.cpp
   analysis/rayleigh_plateau.cpp
   geometry/box.cpp
   geometry/lees_edwards.cpp

@@ -1,9 +1,11 @@
-// Bindings of core/analysis: the Rayleigh-Plateau dispersion relations
+// Bindings of core/analysis: the Rayleigh-Plateau dispersion relations and the membranes'
+// stresslet sum
 // (cortexflow.analysis.rayleigh_plateau wraps them with NumPy in, NumPy out).
 
 #include "bindings.hpp"
 
 #include "analysis/fourier_amplitudes.hpp"
+#include "analysis/particle_stress.hpp"
 #include "analysis/rayleigh_plateau.hpp"
 
 #include <pybind11/complex.h>
@@ -17,6 +19,17 @@ namespace cortexflow::bindings {
 
 void bind_analysis(py::module_& module) {
   auto sub = module.def_submodule("analysis", "Analysis kernels of the engine core");
+  sub.def(
+      "membrane_stresslet_sum",
+      [](const std::vector<std::shared_ptr<membrane::Cell>>& cells) {
+        const auto s = analysis::membrane_stresslet_sum(cells);
+        py::array_t<double> out({3, 3});
+        std::copy(s.begin(), s.end(), out.mutable_data());
+        return out;
+      },
+      py::arg("cells"),
+      "Sum of the cells' symmetrised stresslets -sum (x - c) F^T, (3, 3), with each cell's own "
+      "forces evaluated at its current positions.");
   sub.def(
       "fourier_amplitudes",
       [](const py::array_t<double, py::array::c_style | py::array::forcecast>& samples) {

@@ -184,14 +184,6 @@ void bind_cells(py::module_& module) {
       .def_property_readonly(
           "forces", [](const Cell& cell) { return node_arrays_to_numpy(cell.forces()); },
           "Node forces (N, 3) of the last force computation.")
-      .def(
-          "compute_membrane_forces",
-          [](Cell& cell) {
-            cell.compute_forces();
-            return node_arrays_to_numpy(cell.forces());
-          },
-          "Evaluates the cell's own interactions at the current positions (no repulsion); the "
-          "result (N, 3) is also the cell's forces until the next force computation.")
       .def_property_readonly(
           "velocities", [](const Cell& cell) { return node_arrays_to_numpy(cell.velocities()); },
           "Node velocities (N, 3) of the last step (the interpolated fluid velocity; zero "

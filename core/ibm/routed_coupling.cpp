@@ -118,7 +118,9 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
     for (std::size_t k = 0; k < stencils.size(); ++k) {
       const double* v = in.data() + k * values_per_sent_node;
       stencils[k] = stencil({v[0], v[1], v[2]}, k, r);
-      received_positions_[r].insert(received_positions_[r].end(), {v[0], v[1], v[2]});
+      if (images_.active()) { // kept to re-stencil at the end-of-step offset (advect_routed)
+        received_positions_[r].insert(received_positions_[r].end(), {v[0], v[1], v[2]});
+      }
       // A sender's nodes come cell by cell: one support box per (sending rank, cell), so that
       // each box stays as compact as the cell (one box for all of a rank's cells would span
       // the space between them).

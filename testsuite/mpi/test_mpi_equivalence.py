@@ -21,13 +21,16 @@ SCENE = HERE / "equivalence_scene.py"
 STEPS = 60
 
 
-def run_scene(case, ranks, out, steps=STEPS):
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+MPI_ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1")
-    command = [str(BUILD / "pycortexflow"), str(SCENE), case, str(steps), str(out)]
+
+
+def run_scene(case, ranks, out, steps=STEPS, scene=SCENE):
+    """Runs `scene` (a script taking CASE STEPS OUT) on `ranks` ranks."""
+    command = [str(BUILD / "pycortexflow"), str(scene), case, str(steps), str(out)]
     if ranks > 1:
         command = ["mpiexec", "-n", str(ranks)] + command
-    result = subprocess.run(command, capture_output=True, text=True, timeout=300, env=env)
+    result = subprocess.run(command, capture_output=True, text=True, timeout=300, env=MPI_ENV)
     assert result.returncode == 0, result.stdout + result.stderr
 
 

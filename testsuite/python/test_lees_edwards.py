@@ -5,6 +5,8 @@ velocities as the folded point), a capsule that straddles the face against the s
 from it, the repulsion through the sheared image, the API and its bad input."""
 
 import math
+import pathlib
+import re
 
 import numpy as np
 import pytest
@@ -330,32 +332,38 @@ every = 20
 def test_a_sheared_scene_restarts_bit_for_bit(tmp_path):
     # The images' offset follows from the time, so a restart needs nothing but the step: the
     # run continued from step 20 ends where the uninterrupted one does, bit for bit.
-    import os
-    import pathlib
-    import subprocess
+    from test_scenes import cli, read_checkpoint
 
-    build = pathlib.Path(os.environ.get("CORTEXFLOW_BUILD_DIR", pathlib.Path(__file__).resolve().parents[2] / "build"))
     scene = tmp_path / "sheared.toml"
     scene.write_text(SHEARED_SCENE)
-
-    def cli(*args):
-        result = subprocess.run([str(build / "cortexflow"), *map(str, args)], capture_output=True, text=True,
-                                timeout=300)
+    half = tmp_path / "half" / "checkpoints" / "checkpoint_0000000020.h5"
+    for args in (("--out", tmp_path / "whole"), ("--out", tmp_path / "half", "--steps", "20"),
+                 ("--out", tmp_path / "rest", "--steps", "20", "--restart", half)):
+        result = cli("run", scene, *args, "--no-progress")
         assert result.returncode == 0, result.stderr
-        return result
+    last = pathlib.Path("checkpoints") / "checkpoint_0000000040.h5"
+    whole, rest = read_checkpoint(tmp_path / "whole" / last), read_checkpoint(tmp_path / "rest" / last)
+    assert whole[2] == rest[2] == 40
+    assert np.array_equal(whole[0], rest[0])  # populations
+    assert np.array_equal(whole[1], rest[1])  # the cell's state
 
-    cli("run", scene, "--out", tmp_path / "whole", "--no-progress")
-    cli("run", scene, "--out", tmp_path / "half", "--steps", "20", "--no-progress")
-    cli("run", scene, "--out", tmp_path / "rest", "--steps", "20", "--restart",
-        tmp_path / "half" / "checkpoints" / "checkpoint_0000000020.h5", "--no-progress")
 
-    def state(directory):
-        f = cf._core.Hdf5File(str(directory / "checkpoints" / "checkpoint_0000000040.h5"), cf._core.Hdf5Mode.read)
-        try:
-            return f.read_double("/lb/populations"), f.read_double("/cells/0/state")
-        finally:
-            f.close()
+def test_profile_and_scene_bad_input(tmp_path):
+    from test_scenes import cli
 
-    whole, rest = state(tmp_path / "whole"), state(tmp_path / "rest")
-    assert np.array_equal(whole[0], rest[0])
-    assert np.array_equal(whole[1], rest[1])
+    system = cf.System(box_l=[6.0, 6.0, 6.0], time_step=1.0)
+    with pytest.raises(ValueError, match="LinearShear"):
+        cf.lees_edwards.linear_profile(system)  # no shear set
+    system.lees_edwards.set_boundary_conditions(shear_direction="x", shear_plane_normal="y",
+                                                protocol=cf.lees_edwards.LinearShear(shear_velocity=0.01))
+    with pytest.raises(ValueError, match="needs a fluid"):
+        cf.lees_edwards.linear_profile(system)
+    no_fluid = SHEARED_SCENE.replace("[fluid]\nviscosity = 0.16666666666666666\n", "").split("[[cells]]")[0] + "[run]\nsteps = 10\n"
+    oscillating = SHEARED_SCENE.replace('shear_velocity = 0.02', 'protocol = "oscillatory"\namplitude = 1.0\nomega = 0.01')
+    for text, message in ((no_fluid, "start_sheared needs a \\[fluid\\]"),
+                          (oscillating, 'start_sheared needs protocol = "linear"')):
+        scene = tmp_path / "bad.toml"
+        scene.write_text(text)
+        result = cli("run", scene, "--out", tmp_path / "out", "--no-progress")
+        assert result.returncode == 1
+        assert re.search(message, result.stderr), result.stderr

@@ -24,6 +24,8 @@ suspensions: Gross, Kruger & Varnik, arXiv 1401.2914).
 
 import numpy as np
 
+from .. import _core
+
 __all__ = ["particle_stress", "relative_viscosity", "pries_relative_viscosity", "fahraeus_tube_hematocrit",
            "discharge_hematocrit"]
 
@@ -35,13 +37,8 @@ def particle_stress(system, volume=None):
         volume = float(np.prod(system.box_l))
     if not volume > 0:
         raise ValueError(f"particle_stress: volume = {volume!r} is not allowed; allowed: a number > 0")
-    total = np.zeros((3, 3))
-    for cell in system.cells:
-        forces = cell.compute_membrane_forces()
-        x = cell.positions - np.asarray(cell.centroid())
-        s = -x.T @ forces
-        total += 0.5 * (s + s.T)
-    return total / volume
+    # One C++ call over all cells (threaded), each cell's forces at its current positions.
+    return np.asarray(_core.analysis.membrane_stresslet_sum(system._core.cells)) / volume
 
 
 def relative_viscosity(system, shear_rate=None, shear_direction=None, shear_plane_normal=None, volume=None):
