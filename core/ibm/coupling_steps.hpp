@@ -159,18 +159,6 @@ void Coupling::grid_velocities(const FluidView& view, SupportGrid& grid, const T
       grid.x[q] = grid.y[q] = grid.z[q] = 0.0; // solid nodes are at rest
       continue;
     }
-    // Lees-Edwards: a box node m images along the normal moves with m times the images'
-    // velocity along the shear direction (geometry/lees_edwards.hpp).
-    double image_velocity = 0.0;
-    if (view.sheared_normal >= 0) {
-      const auto n = static_cast<std::size_t>(view.sheared_normal);
-      const std::size_t nz = static_cast<std::size_t>(grid.shape[2]);
-      const std::size_t ny = static_cast<std::size_t>(grid.shape[1]);
-      const std::array<std::size_t, 3> at = {q / (ny * nz), (q / nz) % ny, q % nz};
-      const int g = grid.origin[n] + static_cast<int>(at[n]);
-      const int image = g >= 0 ? g / grid.global[n] : -((-g - 1) / grid.global[n]) - 1;
-      image_velocity = image * view.sheared_velocity;
-    }
     const lb::Index slot = grid.slots[k];
     const auto s = static_cast<std::size_t>(slot);
     const auto m = lb::node_moments(populations, count, slot);
@@ -182,10 +170,27 @@ void Coupling::grid_velocities(const FluidView& view, SupportGrid& grid, const T
         (m.momentum[1] + 0.5 * (view.uniform[1] + static_cast<double>(fy[s]))) * to_velocity;
     grid.z[q] =
         (m.momentum[2] + 0.5 * (view.uniform[2] + static_cast<double>(fz[s]))) * to_velocity;
-    if (image_velocity != 0.0) {
-      (view.sheared_direction == 0 ? grid.x : (view.sheared_direction == 1 ? grid.y : grid.z))[q] +=
-          image_velocity;
+  }
+  if (view.sheared_normal < 0) {
+    return;
+  }
+  // Lees-Edwards: a box node m images along the normal moves with m times the images'
+  // velocity along the shear direction (geometry/lees_edwards.hpp); a pass of its own, so
+  // that the loop above stays the same with and without the shear.
+  const auto n = static_cast<std::size_t>(view.sheared_normal);
+  const auto ny = static_cast<std::size_t>(grid.shape[1]);
+  const auto nz = static_cast<std::size_t>(grid.shape[2]);
+  auto& along =
+      view.sheared_direction == 0 ? grid.x : (view.sheared_direction == 1 ? grid.y : grid.z);
+  for (std::size_t k = 0; k < touched; ++k) {
+    if (solid != nullptr && solid[grid.interior_nodes[k]] != 0) {
+      continue; // solid nodes are at rest
     }
+    const std::size_t q = grid.box_nodes[k];
+    const std::array<std::size_t, 3> at = {q / (ny * nz), (q / nz) % ny, q % nz};
+    const int g = grid.origin[n] + static_cast<int>(at[n]);
+    const int image = g >= 0 ? g / grid.global[n] : -((-g - 1) / grid.global[n]) - 1;
+    along[q] += image * view.sheared_velocity;
   }
 }
 
