@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 
 #include <array>
+#include <string>
 #include <vector>
 
 namespace cortexflow::bindings {
@@ -26,6 +27,17 @@ pybind11::array_t<double> to_numpy(const std::vector<double>& values,
   pybind11::array_t<double> out(std::vector<pybind11::ssize_t>(shape.begin(), shape.end()));
   std::copy(values.begin(), values.end(), out.mutable_data());
   return out;
+}
+
+/// The `describe()` of the C++ object behind `self`, or a placeholder while there is none: an
+/// object whose constructor raised is still shown by debuggers and by pytest's error report,
+/// and reading its storage would crash.
+template <class T> std::string describe_if_constructed(const pybind11::handle& self) {
+  auto* instance = reinterpret_cast<pybind11::detail::instance*>(self.ptr());
+  if (!instance->get_value_and_holder(nullptr, false).holder_constructed()) {
+    return "<" + std::string(pybind11::str(self.get_type().attr("__name__"))) + " not constructed>";
+  }
+  return self.cast<const T&>().describe();
 }
 
 } // namespace cortexflow::bindings

@@ -70,7 +70,7 @@ void bind_cells(py::module_& module) {
   auto sub = module.def_submodule("interactions", "Bonded membrane interactions");
   py::class_<Interaction, std::shared_ptr<Interaction>>(sub, "Interaction")
       .def_property_readonly("name", &Interaction::name)
-      .def("__repr__", &Interaction::describe);
+      .def("__repr__", &describe_if_constructed<Interaction>);
   sub.def(
       "NeoHookean",
       [](double shear_modulus, const std::string& method) {

@@ -52,7 +52,7 @@ void bind_geometry(py::module_& module) {
             return out;
           },
           py::arg("points"), "Signed distances of (n, 3) points, one loop in C++.")
-      .def("__repr__", &geometry::Shape::describe);
+      .def("__repr__", &describe_if_constructed<geometry::Shape>);
   py::class_<geometry::Wall, geometry::Shape, std::shared_ptr<geometry::Wall>>(
       shapes, "Wall",
       "Plane normal . x = dist; solid behind the plane, fluid on the side the normal points to.")

@@ -29,7 +29,6 @@ the cells of the scene, in order, and checks that each check cuts as many necks 
 import math
 import numbers
 
-import numpy as np
 
 __all__ = ["Fragmentation", "equivalent_diameter"]
 
@@ -118,17 +117,11 @@ class Fragmentation:
         if not outlets or not len(system.cells):
             return
         margin = self.outlet_margin if self.outlet_margin is not None else 3.0 * lb.agrid
-        box = np.asarray(system.box_l, dtype=float)
-        leaving = []
-        for index, cell in enumerate(system.cells):
-            if "tether" in cell.interaction_names:
-                continue  # held in place: the proplatelet itself, not a released fragment
-            x = cell.positions
-            for axis, side in outlets:
-                reach = x[:, axis].max() >= box[axis] - margin if side == 1 else x[:, axis].min() <= margin
-                if reach:
-                    leaving.append(index)
-                    break
+        from .feeding import cells_at_outlets
+
+        # A tethered cell is held in place: the proplatelet itself, not a released fragment.
+        leaving = [index for index, _ in
+                   cells_at_outlets(system, outlets, margin, keep=lambda cell: "tether" in cell.interaction_names)]
         if not leaving:
             return
         for index in leaving:

@@ -183,12 +183,17 @@ class LBFluid(_core.LBFluid):
             raise ValueError(f"LBFluid: inlet velocity shape {values.shape} is not allowed; "
                              f"allowed: {points.shape} (one velocity per face node)")
         self._add_inlet(axis, side, np.ascontiguousarray(values))
+        # Kept for cf.suspensions.Feeding, which feeds cells in at the inlets.
+        if not hasattr(self, "_inlets"):
+            self._inlets = []
+        self._inlets.append((axis, side, values.copy()))
 
     def add_outlet(self, face, density=None):
         """Makes a face of a non-periodic box axis a pressure outlet at ``density`` (default:
         the fluid's density), by anti-bounce-back."""
         axis, side = self._face(face, "add_outlet")
-        # Kept for cf.Fragmentation, which takes fragments out before they reach an outlet.
+        # Kept for cf.Fragmentation and cf.suspensions.Feeding, which take cells out before they
+        # reach an outlet.
         if not hasattr(self, "_outlets"):
             self._outlets = []
         self._outlets.append((axis, side))

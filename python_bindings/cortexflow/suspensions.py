@@ -37,7 +37,7 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["Species", "fill", "hematocrit"]
+__all__ = ["Species", "Feeding", "fill", "hematocrit"]
 
 # Random packings of rigid convex bodies jam at volume fractions of 0.64 (spheres) up to about
 # 0.71 (ellipsoids of aspect ratio ~1.5; Donev et al., Science 303, 990 (2004)); a request above
@@ -372,69 +372,67 @@ def _counts(species, hematocrit, volume):
     return counts
 
 
-def fill(system, region, species, hematocrit=None, seed=0, gap=None, initial_scale=0.4, max_sweeps=4000,
-         progress=None):
-    """Places cells of ``species`` in ``region`` (module docstring) and returns them.
-
-    ``gap``: the least distance of every node from the other cells' surfaces and from the walls
-    (default half a lattice spacing, 0.5 without a fluid). ``initial_scale``: the size the cells
-    start at (0 < s <= 1); ``max_sweeps``: the relaxation sweeps allowed. ``progress``: a
-    callable(scale, sweeps, deepest) called every 50 sweeps. ValueError, with the hematocrit
-    reached, when the cells cannot be packed."""
+def _checked_species(species, what):
+    """``species`` (one Species or a list) as a list, or ValueError naming ``what``."""
     from .interactions import Interaction
 
-    started = time.perf_counter()
     if isinstance(species, Species):
         species = [species]
     species = list(species)
     if not species or not all(isinstance(s, Species) for s in species):
-        raise ValueError(f"fill: species = {species!r} is not allowed; allowed: a list of cf.suspensions.Species")
+        raise ValueError(f"{what}: species = {species!r} is not allowed; allowed: a list of cf.suspensions.Species")
     for s in species:
         for interaction in s.interactions:
             if not isinstance(interaction, Interaction):
-                raise ValueError(f"fill: {interaction!r} in a species' interactions is not allowed; allowed: "
+                raise ValueError(f"{what}: {interaction!r} in a species' interactions is not allowed; allowed: "
                                  "cf.interactions objects")
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
-        raise ValueError(f"fill: seed = {seed!r} is not allowed; allowed: an integer")
+    return species
+
+
+def _checked_seed_and_gap(system, seed, gap, what):
+    """The seed and the gap (default half a lattice spacing, 0.5 without a fluid; None while
+    there is no ``system``), or ValueError."""
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ValueError(f"{what}: seed = {seed!r} is not allowed; allowed: an integer >= 0")
     if gap is None:
+        if system is None:
+            return int(seed), None  # the default comes from the system's lattice
         gap = 0.5 * system.lb.agrid if system.lb is not None else 0.5
     if isinstance(gap, bool) or not isinstance(gap, numbers.Real) or not (math.isfinite(gap) and gap >= 0):
-        raise ValueError(f"fill: gap = {gap!r} is not allowed; allowed: a finite length >= 0")
-    if isinstance(initial_scale, bool) or not isinstance(initial_scale, numbers.Real) or not 0 < initial_scale <= 1:
-        raise ValueError(f"fill: initial_scale = {initial_scale!r} is not allowed; allowed: 0 < initial_scale <= 1")
-    walls = _Walls(system, region, gap)
-    counts = _counts(species, hematocrit, walls.volume)
+        raise ValueError(f"{what}: gap = {gap!r} is not allowed; allowed: a finite length >= 0")
+    return int(seed), float(gap)
+
+
+def _pack(walls, species, counts, gap, seed, initial_scale=0.4, max_sweeps=4000, progress=None, fixed=(),
+          what="fill"):
+    """The growth packing of ``counts`` cells of each of ``species`` in ``walls`` around the
+    ``fixed`` (shape, centre) obstacles (module docstring): (kinds, centres, rotations, sweeps,
+    cell volume), or None for no cell. ValueError, with what was reached, when they cannot be
+    packed; ``what`` names the caller in the messages."""
     total = sum(c * s.volume for c, s in zip(counts, species))
     if total >= _RANDOM_CLOSE_PACKING * walls.volume:
-        raise ValueError(f"fill: the cells would take {total / walls.volume:.3g} of the region's volume "
+        raise ValueError(f"{what}: the cells would take {total / walls.volume:.3g} of the region's volume "
                          f"({walls.volume:.6g}); allowed: below {_RANDOM_CLOSE_PACKING} (random close packing: 0.64 "
                          "for spheres, up to about 0.7 for ellipsoids; a lower hematocrit or fewer cells)")
     deepest_room = float(walls.values.max())
     for s in species:
         half_thickness = float(np.min(np.ptp(s.shape.body, axis=0))) / 2.0
         if half_thickness + gap >= deepest_room:
-            raise ValueError(f"fill: a cell of {s!r} is {2 * half_thickness:.4g} thick at its thinnest, but the region "
-                             f"is at most {2 * deepest_room:.4g} wide (with the gap {gap:.4g} on both sides); "
+            raise ValueError(f"{what}: a cell of {s!r} is {2 * half_thickness:.4g} thick at its thinnest, but the "
+                             f"region is at most {2 * deepest_room:.4g} wide (with the gap {gap:.4g} on both sides); "
                              "allowed: cells that fit the vessel")
-    kinds = np.concatenate([np.full(c, k, dtype=int) for k, c in enumerate(counts)]) if sum(counts) else np.zeros(0, int)
+    kinds = (np.concatenate([np.full(c, k, dtype=int) for k, c in enumerate(counts)]) if sum(counts)
+             else np.zeros(0, int))
     if len(kinds) == 0:
-        return []
+        return None
     rng = np.random.default_rng(int(seed))
     # The packing keeps the cells a quarter gap further apart than asked and accepts violations
     # of that quarter: every node ends at least ``gap`` from the other surfaces and the walls.
     margin = 0.25 * gap if gap > 0 else 0.02 * float(min(s.radius for s in species))
-    fixed = []
-    for k, cell in enumerate(system.cells):
-        if np.any(np.asarray(cell.mesh.period) > 0):
-            raise ValueError(f"fill: cell {k} is closed through a periodic axis (a periodic tube); fill places cells "
-                             "around closed cells only")
-        x = np.asarray(cell.positions, dtype=float)
-        centre = x.mean(axis=0)
-        fixed.append((_Shape(x - centre, np.asarray(cell.mesh.triangles, dtype=np.int64)), centre))
     packing = _Packing(walls, [s.shape for s in species], kinds, gap + margin, rng, initial_scale, fixed)
     if packing.placed < len(kinds):
-        raise ValueError(f"fill: only {packing.placed} of {len(kinds)} cells found room at {initial_scale:.3g} of their "
-                         "size (random sequential addition); allowed: a smaller initial_scale, a lower hematocrit or "
+        raise ValueError(f"{what}: only {packing.placed} of {len(kinds)} cells found room at {initial_scale:.3g} of "
+                         "their size (random sequential addition); allowed: a smaller initial_scale, a lower hematocrit or "
                          "fewer cells")
     grown_at = 0
     sweep = 0
@@ -442,7 +440,7 @@ def fill(system, region, species, hematocrit=None, seed=0, gap=None, initial_sca
         sweep += 1
         if sweep > max_sweeps:
             reached = packing.scale ** 3 * total / walls.volume
-            raise ValueError(f"fill: {max_sweeps} sweeps did not pack the cells (scale {packing.scale:.3g}, volume "
+            raise ValueError(f"{what}: {max_sweeps} sweeps did not pack the cells (scale {packing.scale:.3g}, volume "
                              f"fraction {reached:.3g} of the {total / walls.volume:.3g} requested); allowed: more "
                              "max_sweeps, a lower hematocrit or fewer cells")
         push, turn, deepest = packing.violations()
@@ -461,14 +459,45 @@ def fill(system, region, species, hematocrit=None, seed=0, gap=None, initial_sca
         packing.relax(push, turn)
         if sweep - grown_at > 300:
             reached = packing.scale ** 3 * total / walls.volume
-            raise ValueError(f"fill: the packing stalled at {packing.scale:.3g} of the cells' size after {sweep} sweeps "
-                             f"(volume fraction {reached:.3g} of the {total / walls.volume:.3g} requested); allowed: "
+            raise ValueError(f"{what}: the packing stalled at {packing.scale:.3g} of the cells' size after {sweep} "
+                             f"sweeps (volume fraction {reached:.3g} of the {total / walls.volume:.3g} requested); allowed: "
                              "a lower hematocrit or fewer cells for this region, or a smaller gap")
+    return kinds, packing.centre[:len(kinds)].copy(), packing.rotation[:len(kinds)].copy(), sweep, total
+
+
+def fill(system, region, species, hematocrit=None, seed=0, gap=None, initial_scale=0.4, max_sweeps=4000,
+         progress=None):
+    """Places cells of ``species`` in ``region`` (module docstring) and returns them.
+
+    ``gap``: the least distance of every node from the other cells' surfaces and from the walls
+    (default half a lattice spacing, 0.5 without a fluid). ``initial_scale``: the size the cells
+    start at (0 < s <= 1); ``max_sweeps``: the relaxation sweeps allowed. ``progress``: a
+    callable(scale, sweeps, deepest) called every 50 sweeps. ValueError, with the hematocrit
+    reached, when the cells cannot be packed."""
+    started = time.perf_counter()
+    species = _checked_species(species, "fill")
+    seed, gap = _checked_seed_and_gap(system, seed, gap, "fill")
+    if isinstance(initial_scale, bool) or not isinstance(initial_scale, numbers.Real) or not 0 < initial_scale <= 1:
+        raise ValueError(f"fill: initial_scale = {initial_scale!r} is not allowed; allowed: 0 < initial_scale <= 1")
+    walls = _Walls(system, region, gap)
+    counts = _counts(species, hematocrit, walls.volume)
+    fixed = []
+    for k, cell in enumerate(system.cells):
+        if np.any(np.asarray(cell.mesh.period) > 0):
+            raise ValueError(f"fill: cell {k} is closed through a periodic axis (a periodic tube); fill places cells "
+                             "around closed cells only")
+        x = np.asarray(cell.positions, dtype=float)
+        centre = x.mean(axis=0)
+        fixed.append((_Shape(x - centre, np.asarray(cell.mesh.triangles, dtype=np.int64)), centre))
+    packed = _pack(walls, species, counts, gap, seed, initial_scale, max_sweeps, progress, fixed)
+    if packed is None:
+        return []
+    kinds, centres, rotations, sweep, total = packed
     cells = []
     for c in range(len(kinds)):
         s = species[kinds[c]]
-        r = packing.rotation[c]
-        cell = system.cells.add(s.mesh, position=packing.centre[c] - r @ s.centroid, rotation=r)
+        r = rotations[c]
+        cell = system.cells.add(s.mesh, position=centres[c] - r @ s.centroid, rotation=r)
         for interaction in s.interactions:
             cell.add(interaction)
         cells.append(cell)
@@ -490,3 +519,6 @@ def hematocrit(system, region=None):
         if walls.distance(centre)[0] > 0:
             total += cell.volume()
     return total / walls.volume
+
+
+from .feeding import Feeding  # noqa: E402  (feeding builds on the packing above)

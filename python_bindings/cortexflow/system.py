@@ -134,9 +134,10 @@ class Integrator:
                 due = observers.steps_to_next(self._system.step)
                 if due is not None:
                     n = min(n, due)
-                fragmentation = self._system.fragmentation
-                if fragmentation is not None:
-                    n = min(n, fragmentation.steps_to_next(self._system.step))
+                # The checks between steps that change the cells: neck cuts, feeding.
+                hooks = [h for h in (self._system.fragmentation, self._system.feeding) if h is not None]
+                for hook in hooks:
+                    n = min(n, hook.steps_to_next(self._system.step))
                 started = time.perf_counter()
                 try:
                     core.integrate(n)
@@ -155,8 +156,9 @@ class Integrator:
                     seconds_per_step = _core._mpi_max(seconds_per_step)
                 done += n
                 since_check += n
-                if fragmentation is not None and self._system.step % fragmentation.check_every == 0:
-                    fragmentation(self._system)
+                for hook in hooks:
+                    if self._system.step % hook.check_every == 0:
+                        hook(self._system)
                 observers.notify()
                 if bar is not None:
                     bar.update(n)
@@ -284,6 +286,7 @@ class System:
 
         self.lees_edwards = LeesEdwards(self)
         self._fragmentation = None
+        self._feeding = None
         # The Python object of the attached fluid is kept so that system.lb returns it (with its
         # Python-level conveniences), not a bare wrapper of the C++ object.
         self._lb = None
@@ -313,6 +316,24 @@ class System:
             raise ValueError(f"System: fragmentation = {value!r} is not allowed; allowed: None or a "
                              "cortexflow.Fragmentation")
         self._fragmentation = value
+
+    @property
+    def feeding(self):
+        """The feeding of open vessels with cells during runs (cf.suspensions.Feeding), or None."""
+        return self._feeding
+
+    @feeding.setter
+    def feeding(self, value):
+        from .feeding import Feeding
+
+        if value is not None:
+            if not isinstance(value, Feeding):
+                raise ValueError(f"System: feeding = {value!r} is not allowed; allowed: None or a "
+                                 "cortexflow.suspensions.Feeding")
+            if value._system is not None and value._system is not self:
+                raise ValueError("System: feeding is attached to another system; allowed: a new Feeding")
+            value._attach(self)
+        self._feeding = value
 
     @property
     def box_l(self):

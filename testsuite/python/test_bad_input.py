@@ -227,3 +227,13 @@ def test_inlet_on_a_periodic_axis_and_bad_faces():
 def test_unknown_precision():
     with pytest.raises(ValueError, match=r"precision = 'half' .*one of 'double', 'single'"):
         cf.LBFluid(precision="half")
+
+
+def test_the_repr_of_an_object_whose_constructor_raised_does_not_crash():
+    # pytest shows the half-made object of a failing constructor (the frame's self) when it
+    # reports the error; its repr read uninitialised storage and crashed the interpreter.
+    from cortexflow import _core
+
+    for kind in (_core.shapes.Bifurcation, _core.shapes.Pipe, _core.interactions.Interaction):
+        assert repr(kind.__new__(kind)) == f"<{kind.__name__} not constructed>"
+    assert repr(cf.shapes.Wall(normal=(0, 1, 0), dist=2.0)) == "Wall(normal=(0, 1, 0), dist=2)"

@@ -5,7 +5,6 @@ velocities as the folded point), a capsule that straddles the face against the s
 from it, the repulsion through the sheared image, the API and its bad input."""
 
 import math
-import pathlib
 import re
 
 import numpy as np
@@ -332,17 +331,12 @@ every = 20
 def test_a_sheared_scene_restarts_bit_for_bit(tmp_path):
     # The images' offset follows from the time, so a restart needs nothing but the step: the
     # run continued from step 20 ends where the uninterrupted one does, bit for bit.
-    from test_scenes import cli, read_checkpoint
+    from test_scenes import read_checkpoint, run_whole_and_restarted
 
     scene = tmp_path / "sheared.toml"
     scene.write_text(SHEARED_SCENE)
-    half = tmp_path / "half" / "checkpoints" / "checkpoint_0000000020.h5"
-    for args in (("--out", tmp_path / "whole"), ("--out", tmp_path / "half", "--steps", "20"),
-                 ("--out", tmp_path / "rest", "--steps", "20", "--restart", half)):
-        result = cli("run", scene, *args, "--no-progress")
-        assert result.returncode == 0, result.stderr
-    last = pathlib.Path("checkpoints") / "checkpoint_0000000040.h5"
-    whole, rest = read_checkpoint(tmp_path / "whole" / last), read_checkpoint(tmp_path / "rest" / last)
+    _, whole, rest = run_whole_and_restarted(scene, tmp_path, 40)
+    whole, rest = read_checkpoint(whole), read_checkpoint(rest)
     assert whole[2] == rest[2] == 40
     assert np.array_equal(whole[0], rest[0])  # populations
     assert np.array_equal(whole[1], rest[1])  # the cell's state

@@ -181,24 +181,35 @@ every = 20
 
 
 def read_checkpoint(path):
+    """(populations, the state of every cell (a list), step) of a checkpoint."""
     f = cf._core.Hdf5File(str(path), cf._core.Hdf5Mode.read)
     try:
-        return (f.read_double("/lb/populations"), f.read_double("/cells/0/state"),
-                int(f.int_attribute("/", "step")[0]))
+        cells = []
+        while f.exists(f"/cells/{len(cells)}/state"):
+            cells.append(f.read_double(f"/cells/{len(cells)}/state"))
+        return f.read_double("/lb/populations"), cells, int(f.int_attribute("/", "step")[0])
     finally:
         f.close()
 
 
+def run_whole_and_restarted(scene, tmp_path, steps):
+    """Runs ``scene`` for ``steps`` (checkpoints every ``steps // 2``) whole, for half of them,
+    and for the other half in a new process restarted from the half's checkpoint; returns the
+    paths of the half's checkpoint and of the whole and restarted runs' last checkpoints."""
+    half = tmp_path / "half" / "checkpoints" / f"checkpoint_{steps // 2:010d}.h5"
+    for args in (("--out", tmp_path / "whole", "--steps", steps), ("--out", tmp_path / "half", "--steps", steps // 2),
+                 ("--out", tmp_path / "rest", "--steps", steps // 2, "--restart", half)):
+        result = cli("run", scene, *args, "--no-progress")
+        assert result.returncode == 0, result.stderr
+    last = pathlib.Path("checkpoints") / f"checkpoint_{steps:010d}.h5"
+    return half, tmp_path / "whole" / last, tmp_path / "rest" / last
+
+
 def test_a_restart_continues_bit_for_bit_with_fluctuations(tmp_path):
     scene = write(tmp_path, RESTART)
-    assert cli("run", scene, "--out", tmp_path / "whole", "--no-progress").returncode == 0
-    assert cli("run", scene, "--out", tmp_path / "half", "--steps", "20", "--no-progress").returncode == 0
-    half = tmp_path / "half" / "checkpoints" / "checkpoint_0000000020.h5"
     # A new process continues from step 20 for 20 more steps.
-    result = cli("run", scene, "--out", tmp_path / "rest", "--steps", "20", "--restart", half, "--no-progress")
-    assert result.returncode == 0, result.stderr
-    whole = read_checkpoint(tmp_path / "whole" / "checkpoints" / "checkpoint_0000000040.h5")
-    rest = read_checkpoint(tmp_path / "rest" / "checkpoints" / "checkpoint_0000000040.h5")
+    half, whole, rest = run_whole_and_restarted(scene, tmp_path, 40)
+    whole, rest = read_checkpoint(whole), read_checkpoint(rest)
     assert whole[2] == rest[2] == 40
     assert np.array_equal(whole[0], rest[0])  # every population, bit for bit
     assert np.array_equal(whole[1], rest[1])  # cell positions, velocities, forces, energies

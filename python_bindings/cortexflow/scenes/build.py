@@ -222,18 +222,41 @@ def _fill(system, spec, base_dir):
     """The cells of a [fill] section (cf.suspensions.fill), after the scene's [[cells]]."""
     from cortexflow import suspensions
 
-    region = None
-    if spec["region"] is not None:
-        if spec["region"]["type"] == "mask":
-            raise ValueError("fill.region: type = 'mask' is not allowed; allowed: a shape, or no region (the "
-                             "fluid's nodes, which a [[boundaries]] mask already bounds)")
-        region = make_shape(spec["region"])
+    suspensions.fill(system, _region(spec, "fill"), _species(spec, base_dir, "fill"), hematocrit=spec["hematocrit"],
+                     seed=spec["seed"], gap=spec["gap"])
+
+
+def _region(spec, section):
+    """The region shape of a [fill] or [feeding] section, or None."""
+    if spec["region"] is None:
+        return None
+    if spec["region"]["type"] == "mask":
+        raise ValueError(f"{section}.region: type = 'mask' is not allowed; allowed: a shape, or no region (the "
+                         "fluid's nodes, which a [[boundaries]] mask already bounds)")
+    return make_shape(spec["region"])
+
+
+def _species(spec, base_dir, section):
+    """The cf.suspensions.Species of a [fill] or [feeding] section."""
+    from cortexflow import suspensions
+
     species = []
     for k, entry in enumerate(spec["species"]):
-        mesh = make_mesh(entry["mesh"], base_dir, f"fill.species[{k}].mesh")
+        mesh = make_mesh(entry["mesh"], base_dir, f"{section}.species[{k}].mesh")
         interactions = [make_interaction(i, mesh, base_dir) for i in entry["interactions"]]
         species.append(suspensions.Species(mesh, interactions, fraction=entry["fraction"], count=entry["count"]))
-    suspensions.fill(system, region, species, hematocrit=spec["hematocrit"], seed=spec["seed"], gap=spec["gap"])
+    return species
+
+
+def _feeding(system, spec, base_dir):
+    """The cf.suspensions.Feeding of a [feeding] section."""
+    from cortexflow import suspensions
+
+    system.feeding = suspensions.Feeding(
+        _species(spec, base_dir, "feeding"), hematocrit=spec["hematocrit"], inlets=spec["inlets"],
+        outlets=spec["outlets"], seed=spec["seed"], gap=spec["gap"], check_every=spec["check_every"],
+        reservoir_length=spec["reservoir_length"], insertion_depth=spec["insertion_depth"],
+        outlet_margin=spec["outlet_margin"], region=_region(spec, "feeding"))
 
 
 def build(scene, base_dir="."):
@@ -298,4 +321,8 @@ def build(scene, base_dir="."):
     if scene["repulsion"] is not None:
         system.repulsion = cf.interactions.SoftRepulsion(strength=scene["repulsion"]["strength"],
                                                           cutoff=scene["repulsion"]["cutoff"])
+    if scene["feeding"] is not None:
+        if scene["fluid"] is None:
+            raise ValueError("feeding needs a [fluid] with [[inlets]] and [[outlets]]")
+        _feeding(system, scene["feeding"], base_dir)
     return system

@@ -14,6 +14,11 @@ Contents (through core/io's HDF5 wrapper, parallel HDF5 under MPI):
                     number of cuts and the cells removed at outlets. The scene's cells are cut
                     again from these (cf.Fragmentation.replay: the cuts are deterministic) before
                     the states are loaded, so a restart after cuts goes on bit for bit.
+  /feeding/state    with a [feeding] (cf.suspensions.Feeding): its state (Feeding.state) as JSON
+                    text, eight bytes per integer: the cells removed and added per check (with
+                    species, position and rotation), the records and the reservoirs' conveyors.
+                    The scene's cells get the same changes again, in the order of the steps
+                    (at a step, the fragmentation's before the feeding's, as in a run).
 Every dataset carries a CRC-32 of its values (attribute crc32), checked on restart together
 with the finiteness of every value: a damaged or blown-up file is refused at load, naming the
 file and the dataset. Everything else (boundaries, meshes, reference shapes, interaction
@@ -127,12 +132,25 @@ def write(system, path, scene_text, failure=None):
                                "removed": entry["removed"]})
             f.set_attribute("/", "fragmentation", json.dumps({"checks": checks, "events": fragmentation.events,
                                                                "removed": fragmentation.removed}))
+        if system.feeding is not None:
+            _write_checked(f, "/feeding/state", _pack_text(json.dumps(system.feeding.state())))
         f.flush()
     finally:
         f.close()
     if cf.mpi_rank() == 0:
         os.replace(temporary, path)
     return path
+
+
+def _pack_text(text):
+    """UTF-8 ``text`` as int64 values, eight bytes each (padded with spaces)."""
+    data = text.encode()
+    data += b" " * (-len(data) % 8)
+    return np.frombuffer(data, dtype="<i8").copy()
+
+
+def _unpack_text(values):
+    return np.asarray(values, dtype="<i8").tobytes().decode().rstrip(" ")
 
 
 def _read_checked(f, path, dataset, integer=False):
@@ -152,9 +170,9 @@ def _read_checked(f, path, dataset, integer=False):
     return values
 
 
-def _replay_fragmentation(system, f, path):
-    """Cuts the scene's cells as the run that wrote the checkpoint did (cf.Fragmentation.replay)
-    and restores the fragmentation's records."""
+def _read_fragmentation(system, f, path):
+    """The fragmentation history of the checkpoint (cf.Fragmentation.history); its records go
+    back into the scene's fragmentation."""
     fragmentation = system.fragmentation
     stored = json.loads(f.string_attribute("/", "fragmentation"))
     if fragmentation is None:
@@ -167,13 +185,42 @@ def _replay_fragmentation(system, f, path):
             positions[int(index)] = np.asarray(values, dtype=float).reshape(-1, 3)
         history.append({"step": int(check["step"]), "cuts": int(check["cuts"]), "positions": positions,
                         "removed": [int(i) for i in check["removed"]]})
-    try:
-        fragmentation.replay(system, history)
-    except (ValueError, RuntimeError) as error:
-        raise OSError(f"checkpoint {path}: the cells cannot be cut again as they were: {error}") from None
     fragmentation.events = [_tuples(e) for e in stored["events"]]
     fragmentation.removed = stored["removed"]
-    # The fragments lie where their parent was: not an overlap for the start checks.
+    return history
+
+
+def _replay_cell_changes(system, f, path):
+    """Cuts and feeds the scene's cells as the run that wrote the checkpoint did, check by check
+    in the order of the steps (cf.Fragmentation.replay, cf.suspensions.Feeding.replay), and
+    restores the records of both."""
+    changes = []
+    history = []
+    if f.has_attribute("/", "fragmentation"):
+        history = _read_fragmentation(system, f, path)
+        changes += [(entry["step"], 0, entry) for entry in history]
+    feeding = system.feeding
+    if f.exists("/feeding/state"):
+        if feeding is None:
+            raise OSError(f"checkpoint {path}: holds cells fed by a feeding the scene does not have")
+        state = json.loads(_unpack_text(_read_checked(f, path, "/feeding/state", integer=True)))
+        changes += [(entry["step"], 1, entry) for entry in state["history"]]
+    elif feeding is not None:
+        raise OSError(f"checkpoint {path}: written without the [feeding] the scene has")
+    try:
+        for _, kind, entry in sorted(changes, key=lambda change: change[:2]):
+            if kind == 0:
+                system.fragmentation.replay(system, [entry])
+            else:
+                feeding.replay(system, entry)
+        if history:
+            system.fragmentation.history = history
+        if feeding is not None:
+            feeding.restore(state)
+    except (ValueError, RuntimeError) as error:
+        raise OSError(f"checkpoint {path}: the cells cannot be cut or fed again as they were: {error}") from None
+    # The fragments lie where their parent was and the fed cells were placed clear of the
+    # others: not an overlap for the start checks.
     system.integrator._checked_cells = len(system.cells)
 
 
@@ -211,19 +258,18 @@ def restore(system, path, scene_text, compare=None):
             raise OSError(f"checkpoint {path}: written for a scene of other physics: {'; '.join(differences)} "
                           "(only run, output, observables and stop may change for a restart)")
         step = int(f.int_attribute("/", "step")[0])
-        if f.has_attribute("/", "fragmentation"):
-            _replay_fragmentation(system, f, path)
+        _replay_cell_changes(system, f, path)
         if system.lb is not None:
             counters = _read_checked(f, path, "/lb/counters", integer=True)
             populations = _read_checked(f, path, "/lb/populations")
             system.lb._restore_populations(populations, int(counters[0]), int(counters[1]))
         for k, cell in enumerate(system.cells):
             if not f.exists(f"/cells/{k}/state"):
-                raise OSError(f"checkpoint {path}: holds {k} cells, the scene (after the cuts replayed) "
+                raise OSError(f"checkpoint {path}: holds {k} cells, the scene (after the cuts and feeding replayed) "
                               f"{len(system.cells)}")
             cell._set_state(_read_checked(f, path, f"/cells/{k}/state"))
         if f.exists(f"/cells/{len(system.cells)}"):
-            raise OSError(f"checkpoint {path}: holds more cells than the scene (after the cuts replayed)")
+            raise OSError(f"checkpoint {path}: holds more cells than the scene (after the cuts and feeding replayed)")
     except (RuntimeError, ValueError) as error:
         raise OSError(f"checkpoint {path}: {error}") from None
     finally:

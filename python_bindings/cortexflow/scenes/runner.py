@@ -203,9 +203,18 @@ def report(scene, units, base_dir=".", system=None, steps=None):
         info["fill"] = {"hematocrit": scene["fill"]["hematocrit"],
                         "species": [{"mesh": s["mesh"]["type"], "fraction": s["fraction"], "count": s["count"]}
                                     for s in filled]}
-    if cells or filled:
+    fed = scene["feeding"]["species"] if scene["feeding"] is not None else []
+    if fed:
+        # The [feeding] cells enter during the run.
+        feeding = scene["feeding"]
+        info["feeding"] = {"hematocrit": feeding["hematocrit"],
+                           "inlets": feeding["inlets"] or [i["face"] for i in scene["inlets"]],
+                           "outlets": feeding["outlets"] or [o["face"] for o in scene["outlets"]],
+                           "species": [{"mesh": s["mesh"]["type"], "fraction": s["fraction"], "count": s["count"]}
+                                       for s in fed]}
+    if cells or filled or fed:
         types = sorted({t for c in cells for t in c["interactions"]} |
-                       {i["type"] for s in filled for i in s["interactions"]})
+                       {i["type"] for s in filled + fed for i in s["interactions"]})
         info["effects"] += ["membrane_forces"] + [f"  {t}" for t in types]
         if fluid is not None:
             info["effects"] += ["ibm_spread", "ibm_advect"]
@@ -235,11 +244,16 @@ def format_report(info):
                   "membrane_stability": "membrane stability estimate (< 1)"}
         extra = "".join(f", {labels[key]} {c[key]:.3g}" for key in labels if key in c)
         lines.append(f"cell {k}: {c['nodes']} nodes, radius {c['radius']:.4g}, mean edge {c['mean_edge']:.3g}{extra}")
-    if "fill" in info:
+    for section in ("fill", "feeding"):
+        if section not in info:
+            continue
         amounts = ", ".join(f"{s['mesh']} ({'fraction ' + format(s['fraction'], 'g') if s['count'] is None else str(s['count']) + ' cells'})"
-                            for s in info["fill"]["species"])
-        hematocrit = info["fill"]["hematocrit"]
-        lines.append(f"fill: {amounts}" + (f" at hematocrit {hematocrit:g}" if hematocrit is not None else ""))
+                            for s in info[section]["species"])
+        hematocrit = info[section]["hematocrit"]
+        where = (f", fed at {', '.join(info[section]['inlets'])}, emptied at {', '.join(info[section]['outlets'])}"
+                 if section == "feeding" else "")
+        lines.append(f"{section}: {amounts}" + (f" at hematocrit {hematocrit:g}" if hematocrit is not None else "")
+                     + where)
     lines.append("effects: " + ", ".join(e.strip() for e in info["effects"]))
     for a in info["advice"]:
         lines.append(f"advice: {a}")

@@ -165,6 +165,20 @@ _SHAPE_TABLE = Table("A shape.", kinds=_SHAPES)
 
 _every = Field("int", "Steps between two writes.", default=100, minimum=1)
 
+
+
+def _species(count_doc):
+    """The [[...species]] table of [fill] and [feeding]: a kind of cell."""
+    return Table("A kind of cell: its mesh, interactions and fraction of the hematocrit or count.",
+                 many=True, required=True, fields={
+                     "fraction": Field("quantity", "Share of the hematocrit (the fractions add up to 1).",
+                                       default=None, exclusive_minimum=0),
+                     "count": Field("int", count_doc, default=None, minimum=0)},
+                 tables={
+                     "mesh": Table("The mesh.", required=True, kinds=_MESHES),
+                     "interactions": Table("Bonded interactions.", many=True, kinds=_INTERACTIONS)})
+
+
 SCHEMA = Table("A scene.", tables={
     "units": Table("SI units (optional; without it every quantity is a number in simulation "
                    "units). Either length, time, mass, or dx, density with relaxation_time and viscosity or dt.", {
@@ -255,14 +269,28 @@ SCHEMA = Table("A scene.", tables={
                      "a lattice spacing).", default=None, dimension="length", minimum=0)},
         tables={
             "region": Table("The vessel, a shape's fluid side (default: the fluid's nodes).", kinds=_SHAPES),
-            "species": Table("A kind of cell: its mesh, interactions and fraction of the hematocrit or count.",
-                             many=True, required=True, fields={
-                "fraction": Field("quantity", "Share of the hematocrit (the fractions add up to 1).", default=None,
-                                  exclusive_minimum=0),
-                "count": Field("int", "Number of cells (instead of a fraction).", default=None, minimum=0)},
-                tables={
-                    "mesh": Table("The mesh.", required=True, kinds=_MESHES),
-                    "interactions": Table("Bonded interactions.", many=True, kinds=_INTERACTIONS)})}),
+            "species": _species("Number of cells (instead of a fraction).")}),
+    "feeding": Table("Open vessels: cells removed at the outlets and fed in at the inlets so that the inlet's "
+                     "tube hematocrit holds (cf.suspensions.Feeding, doc/suspensions.md).", {
+        "hematocrit": Field("quantity", "The inlet zone's tube hematocrit, shared by the species given by "
+                            "fraction (0 < H < 0.7).", default=None, exclusive_minimum=0),
+        "inlets": Field("list", "Inlet faces fed (default: every [[inlets]] face).", default=None),
+        "outlets": Field("list", "Outlet faces emptied (default: every [[outlets]] face).", default=None),
+        "seed": Field("int", "Seed of the reservoirs' packings and of the random placements.", default=0),
+        "gap": Field("quantity", "Least distance of a new cell's nodes from the walls and the other cells "
+                     "(default half a lattice spacing).", default=None, dimension="length", minimum=0),
+        "check_every": Field("int", "Steps between two feedings.", default=20, minimum=1),
+        "reservoir_length": Field("quantity", "Length of the periodic pre-inlet packed at the target (default "
+                                  "four cell diameters, at least eight lattice spacings).", default=None,
+                                  dimension="length", exclusive_minimum=0),
+        "insertion_depth": Field("quantity", "How far inside a new cell's trailing end must be (default two lattice "
+                                 "spacings plus the gap).", default=None, dimension="length",
+                                 exclusive_minimum=0),
+        "outlet_margin": Field("quantity", "Remove cells this close to an outlet (default: three lattice "
+                               "spacings).", default=None, dimension="length", minimum=0)},
+        tables={
+            "region": Table("The vessel, a shape's fluid side (default: the fluid's nodes).", kinds=_SHAPES),
+            "species": _species("Number of cells per reservoir length (instead of a fraction).")}),
     "fragmentation": Table("Cut tube-like cells where a neck thins below a radius; the parts go on as separate "
                            "cells (cf.Fragmentation, doc/platelet_biogenesis.md).", {
         "minimum_neck_radius": Field("quantity", "Cut necks thinner than this.", dimension="length",

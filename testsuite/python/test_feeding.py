@@ -1,0 +1,230 @@
+"""cf.suspensions.Feeding: open vessels fed with cells at their inlets and emptied at their
+outlets (issue 16, item 2): the inlet's tube hematocrit held at the target, cells removed and
+recorded at the outlets, inserted clear of walls and cells in a pipe, a channel and a
+bifurcation, and the requests that cannot work refused with the parameter named."""
+
+import numpy as np
+import pytest
+
+import cortexflow as cf
+from cortexflow import suspensions
+from cortexflow.analysis.poiseuille import pipe_inlet_profile
+
+
+def capsule_species(radius=3.5, fraction=1.0):
+    # Soft capsules at a capillary number of about 0.2 (shear rate at the wall 4 U / R) with
+    # bending: stable in the crowding of a 20 % suspension in a pipe of 2.9 cell diameters.
+    interactions = [cf.interactions.Skalak(shear_modulus=0.02, area_dilation=2.0),
+                    cf.interactions.HelfrichBending(bending_modulus=0.02)]
+    return [suspensions.Species(cf.meshes.icosphere(radius, 2), interactions, fraction=fraction)]
+
+
+def open_pipe(radius=10.0, length=80, side=22, velocity=0.015):
+    system = cf.System(box_l=[length, side, side], time_step=1.0, periodic=(False, True, True))
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6, density=1.0, agrid=1.0, tau=1.0)
+    centre = (0, side / 2, side / 2)
+    system.lb.add_boundary(cf.shapes.Pipe(center=centre, axis=(1, 0, 0), radius=radius))
+    system.lb.add_inlet("x-", pipe_inlet_profile(centre, (1, 0, 0), radius, velocity))
+    system.lb.add_outlet("x+")
+    system.repulsion = cf.interactions.SoftRepulsion(strength=0.005, cutoff=1.0)
+    return system
+
+
+def test_the_inlet_hematocrit_holds_at_the_target_in_an_open_pipe():
+    system = open_pipe()
+    feeding = suspensions.Feeding(capsule_species(), hematocrit=0.2, check_every=20, seed=1)
+    system.feeding = feeding
+    system.integrator.run(8000, progress=False)
+    steps = np.array([s["step"] for s in feeding.samples])
+    zone = np.array([s["hematocrit"][0] for s in feeding.samples])
+    # After the first cells crossed the pipe (80 lattice units at about 0.025 per step: 3200
+    # steps) the zone's hematocrit, averaged over 4800 steps (5 transits of the 20-long zone),
+    # is the target within 5 % (issue 16); measured +0.5 % over 3200-12000 steps. The zone holds
+    # about 6 cells: one cell more or less is 17 %, which the average brings down.
+    assert np.mean(zone[steps > 3200]) == pytest.approx(0.2, rel=0.05)
+    # Cells left through the outlet and were recorded, each one a whole cell.
+    assert len(feeding.removed) > 10
+    volume = capsule_species()[0].volume
+    assert all(r["outlet"] == "x+" and r["volume"] == pytest.approx(volume, rel=0.05) for r in feeding.removed)
+    assert len(system.cells) == len(feeding.inserted) - len(feeding.removed)
+    # At this hematocrit every reservoir cell found room (at 0.25 in this narrow pipe some do
+    # not: doc/suspensions.md).
+    assert feeding.skipped == 0
+    assert feeding.inlet_hematocrit(system)[0] == pytest.approx(zone[-1])
+
+
+def channel_system():
+    # Walls at y = 2 and y = 26, periodic along z; the flow along x, inlet x-, outlet x+.
+    system = cf.System(box_l=[64, 28, 16], time_step=1.0, periodic=(False, False, True))
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6, density=1.0, agrid=1.0, tau=1.0)
+    region = cf.shapes.Union([cf.shapes.Wall(normal=(0, 1, 0), dist=2.0),
+                              cf.shapes.Wall(normal=(0, -1, 0), dist=-26.0)])
+    system.lb.add_boundary(region)
+
+    def profile(points):
+        y = points[:, 1]
+        u = np.where((y > 2) & (y < 26), 1.5 * 0.015 * (1 - ((y - 14) / 12) ** 2), 0.0)
+        return np.stack([u, 0 * u, 0 * u], axis=1)
+
+    system.lb.add_inlet("x-", profile)
+    system.lb.add_outlet("x+")
+    return system, region, ["x-"], ["x+"]
+
+
+def t_junction_system():
+    # A parent vessel from the x- face that splits into two daughters leaving through the y-
+    # and y+ faces (at 0.9 pi, their ends' centres on the faces); fed at x-, emptied at y-, y+.
+    system = cf.System(box_l=[40, 56, 18], time_step=1.0, periodic=(False, False, False))
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6, density=1.0, agrid=1.0, tau=1.0)
+    region = cf.shapes.Bifurcation(center=(28, 28, 9), axis=(1, 0, 0), spread=(0, 1, 0), parent_radius=7.0,
+                                   daughter_radius=7.0, angle=0.9 * np.pi, parent_length=28.0,
+                                   daughter_length=28.0 / np.cos(0.05 * np.pi))
+    system.lb.add_boundary(region)
+    system.lb.add_inlet("x-", pipe_inlet_profile((0, 28, 9), (1, 0, 0), 7.0, 0.015))
+    system.lb.add_outlet("y-")
+    system.lb.add_outlet("y+")
+    return system, region, ["x-"], ["y-", "y+"]
+
+
+@pytest.mark.parametrize("vessel", [channel_system, t_junction_system])
+def test_cells_enter_clear_of_walls_and_cells_in_a_channel_and_a_bifurcation(vessel):
+    system, region, inlets, outlets = vessel()
+    system.repulsion = cf.interactions.SoftRepulsion(strength=0.005, cutoff=1.0)
+    species = capsule_species(radius=2.5)
+    feeding = suspensions.Feeding(species, hematocrit=0.15, inlets=inlets, outlets=outlets, check_every=20,
+                                  region=region, seed=3)
+    system.feeding = feeding
+    seen = 0
+    for _ in range(60):
+        system.integrator.run(20, progress=False)
+        new = [r["cell"] for r in feeding.inserted[seen:]]
+        seen = len(feeding.inserted)
+        for index in new:
+            # Just inserted: at least the gap (half a lattice spacing) from the vessel's exact
+            # wall and inside the inlet's zone, and no other cell's node closer than the gap.
+            x = np.asarray(system.cells[index].positions)
+            assert min(region.signed_distance(tuple(p)) for p in x) >= 0.5 - 1e-9
+            assert x[:, 0].min() >= feeding.insertion_depth - 1e-9
+            for j, other in enumerate(system.cells):
+                if j != index:
+                    d = np.linalg.norm(np.asarray(other.positions)[:, None, :] - x[None, :, :], axis=-1)
+                    assert d.min() >= 0.5 - 1e-9
+    assert len(feeding.inserted) >= 5
+    assert feeding.outlets == [system.lb._face(f, "test") for f in outlets]
+
+
+def test_bad_requests_name_the_parameter():
+    species = capsule_species()
+    with pytest.raises(ValueError, match="hematocrit = 1.5 is not allowed"):
+        suspensions.Feeding(species, hematocrit=1.5)
+    with pytest.raises(ValueError, match="check_every = 0 is not allowed"):
+        suspensions.Feeding(species, hematocrit=0.2, check_every=0)
+    with pytest.raises(ValueError, match="inlets = 'x-' is not allowed"):
+        suspensions.Feeding(species, hematocrit=0.2, inlets="x-")
+    with pytest.raises(ValueError, match="reservoir_length = -1 is not allowed"):
+        suspensions.Feeding(species, hematocrit=0.2, reservoir_length=-1)
+    with pytest.raises(ValueError, match="species = "):
+        suspensions.Feeding([], hematocrit=0.2)
+    system = cf.System(box_l=[40, 22, 22], time_step=1.0, periodic=(False, True, True))
+    with pytest.raises(ValueError, match="needs the LB fluid"):
+        system.feeding = suspensions.Feeding(species, hematocrit=0.2)
+    system = open_pipe(length=40)
+    with pytest.raises(ValueError, match="reservoir_length <= "):
+        system.feeding = suspensions.Feeding(species, hematocrit=0.2, reservoir_length=30)
+    with pytest.raises(ValueError, match="inlets face 'x\\+' is not allowed; allowed: the LB's inlet faces"):
+        system.feeding = suspensions.Feeding(species, hematocrit=0.2, inlets=["x+"])
+    with pytest.raises(ValueError, match="allowed: None or a cortexflow.suspensions.Feeding"):
+        system.feeding = "feed"
+    closed = cf.System(box_l=[40, 22, 22], time_step=1.0, periodic=(False, True, True))
+    closed.lb = cf.LBFluid(kinematic_viscosity=1 / 6, density=1.0, agrid=1.0, tau=1.0)
+    closed.lb.add_inlet("x-", (0.01, 0, 0))
+    with pytest.raises(ValueError, match="the fluid has no outlet"):
+        closed.feeding = suspensions.Feeding(species, hematocrit=0.2)
+    backwards = cf.System(box_l=[40, 22, 22], time_step=1.0, periodic=(False, True, True))
+    backwards.lb = cf.LBFluid(kinematic_viscosity=1 / 6, density=1.0, agrid=1.0, tau=1.0)
+    backwards.lb.add_inlet("x-", (-0.01, 0, 0))
+    backwards.lb.add_outlet("x+")
+    with pytest.raises(ValueError, match="allowed: an inlet with inflow"):
+        backwards.feeding = suspensions.Feeding(species, hematocrit=0.2)
+
+
+FED_SCENE = """
+[box]
+size = [48, 18, 18]
+periodic = [false, true, true]
+seed = 1
+
+[fluid]
+viscosity = 0.16666666666666666
+density = 1.0
+
+[[boundaries]]
+type = "pipe"
+center = [0, 9, 9]
+axis = [1, 0, 0]
+radius = 8.0
+
+[[inlets]]
+face = "x-"
+profile = "pipe"
+center = [0, 9, 9]
+axis = [1, 0, 0]
+radius = 8.0
+mean_velocity = 0.02
+
+[[outlets]]
+face = "x+"
+
+[repulsion]
+strength = 0.005
+cutoff = 1.0
+
+[feeding]
+hematocrit = 0.15
+seed = 2
+
+[[feeding.species]]
+fraction = 1.0
+mesh = { type = "icosphere", radius = 2.5, subdivisions = 2 }
+interactions = [
+  { type = "skalak", shear_modulus = 0.02, area_dilation = 2.0 },
+  { type = "helfrich_bending", bending_modulus = 0.02 },
+]
+
+[run]
+steps = 1000
+
+[output.checkpoint]
+every = 500
+"""
+
+
+def test_a_fed_scene_restarts_bit_for_bit(tmp_path):
+    # The cells fed in before the checkpoint are added again from its record (species, position,
+    # rotation), the conveyors go on from their stored state: the continued run feeds the same
+    # cells at the same places and ends where the uninterrupted one does, bit for bit.
+    from test_scenes import cli, read_checkpoint, run_whole_and_restarted
+
+    scene = tmp_path / "fed.toml"
+    scene.write_text(FED_SCENE)
+    half, whole, rest = run_whole_and_restarted(scene, tmp_path, 1000)
+    fed_before = len(read_checkpoint(half)[1])
+    whole_feeding, rest_feeding = (feeding_state(path) for path in (whole, rest))
+    whole, rest = read_checkpoint(whole), read_checkpoint(rest)
+    assert 0 < fed_before < len(whole[1])  # cells came in before and after the checkpoint
+    assert np.array_equal(whole[0], rest[0])  # populations
+    assert len(whole[1]) == len(rest[1]) and all(np.array_equal(a, b) for a, b in zip(whole[1], rest[1]))
+    assert np.array_equal(whole_feeding, rest_feeding)  # the feeding's records and conveyors
+    # A scene without the [feeding] cannot continue a fed run.
+    plain = tmp_path / "plain.toml"
+    plain.write_text(FED_SCENE.split("[feeding]")[0] + "[run]\nsteps = 1000\n")
+    result = cli("run", plain, "--out", tmp_path / "plain", "--restart", half, "--no-progress")
+    assert result.returncode != 0 and "feeding" in result.stderr
+
+
+def feeding_state(path):
+    f = cf._core.Hdf5File(str(path), cf._core.Hdf5Mode.read)
+    try:
+        return f.read_int("/feeding/state")
+    finally:
+        f.close()
