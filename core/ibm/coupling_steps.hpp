@@ -47,8 +47,10 @@ std::string check_moves(const interactions::NodeArrays& u, double dt, double agr
 
 namespace cortexflow::ibm {
 
-template <class T> void Coupling::begin_spread(const lb::LBFluid& fluid, T* fx, T* fy, T* fz) {
+template <class T> void Coupling::begin_spread(lb::LBFluid& fluid, T* fx, T* fy, T* fz) {
   const auto& block = fluid.block();
+  forced_rows_ = fluid.forced_rows();
+  row_length_ = block.interior()[2];
   if (fluid.force_field_generation() == spread_field_generation_) {
     if (spread_records_) {
       for (std::size_t k = touched_.size(); k-- > 0;) {
@@ -58,10 +60,13 @@ template <class T> void Coupling::begin_spread(const lb::LBFluid& fluid, T* fx, 
         fz[slot] = static_cast<T>(previous_[k][2]);
       }
     } else {
+      // The field is zero again on these slots' rows, unless another box of this spread
+      // writes there (add_group flags its rows again).
       for (const auto& grid : grids_) {
-        for (const auto slot : grid.slots) {
-          const auto q = static_cast<std::size_t>(slot);
+        for (std::size_t k = 0; k < grid.slots.size(); ++k) {
+          const auto q = static_cast<std::size_t>(grid.slots[k]);
           fx[q] = fy[q] = fz[q] = T(0);
+          forced_rows_[static_cast<std::size_t>(grid.interior_nodes[k] / row_length_)] = 0;
         }
       }
     }
@@ -131,6 +136,7 @@ template <class T> void Coupling::add_group(const SupportGrid& grid, T* fx, T* f
     fx[slot] += static_cast<T>(grid.x[q]);
     fy[slot] += static_cast<T>(grid.y[q]);
     fz[slot] += static_cast<T>(grid.z[q]);
+    forced_rows_[static_cast<std::size_t>(grid.interior_nodes[k] / row_length_)] = 1;
   }
 }
 

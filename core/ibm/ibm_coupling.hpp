@@ -101,7 +101,7 @@ private:
                   const std::function<void()>& recompute_forces, bool collective);
   /// Removes what the previous spread added to the force field (unless the field was
   /// replaced since) and starts a new spread.
-  template <class T> void begin_spread(const lb::LBFluid& fluid, T* fx, T* fy, T* fz);
+  template <class T> void begin_spread(lb::LBFluid& fluid, T* fx, T* fy, T* fz);
   /// Spreads force(k) * scale of every point k of `stencils` into the box `grid` (sized,
   /// zeroed and collected here). Touches nothing shared: groups fill on threads side by side.
   template <class Force>
@@ -184,6 +184,10 @@ private:
   /// Per lattice slot: the spread in which it was last touched (its previous value is kept once).
   std::vector<std::uint32_t> spread_stamp_;
   std::uint32_t spread_epoch_ = 0;
+  /// The fluid's flags of rows where the force field may be nonzero (LBFluid::forced_rows) and
+  /// the interior row length that maps an interior node to its row; set by begin_spread.
+  std::uint8_t* forced_rows_ = nullptr;
+  int row_length_ = 1;
 };
 
 } // namespace cortexflow::ibm

@@ -426,6 +426,7 @@ void LBFluid::collide_and_stream() {
           force.field_x = storage.force_field[0].data();
           force.field_y = storage.force_field[1].data();
           force.field_z = storage.force_field[2].data();
+          force.forced_rows = user_force_field_ ? nullptr : forced_rows_.data();
         }
         const T* src = storage.populations.data();
         T* dst = storage.next_populations.data();
@@ -542,6 +543,10 @@ void LBFluid::set_force_density_field(const std::vector<double>& values) {
         });
       },
       storage_);
+  // A user's field is read on every row (the flags are kept for the couplings only).
+  forced_rows_.assign(static_cast<std::size_t>(block_->interior()[0]) *
+                          static_cast<std::size_t>(block_->interior()[1]),
+                      1);
   has_force_field_ = true;
   user_force_field_ = true;
   force_field_generation_ = next_force_field_generation();
@@ -561,6 +566,10 @@ void LBFluid::enable_force_field() {
         }
       },
       storage_);
+  // No coupling has written yet: every row runs without the field.
+  forced_rows_.assign(static_cast<std::size_t>(block_->interior()[0]) *
+                          static_cast<std::size_t>(block_->interior()[1]),
+                      0);
   has_force_field_ = true;
   force_field_generation_ = next_force_field_generation();
   ++configuration_version_;
@@ -575,6 +584,7 @@ void LBFluid::clear_force_density_field() {
         }
       },
       storage_);
+  forced_rows_.clear();
   has_force_field_ = false;
   user_force_field_ = false;
   force_field_generation_ = next_force_field_generation();

@@ -127,6 +127,11 @@ public:
   /// Changes whenever the force field is allocated, replaced or cleared: what a coupling
   /// added to it before is then gone.
   [[nodiscard]] std::uint64_t force_field_generation() const { return force_field_generation_; }
+  /// Per interior row (x * ny + y): whether the force field may be nonzero along it. The
+  /// couplings that write into the field set the flags of the rows they write and clear them
+  /// when they take their values out again; the collision then reads the field only on flagged
+  /// rows. A user's field (set_force_density_field) is read on every row, whatever the flags.
+  [[nodiscard]] std::uint8_t* forced_rows() { return forced_rows_.data(); }
   [[nodiscard]] std::vector<double> force_density_field() const;
 
   /// Density per node (nx, ny, nz); solid nodes report the set density.
@@ -244,6 +249,7 @@ private:
   std::variant<Storage<double>, Storage<float>> storage_;
   bool has_force_field_ = false;
   bool user_force_field_ = false;
+  std::vector<std::uint8_t> forced_rows_;
   std::uint64_t force_field_generation_ = 0;
   std::int64_t configuration_version_ = 0;
   std::int64_t lb_steps_ = 0;

@@ -198,30 +198,44 @@ void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const 
         in[static_cast<std::size_t>(i)] = src + i * count + base;
         out[static_cast<std::size_t>(i)] = dst + i * count + plan.row_push_target(block, x, y, i);
       }
-      for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
-           r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
-        const int z0 = runs.z_begin[static_cast<std::size_t>(r)];
-        const int z1 = runs.z_end[static_cast<std::size_t>(r)];
-        if constexpr (model == CollisionModel::mrt) {
-          if constexpr (thermal) {
-            // Keyed by the global node index: the same noise for every decomposition. Drawn in
-            // chunks of noise_chunk nodes, so that the noise of a chunk is still in L1 when the
-            // collision reads it.
-            for (int c0 = z0; c0 < z1; c0 += noise_chunk) {
-              const int c1 = std::min(z1, c0 + noise_chunk);
-              fill_row_noise(noise.data(), noise_chunk, block.global_row_start(x, y) + c0, 0,
-                             c1 - c0, thermal_input);
-              detail::mrt_run<T, mode, thermal>(in.data(), out.data(), base, c0, c1, force,
-                                                relaxation, noise.data(), noise_chunk,
-                                                thermal_input, c0);
+      // A row where the field is zero runs without it: the same arithmetic (the field adds
+      // +0 to the uniform force), three read streams fewer. One branch per row.
+      const auto runs_of_row = [&]<ForcingMode row_mode>() {
+        for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
+             r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
+          const int z0 = runs.z_begin[static_cast<std::size_t>(r)];
+          const int z1 = runs.z_end[static_cast<std::size_t>(r)];
+          if constexpr (model == CollisionModel::mrt) {
+            if constexpr (thermal) {
+              // Keyed by the global node index: the same noise for every decomposition. Drawn
+              // in chunks of noise_chunk nodes, so that the noise of a chunk is still in L1
+              // when the collision reads it.
+              for (int c0 = z0; c0 < z1; c0 += noise_chunk) {
+                const int c1 = std::min(z1, c0 + noise_chunk);
+                fill_row_noise(noise.data(), noise_chunk, block.global_row_start(x, y) + c0, 0,
+                               c1 - c0, thermal_input);
+                detail::mrt_run<T, row_mode, thermal>(in.data(), out.data(), base, c0, c1, force,
+                                                      relaxation, noise.data(), noise_chunk,
+                                                      thermal_input, c0);
+              }
+            } else {
+              detail::mrt_run<T, row_mode, thermal>(in.data(), out.data(), base, z0, z1, force,
+                                                    relaxation, noise.data(), nz, thermal_input);
             }
           } else {
-            detail::mrt_run<T, mode, thermal>(in.data(), out.data(), base, z0, z1, force,
-                                              relaxation, noise.data(), nz, thermal_input);
+            detail::stream_collide_run<T, row_mode>(in.data(), out.data(), base, z0, z1, force,
+                                                    rates);
           }
-        } else {
-          detail::stream_collide_run<T, mode>(in.data(), out.data(), base, z0, z1, force, rates);
         }
+      };
+      if constexpr (mode == ForcingMode::field) {
+        if (force.forced_rows == nullptr || force.forced_rows[row] != 0) {
+          runs_of_row.template operator()<ForcingMode::field>();
+        } else {
+          runs_of_row.template operator()<ForcingMode::uniform>();
+        }
+      } else {
+        runs_of_row.template operator()<mode>();
       }
       if (wrap_z) {
         // Periodic z: what left the row through its ends sits in the halo slots just written

@@ -11,14 +11,17 @@ reservoir_length=None, insertion_depth=None, outlet_margin=None, region=None)``:
 
 How cells enter (doc/suspensions.md, "Feeding open vessels"). Upstream of every inlet lies a
 virtual periodic pre-inlet, the reservoir: the inlet's cross-section (the fluid nodes of the
-inlet face, extruded along the inlet's axis) over ``reservoir_length``, packed at the target
+inlet face, extruded along the inlet's axis) over ``reservoir_length`` (default four cell
+diameters, at least eight lattice spacings, rounded up to whole spacings), packed at the target
 hematocrit by the growth packing of ``fill``, a fresh packing (another seed) for every length
 the reservoir advances. The reservoir is conveyed into the vessel at the mean axial velocity of
-the cells in the inlet zone (the slab from ``insertion_depth`` to ``insertion_depth +
-reservoir_length`` downstream of the inlet), so that the cells leave the reservoir as fast as
-they move on in the vessel: a reservoir at volume fraction H then keeps the zone at H (the cell
-volume that enters per time, H A v, over the cell volume the zone passes on, A v; with no cell in
-the zone yet, the inlet's mean fluid velocity). A reservoir cell is copied into the vessel, as the
+the cells in the inlet zone (the slab one reservoir long that starts a cell's length behind the
+insertion plane, where every reservoir cell that reached the plane is in), so that the cells
+leave the reservoir as fast as they move on in the vessel: a reservoir at volume fraction H then
+keeps the zone at H (the cell volume that enters per time, H A v, over the cell volume the zone
+passes on, A v; with no cell in the zone yet, the inlet's mean fluid velocity). A
+proportional-integral correction of that speed on the zone's measured hematocrit makes up for
+the cells that enter late (doc/suspensions.md). A reservoir cell is copied into the vessel, as the
 same rigid, stress-free cell with the species' interactions, once its trailing end is
 ``insertion_depth`` inside (default two lattice spacings, the widest IBM kernel's reach, plus
 ``gap``: no kernel reaches past the inlet face) and it is at least ``gap`` from the walls and from every cell there; a cell
@@ -126,6 +129,7 @@ class _Reservoir:
                              "cover it); allowed: an inlet face the vessel opens onto")
         inward = 1.0 if side == 0 else -1.0
         self.inflow_velocity = float(np.mean(velocities[fluid, axis]) * inward)
+        self.peak_velocity = float(np.max(velocities[fluid, axis] * inward))
         if not self.inflow_velocity > 0:
             raise ValueError(f"Feeding: inlet {_face_name(face)} has the mean inward velocity "
                              f"{self.inflow_velocity:.6g} on its fluid nodes; allowed: an inlet with inflow (> 0)")
@@ -153,16 +157,31 @@ class _Reservoir:
                                         boundaries=[True] if mask.any() else [])
         self.walls = suspensions._Walls(types.SimpleNamespace(box_l=box, periodic=tuple(periodic), lb=lattice), None,
                                         feeding.gap)
+        # Cells per copy of each species (fractions of the hematocrit, or counts per length) and
+        # the volume fraction they make: the zone's target.
+        self.expected = [s.count if s.fraction is None else s.fraction * feeding.hematocrit * self.walls.volume / s.volume
+                         for s in feeding.species]
+        self.target = sum(x * s.volume for x, s in zip(self.expected, feeding.species)) / self.walls.volume
+        if self.target <= 0:
+            raise ValueError("Feeding: the species would bring no cells (counts of 0); allowed: a fraction or a "
+                             "count > 0")
         self.offset = 0.0  # how far the reservoir has been conveyed into the vessel
         self.integral = 0.0  # the hematocrit control's integral term
         self.copies = 0
         self.pending = []  # [copy, species, centre in the reservoir (3), rotation (3, 3)]
-        # The inlet zone's fluid volume, from the vessel's wall table.
-        centres = (np.arange(walls.values.shape[axis]) + 0.5) * walls.spacing[axis]
+        # The inlet zone's fluid volume: its fluid lattice nodes (inside the region, if one).
+        centres = (np.arange(shape[axis]) + 0.5) * agrid
         depth = centres if side == 0 else self.box_length - centres
-        in_zone = (depth >= self.zone[0]) & (depth < self.zone[1])
-        fluid_nodes = np.count_nonzero(np.compress(in_zone, walls.values > 0, axis=axis))
-        self.zone_volume = float(fluid_nodes * np.prod(walls.spacing))
+        layers = np.flatnonzero((depth >= self.zone[0]) & (depth < self.zone[1]))
+        fluid = ~np.take(np.asarray(lb.boundary_mask, dtype=bool), layers, axis=axis)
+        if feeding.region is not None:
+            grid = np.stack(np.meshgrid(*[(layers if a == axis else np.arange(shape[a])) + 0.5 for a in range(3)],
+                                        indexing="ij"), axis=-1).reshape(-1, 3) * agrid
+            fluid &= (feeding.region.signed_distances(np.ascontiguousarray(grid)) > 0).reshape(fluid.shape)
+        self.zone_volume = float(np.count_nonzero(fluid)) * agrid ** 3
+        if self.zone_volume <= 0:
+            raise ValueError(f"Feeding: the inlet zone of {_face_name(face)} holds no fluid node; allowed: an inlet "
+                             "whose vessel runs on past the zone")
 
     def depth_of(self, points):
         """The distance of ``points`` (..., 3) from the inlet face, into the vessel."""
@@ -182,7 +201,11 @@ class _Reservoir:
     def pack_due_copies(self, feeding, seed):
         """Packs the copies whose leading end has reached the inlet face."""
         while self.offset >= self.copies * self.length:
-            counts = suspensions._counts(feeding.species, feeding.hematocrit, self.walls.volume)
+            # The expected number per copy, x, need not be whole: copy k gets floor((k+1) x) -
+            # floor(k x), so that every species comes in at its rate however small (rounding
+            # each copy alike would starve a species of x < 0.5, every copy).
+            k = self.copies
+            counts = [int(math.floor((k + 1) * x) - math.floor(k * x)) for x in self.expected]
             packed = suspensions._pack(self.walls, feeding.species, counts, feeding.gap,
                                        int(np.random.SeedSequence([seed, self.copies]).generate_state(1)[0]),
                                        what=f"Feeding (reservoir of inlet {_face_name(self.face)})")
@@ -202,10 +225,7 @@ class Feeding:
         from ._core.shapes import Shape
 
         self.species = suspensions._checked_species(species, "Feeding")
-        if any(s.fraction is not None for s in self.species) or hematocrit is not None:
-            if isinstance(hematocrit, bool) or not isinstance(hematocrit, numbers.Real) or not 0 < hematocrit < 1:
-                raise ValueError(f"Feeding: hematocrit = {hematocrit!r} is not allowed; allowed: 0 < hematocrit < 1 "
-                                 "(the inlet's tube hematocrit)")
+        suspensions._check_hematocrit(self.species, hematocrit, "Feeding")
         self.hematocrit = None if hematocrit is None else float(hematocrit)
         if isinstance(check_every, bool) or not isinstance(check_every, numbers.Integral) or check_every < 1:
             raise ValueError(f"Feeding: check_every = {check_every!r} is not allowed; allowed: an integer >= 1")
@@ -267,6 +287,17 @@ class Feeding:
         self.margin = self.outlet_margin if self.outlet_margin is not None else 3.0 * float(lb.agrid)
         self.walls = suspensions._Walls(system, self.region, self.gap)
         self.reservoirs = [_Reservoir(self, system, face, inlets[face], self.walls) for face in chosen["inlets"]]
+        for reservoir in self.reservoirs:
+            # A cell can enter while the reservoir moves on by a zone's length: a check that
+            # moved it further (the conveyor runs at up to 3 times the cells' speed) would skip
+            # cells that never had a chance.
+            step_time = float(system.time_step)
+            if 3.0 * reservoir.peak_velocity * self.check_every * step_time > reservoir.length:
+                most = max(1, int(reservoir.length / (3.0 * reservoir.peak_velocity * step_time)))
+                raise ValueError(f"Feeding: check_every = {self.check_every} is not allowed for inlet "
+                                 f"{_face_name(reservoir.face)} (peak inflow {reservoir.peak_velocity:.4g}, reservoir "
+                                 f"{reservoir.length:.4g} long); allowed: check_every <= {most}, or a longer "
+                                 "reservoir_length")
         for k, reservoir in enumerate(self.reservoirs):
             reservoir.pack_due_copies(self, self._seed(k))
         self._last_step = system.step
@@ -284,7 +315,9 @@ class Feeding:
         """Removes the cells at the outlets and copies the reservoirs' due cells in."""
         elapsed = (system.step - self._last_step) * float(system.time_step)
         self._last_step = system.step
-        leaving = cells_at_outlets(system, self.outlets, self.margin)
+        # A tethered cell is held in place (a proplatelet), not one that the flow carries out.
+        leaving = cells_at_outlets(system, self.outlets, self.margin,
+                                   keep=lambda cell: "tether" in cell.interaction_names)
         for index, face in leaving:
             self.removed.append({"step": system.step, "time": system.time, "cell": index,
                                  "outlet": _face_name(face), "volume": float(system.cells[index].volume())})
@@ -318,12 +351,12 @@ class Feeding:
                 velocity = np.mean([np.asarray(cells[i].velocities)[:, reservoir.face[0]].mean() for i in in_zone])
                 speed = max(0.0, inward * float(velocity))
                 hematocrit = sum(float(cells[i].volume()) for i in in_zone) / reservoir.zone_volume
-        if self.hematocrit is None or reservoir.offset < reservoir.zone[1]:
-            return speed  # counts only, or the first cells have not crossed the zone yet
+        if reservoir.offset < reservoir.zone[1]:
+            return speed  # the first cells have not crossed the zone yet
         # Proportional-integral control on the zone's hematocrit, the integral over transit
         # times of the zone: conveyed at the zone cells' speed alone the zone ends 15-20 % low
         # (doc/suspensions.md), the cells right behind the inlet being slower than the zone's.
-        error = (self.hematocrit - hematocrit) / self.hematocrit
+        error = (reservoir.target - hematocrit) / reservoir.target
         reservoir.integral += error * speed * elapsed / reservoir.length
         reservoir.integral = min(max(reservoir.integral, -1.0), 2.0)  # no wind-up while blocked
         return speed * min(max(1.0 + error + reservoir.integral, 0.0), 3.0)

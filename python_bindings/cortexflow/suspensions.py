@@ -349,21 +349,27 @@ class _Packing:
         self.rotation[:self.count] = _rotate(self.rotation[:self.count], _RELAX * turn)
 
 
-def _counts(species, hematocrit, volume):
-    counts = []
+def _check_hematocrit(species, hematocrit, what):
+    """ValueError naming ``what`` unless ``hematocrit`` and the species' fractions go together:
+    fractions need a hematocrit in (0, 1), which they share, adding up to 1."""
     fractions = [s.fraction for s in species if s.fraction is not None]
     if fractions and hematocrit is None:
-        raise ValueError("fill: species given by fraction need hematocrit = ...; allowed: a hematocrit, or counts "
+        raise ValueError(f"{what}: species given by fraction need hematocrit = ...; allowed: a hematocrit, or counts "
                          "for every species")
     if hematocrit is not None:
         if isinstance(hematocrit, bool) or not isinstance(hematocrit, numbers.Real) or not 0 < hematocrit < 1:
-            raise ValueError(f"fill: hematocrit = {hematocrit!r} is not allowed; allowed: 0 < hematocrit < 1")
+            raise ValueError(f"{what}: hematocrit = {hematocrit!r} is not allowed; allowed: 0 < hematocrit < 1")
         if not fractions:
-            raise ValueError("fill: hematocrit is given but no species has a fraction; allowed: species with "
+            raise ValueError(f"{what}: hematocrit is given but no species has a fraction; allowed: species with "
                              "fraction = ... to share it")
         if abs(sum(fractions) - 1.0) > 1e-9:
-            raise ValueError(f"fill: the species' fractions add up to {sum(fractions):.6g}; allowed: fractions "
+            raise ValueError(f"{what}: the species' fractions add up to {sum(fractions):.6g}; allowed: fractions "
                              "that add up to 1 (their shares of the hematocrit)")
+
+
+def _counts(species, hematocrit, volume):
+    counts = []
+    _check_hematocrit(species, hematocrit, "fill")
     for s in species:
         if s.count is not None:
             counts.append(s.count)

@@ -3,6 +3,8 @@ outlets (issue 16, item 2): the inlet's tube hematocrit held at the target, cell
 recorded at the outlets, inserted clear of walls and cells in a pipe, a channel and a
 bifurcation, and the requests that cannot work refused with the parameter named."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -228,3 +230,41 @@ def feeding_state(path):
         return f.read_int("/feeding/state")
     finally:
         f.close()
+
+
+def test_consistency_of_the_species_and_the_check_interval_is_checked():
+    with pytest.raises(ValueError, match="hematocrit is given but no species has a fraction"):
+        suspensions.Feeding([suspensions.Species(cf.meshes.icosphere(3.5, 2), count=2)], hematocrit=0.2)
+    halves = capsule_species(fraction=0.5)
+    with pytest.raises(ValueError, match="fractions add up to 0.5"):
+        suspensions.Feeding(halves, hematocrit=0.2)
+    system = open_pipe()
+    # A check may move the reservoir on by at most its length: four cell diameters, 28, at up to
+    # three times the peak inflow of 0.0299 (the profile's peak on the face nodes): 312 steps.
+    with pytest.raises(ValueError, match="check_every = 400 is not allowed for inlet x-.*check_every <= 312"):
+        system.feeding = suspensions.Feeding(capsule_species(), hematocrit=0.2, check_every=400)
+
+
+def test_a_rare_species_comes_in_at_its_rate_and_tethered_cells_stay():
+    system = open_pipe()
+    mesh = cf.meshes.icosphere(3.5, 2)
+    # 0.03 of the hematocrit: 0.31 cells per reservoir length, which rounding per copy would
+    # never bring; copy k brings floor((k+1) x) - floor(k x).
+    species = [suspensions.Species(mesh, fraction=0.97), suspensions.Species(cf.meshes.icosphere(3.5, 2), fraction=0.03)]
+    feeding = suspensions.Feeding(species, hematocrit=0.2, seed=4)
+    system.feeding = feeding
+    reservoir = feeding.reservoirs[0]
+    rare = reservoir.expected[1]
+    assert 0 < rare < 0.5
+    reservoir.offset = 9.5 * reservoir.length
+    reservoir.pack_due_copies(feeding, feeding._seed(0))
+    assert reservoir.copies == 10
+    assert sum(1 for entry in reservoir.pending if entry[1] == 1) == math.floor(10 * rare)
+    # Next to the outlet: a free cell is taken out and recorded, a tethered one stays.
+    free = system.cells.add(mesh, position=(75, 11, 6.5))
+    held = system.cells.add(mesh, position=(75, 11, 15.5))
+    held.add(cf.interactions.Tether(list(range(held.node_count)), stiffness=1e-3))
+    del free
+    feeding(system)
+    assert [r["cell"] for r in feeding.removed] == [0] and feeding.removed[0]["outlet"] == "x+"
+    assert "tether" in system.cells[0].interaction_names

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <random>
 #include <vector>
 
 namespace {
@@ -94,7 +96,7 @@ TEST(Streaming, HalfwayBounceBackReflectsAtSolidNodes) {
   std::vector<std::uint8_t> solid(36, 0);
   for (int x = 0; x < 3; ++x) {
     for (int z = 0; z < 3; ++z) {
-      solid[static_cast<std::size_t>((x * 4 + 0) * 3 + z)] = 1;
+      solid[static_cast<std::size_t>(x) * 4 * 3 + static_cast<std::size_t>(z)] = 1;
     }
   }
   Streamer s(n, solid, {true, true, true});
@@ -114,6 +116,71 @@ TEST(Streaming, NonPeriodicAxisActsAsHalfwayWall) {
   s.at(up, 0, 2, 0) += 5.0;
   s.step();
   EXPECT_DOUBLE_EQ(s.at(d3q19::opposite(up), 0, 2, 0), Streamer::background + 5.0);
+}
+
+// The collision reads the force field only on the rows flagged as forced (forcing.hpp): where
+// the field is zero along a row, the kernel without it gives the same bits, so a run with the
+// flags equals one that reads the field everywhere, for TRT and MRT, with and without a uniform
+// body force.
+template <CollisionModel model> void expect_flagged_rows_give_the_same_bits(double uniform) {
+  const std::array<int, 3> n = {4, 5, 6};
+  const LatticeBlock block(n);
+  const StreamingPlan plan(block, std::vector<std::uint8_t>(120, 0), {true, true, true});
+  const auto count = static_cast<std::size_t>(block.padded_count());
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> near_one(0.9, 1.1);
+  std::uniform_real_distribution<double> small(-1e-3, 1e-3);
+  cortexflow::AlignedVector<double> in(count * d3q19::q);
+  for (auto& f : in) {
+    f = near_one(random) / d3q19::q;
+  }
+  std::array<cortexflow::AlignedVector<double>, 3> field;
+  std::vector<std::uint8_t> forced(static_cast<std::size_t>(n[0] * n[1]), 0);
+  for (auto& component : field) {
+    component.assign(count, 0.0);
+  }
+  for (int x = 0; x < n[0]; ++x) {
+    for (int y = 0; y < n[1]; ++y) {
+      if ((x + 2 * y) % 3 != 0) {
+        continue; // a row without force
+      }
+      forced[static_cast<std::size_t>(x) * static_cast<std::size_t>(n[1]) +
+             static_cast<std::size_t>(y)] = 1;
+      for (int z = 1; z < n[2] - 1; ++z) {
+        for (auto& component : field) {
+          component[static_cast<std::size_t>(block.index(x, y, z))] = small(random);
+        }
+      }
+    }
+  }
+  RelaxationRates rates = relaxation_rates(model, 0.8, 3.0 / 16.0);
+  rates.gamma_bulk = 0.3;
+  rates.gamma_shear = -0.25;
+  ForceInput<double> force;
+  force.uniform = {uniform, -0.5 * uniform, 0.0};
+  force.field_x = field[0].data();
+  force.field_y = field[1].data();
+  force.field_z = field[2].data();
+  cortexflow::AlignedVector<double> everywhere(in.size(), 0.0);
+  cortexflow::AlignedVector<double> flagged(in.size(), 0.0);
+  stream_collide<double, ForcingMode::field, model>(block, plan, in.data(), everywhere.data(),
+                                                    rates, force);
+  force.forced_rows = forced.data();
+  stream_collide<double, ForcingMode::field, model>(block, plan, in.data(), flagged.data(), rates,
+                                                    force);
+  EXPECT_EQ(std::memcmp(everywhere.data(), flagged.data(), everywhere.size() * sizeof(double)), 0);
+  // The flags matter: a forced row marked unforced loses its force.
+  forced[0] = 0;
+  stream_collide<double, ForcingMode::field, model>(block, plan, in.data(), flagged.data(), rates,
+                                                    force);
+  EXPECT_NE(std::memcmp(everywhere.data(), flagged.data(), everywhere.size() * sizeof(double)), 0);
+}
+
+TEST(Streaming, TheFieldIsReadOnlyOnForcedRowsWithTheSameBits) {
+  expect_flagged_rows_give_the_same_bits<CollisionModel::trt>(0.0);
+  expect_flagged_rows_give_the_same_bits<CollisionModel::trt>(1e-4);
+  expect_flagged_rows_give_the_same_bits<CollisionModel::mrt>(0.0);
+  expect_flagged_rows_give_the_same_bits<CollisionModel::mrt>(1e-4);
 }
 
 } // namespace
