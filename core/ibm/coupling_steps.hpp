@@ -7,8 +7,11 @@
 #include "ibm/ibm_coupling.hpp"
 #include "lb/node_moments.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <exception>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -111,12 +114,17 @@ void Coupling::fill_group(const lb::LatticeBlock& block, SupportGrid& grid,
   grid.collect(block);
 }
 
-template <class T> void Coupling::add_group(const SupportGrid& grid, T* fx, T* fy, T* fz) {
+template <class T>
+void Coupling::add_group(const SupportGrid& grid, T* fx, T* fy, T* fz, lb::Index first,
+                         lb::Index last) {
   if (grid.size() == 0) {
     return;
   }
   const std::size_t touched = grid.slots.size();
   for (std::size_t k = 0; k < touched; ++k) {
+    if (grid.slots[k] < first || grid.slots[k] >= last) {
+      continue; // another thread's slab
+    }
     if (k + detail::prefetch_distance < touched) {
       const auto next = static_cast<std::size_t>(grid.slots[k + detail::prefetch_distance]);
       __builtin_prefetch(fx + next, 1);
@@ -137,6 +145,34 @@ template <class T> void Coupling::add_group(const SupportGrid& grid, T* fx, T* f
     fy[slot] += static_cast<T>(grid.y[q]);
     fz[slot] += static_cast<T>(grid.z[q]);
     forced_rows_[static_cast<std::size_t>(grid.interior_nodes[k] / row_length_)] = 1;
+  }
+}
+
+template <class T> void Coupling::add_groups(const lb::LatticeBlock& block, T* fx, T* fy, T* fz) {
+  if (spread_records_) {
+    // Over a user force field the first touch of a slot is recorded in one list: serial.
+    for (const auto& grid : grids_) {
+      add_group(grid, fx, fy, fz);
+    }
+    return;
+  }
+  // Threads over slabs of x planes: each adds, group after group, the values of the slots in
+  // its slab. Every slot still gets its groups' values in group order, so the field is the same
+  // for any number of threads, bit for bit; the slabs' rows (and their flags) are disjoint.
+  const auto& n = block.interior();
+#pragma omp parallel
+  {
+    const int threads = omp_get_num_threads();
+    const int thread = omp_get_thread_num();
+    const int x0 = n[0] * thread / threads;
+    const int x1 = n[0] * (thread + 1) / threads;
+    if (x0 < x1) {
+      const lb::Index first = block.index(x0, 0, 0);
+      const lb::Index last = block.index(x1 - 1, n[1] - 1, n[2] - 1) + 1;
+      for (const auto& grid : grids_) {
+        add_group(grid, fx, fy, fz, first, last);
+      }
+    }
   }
 }
 

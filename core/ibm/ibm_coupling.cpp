@@ -150,9 +150,7 @@ void Coupling::spread(lb::LBFluid& fluid,
         return std::array<double, 3>{f.x[n], f.y[n], f.z[n]};
       });
     });
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      add_group(grids_[c], fx, fy, fz);
-    }
+    add_groups(block, fx, fy, fz);
   });
 }
 

@@ -26,6 +26,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <span>
 #include <utility>
@@ -109,7 +110,12 @@ private:
                   std::span<const PointStencil> stencils, double scale, const Force& force) const;
   /// Adds a filled box into the owned lattice nodes (keeping each slot's first value for the
   /// restore); groups are added one after another, in their order.
-  template <class T> void add_group(const SupportGrid& grid, T* fx, T* fy, T* fz);
+  /// Adds the group's values into the field at its slots in [first, last) (all by default).
+  template <class T>
+  void add_group(const SupportGrid& grid, T* fx, T* fy, T* fz, lb::Index first = 0,
+                 lb::Index last = std::numeric_limits<lb::Index>::max());
+  /// Adds every group of grids_ in order (on the threads, by slabs of the block).
+  template <class T> void add_groups(const lb::LatticeBlock& block, T* fx, T* fy, T* fz);
   /// What the interpolation needs of the fluid, looked up once per fluid state (not per
   /// membrane node): the block, the solid mask, the unit conversion and the uniform force.
   struct FluidView {

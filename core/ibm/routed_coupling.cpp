@@ -146,9 +146,7 @@ void Coupling::spread_routed(lb::LBFluid& fluid,
                    return std::array<double, 3>{v[3], v[4], v[5]};
                  });
     });
-    for (std::size_t g = 0; g < routed_groups_.size(); ++g) {
-      add_group(grids_[g], fx, fy, fz);
-    }
+    add_groups(fluid.block(), fx, fy, fz);
   });
 }
 

@@ -296,7 +296,8 @@ def test_fill_spreading_and_interpolation_give_the_same_bits_on_one_and_two_thre
     script = tmp_path / "threads.py"
     script.write_text(THREADS_SCRIPT)
     results = []
-    for threads in (1, 2):
+    # Three threads too: the spreading's slabs of x planes then split the lattice unevenly.
+    for threads in (1, 2, 3):
         out = tmp_path / f"positions_{threads}.npy"
         env = dict(os.environ, OMP_NUM_THREADS=str(threads))
         done = subprocess.run([str(BUILD / "pycortexflow"), str(script), str(out)], env=env, capture_output=True,
@@ -304,3 +305,4 @@ def test_fill_spreading_and_interpolation_give_the_same_bits_on_one_and_two_thre
         assert done.returncode == 0, done.stderr
         results.append(np.load(out))
     assert np.array_equal(results[0], results[1])  # packing, coupling and repulsion: bit for bit
+    assert np.array_equal(results[0], results[2])
