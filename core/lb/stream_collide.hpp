@@ -180,6 +180,9 @@ void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const 
   const Index count = block.padded_count();
   const detail::Rates rates{relaxation.omega_even, relaxation.omega_odd,
                             1.0 - 0.5 * relaxation.omega_even, 1.0 - 0.5 * relaxation.omega_odd};
+  // Rows without the field and without a body force run the unforced kernel (fewer flops).
+  const bool no_uniform_force =
+      force.uniform[0] == T(0) && force.uniform[1] == T(0) && force.uniform[2] == T(0);
 #pragma omp parallel
   {
     // Per-thread noise of one row, drawn in its own vectorized loop before the collision.
@@ -199,7 +202,8 @@ void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const 
         out[static_cast<std::size_t>(i)] = dst + i * count + plan.row_push_target(block, x, y, i);
       }
       // A row where the field is zero runs without it: the same arithmetic (the field adds
-      // +0 to the uniform force), three read streams fewer. One branch per row.
+      // +0 to the uniform force; with no uniform force either, the force terms all add +0),
+      // three read streams fewer. One branch per row.
       const auto runs_of_row = [&]<ForcingMode row_mode>() {
         for (Index r = runs.row_begin[static_cast<std::size_t>(row)];
              r < runs.row_begin[static_cast<std::size_t>(row) + 1]; ++r) {
@@ -231,6 +235,8 @@ void stream_collide(const LatticeBlock& block, const StreamingPlan& plan, const 
       if constexpr (mode == ForcingMode::field) {
         if (force.forced_rows == nullptr || force.forced_rows[row] != 0) {
           runs_of_row.template operator()<ForcingMode::field>();
+        } else if (no_uniform_force) {
+          runs_of_row.template operator()<ForcingMode::none>();
         } else {
           runs_of_row.template operator()<ForcingMode::uniform>();
         }
