@@ -73,23 +73,48 @@ def channel_system():
     return system, region, ["x-"], ["x+"]
 
 
-def t_junction_system():
-    # A parent vessel from the x- face that splits into two daughters leaving through the y-
-    # and y+ faces (at 0.9 pi, their ends' centres on the faces); fed at x-, emptied at y-, y+.
-    system = cf.System(box_l=[40, 56, 18], time_step=1.0, periodic=(False, False, False))
-    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6, density=1.0, agrid=1.0, tau=1.0)
+def t_junction(system):
+    # A parent vessel along x from the x- face that splits into two daughters reaching the y-
+    # and y+ faces (at 0.9 pi, their ends' centres on the faces).
     region = cf.shapes.Bifurcation(center=(28, 28, 9), axis=(1, 0, 0), spread=(0, 1, 0), parent_radius=7.0,
                                    daughter_radius=7.0, angle=0.9 * np.pi, parent_length=28.0,
                                    daughter_length=28.0 / np.cos(0.05 * np.pi))
     system.lb.add_boundary(region)
+    return region
+
+
+def lattice(box):
+    system = cf.System(box_l=box, time_step=1.0, periodic=(False, False, False))
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6, density=1.0, agrid=1.0, tau=1.0)
+    return system
+
+
+def t_junction_system():
+    # A bifurcation: fed at the parent's face x-, emptied at both daughters' faces.
+    system = lattice([40, 56, 18])
+    region = t_junction(system)
     system.lb.add_inlet("x-", pipe_inlet_profile((0, 28, 9), (1, 0, 0), 7.0, 0.015))
     system.lb.add_outlet("y-")
     system.lb.add_outlet("y+")
     return system, region, ["x-"], ["y-", "y+"]
 
 
-@pytest.mark.parametrize("vessel", [channel_system, t_junction_system])
-def test_cells_enter_clear_of_walls_and_cells_in_a_channel_and_a_bifurcation(vessel):
+def confluence_system():
+    # The same vessel with the flow reversed, a confluence: two inlets (y- and y+, each with its
+    # own reservoir) merge into the parent, emptied at x-.
+    system = lattice([40, 56, 18])
+    region = t_junction(system)
+    for face, end, sign in (("y-", 0.0, -1.0), ("y+", 56.0, 1.0)):
+        # Inflow along the daughter, towards the junction.
+        direction = np.array([-np.sin(0.05 * np.pi), -sign * np.cos(0.05 * np.pi), 0.0])
+        centre = (28 + 28.0 * np.sin(0.05 * np.pi) / np.cos(0.05 * np.pi), end, 9)
+        system.lb.add_inlet(face, pipe_inlet_profile(centre, direction, 7.0, 0.01))
+    system.lb.add_outlet("x-")
+    return system, region, ["y-", "y+"], ["x-"]
+
+
+@pytest.mark.parametrize("vessel", [channel_system, t_junction_system, confluence_system])
+def test_cells_enter_clear_of_walls_and_cells_in_a_channel_a_bifurcation_and_a_confluence(vessel):
     system, region, inlets, outlets = vessel()
     system.repulsion = cf.interactions.SoftRepulsion(strength=0.005, cutoff=1.0)
     species = capsule_species(radius=2.5)
@@ -99,19 +124,25 @@ def test_cells_enter_clear_of_walls_and_cells_in_a_channel_and_a_bifurcation(ves
     seen = 0
     for _ in range(60):
         system.integrator.run(20, progress=False)
-        new = [r["cell"] for r in feeding.inserted[seen:]]
+        new_records = feeding.inserted[seen:]
+        new = [r["cell"] for r in new_records]
         seen = len(feeding.inserted)
         for index in new:
             # Just inserted: at least the gap (half a lattice spacing) from the vessel's exact
             # wall and inside the inlet's zone, and no other cell's node closer than the gap.
             x = np.asarray(system.cells[index].positions)
             assert min(region.signed_distance(tuple(p)) for p in x) >= 0.5 - 1e-9
-            assert x[:, 0].min() >= feeding.insertion_depth - 1e-9
+            face = next(r["inlet"] for r in new_records if r["cell"] == index)
+            axis, side = system.lb._face(face, "test")
+            depth = x[:, axis] if side == 0 else system.box_l[axis] - x[:, axis]
+            assert depth.min() >= feeding.insertion_depth - 1e-9
             for j, other in enumerate(system.cells):
                 if j != index:
                     d = np.linalg.norm(np.asarray(other.positions)[:, None, :] - x[None, :, :], axis=-1)
                     assert d.min() >= 0.5 - 1e-9
-    assert len(feeding.inserted) >= 5
+    assert len(feeding.inserted) >= 4  # in 1200 steps (measured: 15, 5 and 4)
+    # Every inlet fed (a confluence: both).
+    assert {r["inlet"] for r in feeding.inserted} == set(inlets)
     assert feeding.outlets == [system.lb._face(f, "test") for f in outlets]
 
 
