@@ -39,6 +39,7 @@ add_library(cortexflow_core STATIC
   parallel/communicator.cpp
   parallel/exchange.cpp
   parallel/reductions.cpp
+  parallel/traffic.cpp
   system/build_info.cpp
   suspensions/packing_pushes.cpp
   system/system.cpp

@@ -7,6 +7,7 @@
 #include "io/hdf5_file.hpp"
 #include "parallel/communicator.hpp"
 #include "parallel/reductions.hpp"
+#include "parallel/traffic.hpp"
 #include "system/build_info.hpp"
 #include "utils/errors.hpp"
 
@@ -42,6 +43,31 @@ PYBIND11_MODULE(_core, module) {
     cortexflow::parallel::ensure_initialized();
     return cortexflow::parallel::world_size();
   });
+  module.def(
+      "mpi_traffic",
+      [](bool reset) {
+        const auto t = cortexflow::parallel::traffic();
+        if (reset) {
+          cortexflow::parallel::reset_traffic();
+        }
+        py::dict out;
+        out["halo_bytes"] = t.halo_bytes;
+        out["halo_messages"] = t.halo_messages;
+        out["exchange_bytes"] = t.exchange_bytes;
+        out["exchange_calls"] = t.exchange_calls;
+        out["reduce_bytes"] = t.reduce_bytes;
+        out["reduce_calls"] = t.reduce_calls;
+        out["broadcast_bytes"] = t.broadcast_bytes;
+        out["broadcast_calls"] = t.broadcast_calls;
+        out["gather_bytes"] = t.gather_bytes;
+        out["gather_calls"] = t.gather_calls;
+        return out;
+      },
+      py::arg("reset") = false,
+      "What this rank has sent to the other ranks since the start or the last reset: bytes and "
+      "calls of the LB halo, the all-to-all exchanges, the reductions, broadcasts and "
+      "all-gathers (core/parallel/traffic.hpp says how each is counted); reset=True starts "
+      "the count again after reading it.");
   // The largest value over the ranks (e.g. whether a signal reached any, the slowest time per
   // step): every rank gets the same answer, so all stop at the same step.
   module.def("_mpi_max", [](double value) {

@@ -1,6 +1,7 @@
 #include "lb/halo_exchange.hpp"
 
 #include "lb/d3q19.hpp"
+#include "parallel/traffic.hpp"
 
 #include <mpi.h>
 
@@ -76,6 +77,8 @@ template <class T> void HaloExchange::exchange(T* populations) {
         for (std::size_t r = 0; r < side.send_rows.size(); ++r) {
           std::memcpy(out + r * row_bytes, populations + side.send_rows[r], row_bytes);
         }
+        ++parallel::traffic().halo_messages;
+        parallel::traffic().halo_bytes += static_cast<std::int64_t>(bytes[k]);
         MPI_Isend(out, static_cast<int>(bytes[k]), MPI_BYTE, side.neighbour, side.tag,
                   MPI_COMM_WORLD, &requests[2 * k + 1]);
       }

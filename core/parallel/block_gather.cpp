@@ -1,6 +1,7 @@
 #include "parallel/block_gather.hpp"
 
 #include "parallel/communicator.hpp"
+#include "parallel/traffic.hpp"
 
 #include <mpi.h>
 
@@ -36,6 +37,8 @@ std::vector<T> gather(const std::vector<T>& local, const CartesianDecomposition&
     total += counts[static_cast<std::size_t>(r)];
   }
   std::vector<T> blocks(static_cast<std::size_t>(total));
+  ++traffic().gather_calls;
+  traffic().gather_bytes += static_cast<std::int64_t>(local.size() * sizeof(T)) * (ranks - 1);
   MPI_Allgatherv(local.data(), static_cast<int>(local.size()), mpi_type<T>(), blocks.data(),
                  counts.data(), displacements.data(), mpi_type<T>(), MPI_COMM_WORLD);
   const auto& n = d.global_shape;

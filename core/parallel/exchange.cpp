@@ -2,6 +2,7 @@
 
 #include "parallel/communicator.hpp"
 #include "parallel/reductions.hpp"
+#include "parallel/traffic.hpp"
 
 #include <mpi.h>
 
@@ -26,6 +27,14 @@ std::vector<std::vector<double>> exchange(const std::vector<std::vector<double>>
     send_flat.insert(send_flat.end(), send[r].begin(), send[r].end());
   }
   std::vector<int> receive_counts(static_cast<std::size_t>(ranks));
+  auto& sent = traffic();
+  ++sent.exchange_calls;
+  for (std::size_t r = 0; r < send.size(); ++r) {
+    if (static_cast<int>(r) != world_rank()) {
+      sent.exchange_bytes +=
+          static_cast<std::int64_t>(send[r].size() * sizeof(double) + sizeof(int));
+    }
+  }
   MPI_Alltoall(send_counts.data(), 1, MPI_INT, receive_counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
   std::vector<int> receive_offsets(static_cast<std::size_t>(ranks));
   int total = 0;
@@ -50,6 +59,10 @@ void broadcast_from(std::vector<double>& values, int root) {
     return;
   }
   auto length = static_cast<std::int64_t>(values.size());
+  if (world_rank() == root) {
+    ++traffic().broadcast_calls;
+    traffic().broadcast_bytes += length * static_cast<std::int64_t>(sizeof(double));
+  }
   MPI_Bcast(&length, 1, MPI_INT64_T, root, MPI_COMM_WORLD);
   values.resize(static_cast<std::size_t>(length));
   MPI_Bcast(values.data(), static_cast<int>(length), MPI_DOUBLE, root, MPI_COMM_WORLD);
@@ -59,6 +72,8 @@ void max_over_ranks_in_place(std::vector<std::int64_t>& values) {
   if (world_size() == 1 || values.empty()) {
     return;
   }
+  ++traffic().reduce_calls;
+  traffic().reduce_bytes += static_cast<std::int64_t>(values.size() * sizeof(std::int64_t));
   MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_INT64_T, MPI_MAX,
                 MPI_COMM_WORLD);
 }

@@ -55,10 +55,20 @@ def mpi_size():
     return _core.mpi_size()
 
 
+def mpi_traffic(reset=False):
+    """What this rank has sent to the other ranks since the start (or the last reset): a dict
+    of bytes and calls of the LB halo, the all-to-all exchanges, the reductions, broadcasts and
+    all-gathers (core/parallel/traffic.hpp; doc/parallel.md uses it for the weak-scaling model).
+    ``reset=True`` starts the count again after reading it. Zero on one rank."""
+    if not isinstance(reset, bool):
+        raise ValueError(f"mpi_traffic: reset = {reset!r} is not allowed; allowed: True or False")
+    return _core.mpi_traffic(reset)
+
+
 def get_num_threads():
     """The number of OpenMP threads the engine uses."""
     return _core.get_num_threads()
 
 
 __all__ = ["ArgumentError", "Fragmentation", "System", "Integrator", "LBFluid", "Mesh", "analysis", "biogenesis", "interactions", "io", "meshes", "observers", "shapes", "stops", "units", "build_info", "set_num_threads",
-           "get_num_threads", "mpi_rank", "mpi_size", "__version__"]
+           "get_num_threads", "mpi_rank", "mpi_size", "mpi_traffic", "__version__"]

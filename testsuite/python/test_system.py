@@ -107,3 +107,16 @@ def test_thread_count_can_be_set():
     cf.set_num_threads(before)
     with pytest.raises(ValueError, match="threads"):
         cf.set_num_threads(0)
+
+
+def test_mpi_traffic_is_zero_on_one_rank_and_checks_its_argument():
+    # One rank sends nothing, whatever runs (testsuite/mpi/test_mpi_traffic.py counts ranks').
+    system = cf.System(box_l=[8.0, 8.0, 8.0], time_step=1.0)
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6)
+    system.integrator.run(3, progress=False)
+    traffic = cf.mpi_traffic(reset=True)
+    assert set(traffic) == {"halo_bytes", "halo_messages", "exchange_bytes", "exchange_calls", "reduce_bytes",
+                            "reduce_calls", "broadcast_bytes", "broadcast_calls", "gather_bytes", "gather_calls"}
+    assert not any(traffic.values())
+    with pytest.raises(ValueError, match="reset = 1 is not allowed"):
+        cf.mpi_traffic(reset=1)
