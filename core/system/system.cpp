@@ -255,6 +255,35 @@ void System::share_cell_state(const std::vector<int>& owners, const std::vector<
   }
 }
 
+void System::deliver_cell_state(const std::vector<std::pair<std::size_t, int>>& deliveries,
+                                membrane::Cell::StatePart part) {
+  if (parallel::world_size() == 1 || deliveries.empty()) {
+    return;
+  }
+  // The owner appends the cell's state to the buffer of each rank it goes to, in the order of
+  // the list; a receiver reads its cells in the same order, each from its owner's buffer. The
+  // values are copied, so every receiver holds the owner's state bit for bit.
+  const int rank = parallel::world_rank();
+  std::vector<std::vector<double>> send(static_cast<std::size_t>(parallel::world_size()));
+  for (const auto& [c, to] : deliveries) {
+    if (owners_[c] == rank && to != rank) {
+      auto& buffer = send[static_cast<std::size_t>(to)];
+      const std::size_t at = buffer.size();
+      buffer.resize(at + cells_[c]->state_size(part));
+      cells_[c]->write_state(buffer.data() + at, part);
+    }
+  }
+  const auto received = parallel::exchange(send);
+  std::vector<std::size_t> read(received.size(), 0);
+  for (const auto& [c, to] : deliveries) {
+    if (to == rank && owners_[c] != rank) {
+      const auto from = static_cast<std::size_t>(owners_[c]);
+      cells_[c]->read_state(received[from].data() + read[from], part);
+      read[from] += cells_[c]->state_size(part);
+    }
+  }
+}
+
 std::vector<std::size_t> System::all_cells() const {
   std::vector<std::size_t> all(cells_.size());
   for (std::size_t c = 0; c < all.size(); ++c) {
@@ -311,7 +340,7 @@ void System::routed_forces() {
     // repulsion of its own cells with their neighbours; the owner keeps its cells' part.
     const auto start = AccumulatingTimer::Clock::now();
     const auto near = repulsion_neighbourhood(repulsion_->cutoff());
-    share_cell_state(owners_, near.shared, membrane::Cell::StatePart::positions);
+    deliver_cell_state(near.deliveries, membrane::Cell::StatePart::positions);
     std::vector<std::shared_ptr<membrane::Cell>> local;
     for (const std::size_t c : near.local) {
       local.push_back(cells_[c]);
@@ -348,11 +377,14 @@ System::Neighbourhood System::repulsion_neighbourhood(double cutoff) const {
   for (std::size_t c = 0; c < n; ++c) {
     local[c] = static_cast<std::uint8_t>(local[c] | (owners_[c] == rank ? 1 : 0));
   }
+  Neighbourhood result;
   for (const auto& [c, d] : geometry::near_box_pairs(boxes, box_, cutoff)) {
     if (owners_[c] == owners_[d]) {
       continue;
     }
     shared[c] = shared[d] = 1;
+    result.deliveries.emplace_back(c, owners_[d]);
+    result.deliveries.emplace_back(d, owners_[c]);
     if (owners_[c] == rank) {
       local[d] = 1;
     }
@@ -360,7 +392,10 @@ System::Neighbourhood System::repulsion_neighbourhood(double cutoff) const {
       local[c] = 1;
     }
   }
-  Neighbourhood result;
+  // Each (cell, rank) once, in one order on every rank.
+  std::sort(result.deliveries.begin(), result.deliveries.end());
+  result.deliveries.erase(std::unique(result.deliveries.begin(), result.deliveries.end()),
+                          result.deliveries.end());
   for (std::size_t c = 0; c < n; ++c) {
     if (shared[c] != 0) {
       result.shared.push_back(c);
@@ -383,13 +418,17 @@ void System::migrate_cells() {
     }
   }
   parallel::max_over_ranks_in_place(proposal);
+  // The state goes to the new owner only; the other ranks' copies of a cell they do not own
+  // are not read in a run (the run's end shares every cell with every rank).
   std::vector<std::size_t> moving;
+  std::vector<std::pair<std::size_t, int>> deliveries;
   for (std::size_t c = 0; c < cells_.size(); ++c) {
     if (proposal[c] != owners_[c]) {
       moving.push_back(c);
+      deliveries.emplace_back(c, static_cast<int>(proposal[c]));
     }
   }
-  share_cell_state(owners_, moving);
+  deliver_cell_state(deliveries);
   for (const std::size_t c : moving) {
     owners_[c] = static_cast<int>(proposal[c]);
   }

@@ -136,6 +136,12 @@ private:
   /// Copies the state of the cells listed in `which` from their owners to every rank.
   void share_cell_state(const std::vector<int>& owners, const std::vector<std::size_t>& which,
                         membrane::Cell::StatePart part = membrane::Cell::StatePart::all);
+  /// Sends the state of cell `first` from its owner (owners_) to rank `second`, for every
+  /// pair of `deliveries` (the same list on every rank, in the same order; collective). Only
+  /// the ranks that need a cell get it: what a rank sends stays bounded when the rank count
+  /// grows (doc/parallel.md), where share_cell_state sums every cell over every rank.
+  void deliver_cell_state(const std::vector<std::pair<std::size_t, int>>& deliveries,
+                          membrane::Cell::StatePart part = membrane::Cell::StatePart::all);
   [[nodiscard]] std::vector<std::size_t> all_cells() const;
   void add_repulsion_forces();
   /// The owned cells' forces under the routed coupling (and the repulsion, if on).
@@ -145,6 +151,8 @@ private:
   /// neighbours on other ranks); cell indices, ascending.
   struct Neighbourhood {
     std::vector<std::size_t> shared, local;
+    /// (cell, rank): the rank evaluates a cell of its own next to this one of another rank.
+    std::vector<std::pair<std::size_t, int>> deliveries;
   };
   [[nodiscard]] Neighbourhood repulsion_neighbourhood(double cutoff) const;
   /// The rank whose lattice block holds the centroid of `cell`.

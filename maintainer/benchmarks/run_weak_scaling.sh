@@ -11,7 +11,11 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS
 for ranks in 1 2 4 8; do
   "$build/pycortexflow" "$here/weak_scaling_benchmark.py" "$ranks" "$out/one_$ranks.json"
   if [ "$ranks" -gt 1 ]; then
-    mpiexec -n "$ranks" --oversubscribe "$build/pycortexflow" "$here/weak_scaling_benchmark.py" "$ranks" \
+    # Pinned while there is a core per rank (unpinned, two ranks sometimes share one core).
+    binding="--oversubscribe"
+    if [ "$ranks" -le "$(nproc)" ]; then binding="--bind-to core"; fi
+    # shellcheck disable=SC2086
+    mpiexec -n "$ranks" $binding "$build/pycortexflow" "$here/weak_scaling_benchmark.py" "$ranks" \
       "$out/many_$ranks.json"
   else
     cp "$out/one_1.json" "$out/many_1.json"
@@ -23,8 +27,8 @@ import json, pathlib, sys
 import numpy as np
 out = pathlib.Path(sys.argv[1])
 print("| ranks | halo (kB, messages) | all-to-all (kB, calls) | reductions (kB, calls) | broadcasts (kB) | "
-      "all-gathers (kB) | total (kB) | migrations | s per step | one rank's run: max position difference |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+      "all-gathers (kB) | total (kB) | end of a run (kB) | migrations | s per step | one rank's run: max position difference |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 for ranks in (1, 2, 4, 8):
     many = json.loads((out / f"many_{ranks}.json").read_text())
     one = json.loads((out / f"one_{ranks}.json").read_text())
@@ -33,7 +37,8 @@ for ranks in (1, 2, 4, 8):
     diff = np.abs(np.load(out / f"many_{ranks}.npy") - np.load(out / f"one_{ranks}.npy")).max()
     print(f"| {ranks} | {p['halo_bytes'] / 1e3:.1f}, {p['halo_messages']:.0f} | {p['exchange_bytes'] / 1e3:.1f}, "
           f"{p['exchange_calls']:.1f} | {p['reduce_bytes'] / 1e3:.2f}, {p['reduce_calls']:.1f} | "
-          f"{p['broadcast_bytes'] / 1e3:.2f} | {p['gather_bytes'] / 1e3:.2f} | {total:.1f} | {many['migrations']} | "
+          f"{p['broadcast_bytes'] / 1e3:.2f} | {p['gather_bytes'] / 1e3:.2f} | {total:.1f} | "
+          f"{many['end_of_run_bytes'] / 1e3:.0f} | {many['migrations']} | "
           f"{many['seconds_per_step']:.4f} (one rank: {one['seconds_per_step']:.4f}) | {diff:.1e} |")
 PY
 rm -rf "$out"

@@ -45,14 +45,19 @@ def main():
     system.repulsion = cf.interactions.SoftRepulsion(strength=1e-3, cutoff=1.0)
     system.integrator.run(WARM_UP, progress=False)
     cf.mpi_traffic(reset=True)
+    # The steps in one call of the core: integrator.run hands control back to Python about
+    # every half second, and each return shares every cell's state with every rank (reported
+    # apart, as "at the end of a run").
     started = time.perf_counter()
-    system.integrator.run(STEPS - WARM_UP, progress=False)
+    system._core.integrate(STEPS - WARM_UP)
     seconds = (time.perf_counter() - started) / (STEPS - WARM_UP)
-    sent = cf.mpi_traffic()
+    sent = cf.mpi_traffic(reset=True)
+    system._core.integrate(1)
+    end_of_run = cf._core._mpi_max(float(sum(v for k, v in cf.mpi_traffic().items() if k.endswith("bytes"))))
     per_step = {key: cf._core._mpi_max(float(value)) / (STEPS - WARM_UP) for key, value in sent.items()}
     positions = np.concatenate([cell.positions for cell in system.cells])
     result = {"ranks": cf.mpi_size(), "blocks": blocks, "seconds_per_step": cf._core._mpi_max(seconds),
-              "per_step": per_step, "migrations": int(system.cell_migrations)}
+              "per_step": per_step, "end_of_run_bytes": end_of_run, "migrations": int(system.cell_migrations)}
     if cf.mpi_rank() == 0:
         np.save(out.replace(".json", ".npy"), positions)
         with open(out, "w") as f:

@@ -42,6 +42,6 @@ def test_weak_scaling_traffic_and_equality_with_one_rank(tmp_path):
         assert run_["per_step"]["halo_bytes"] == pytest.approx(2 * face)
         assert run_["per_step"]["halo_messages"] == pytest.approx(2)
     # Fixed work per rank: the all-to-all of the IBM routing stays within 20 % (measured 7.0 kB
-    # on 2 and 4 ranks). The reductions still grow with the total cell count (3.1 and 7.4 kB):
+    # on 2 and 4 ranks). The reductions still grow with the total cell count (1.5 and 3.1 kB):
     # doc/parallel.md.
     assert four["per_step"]["exchange_bytes"] == pytest.approx(two["per_step"]["exchange_bytes"], rel=0.2)
