@@ -6,6 +6,11 @@ standard deviation, the cells inserted (from the reservoir / placed at random), 
 removed.
 
     build/pycortexflow maintainer/studies/feeding_hematocrit.py [--steps 12000] [--targets 0.1 0.2 0.25]
+
+With ``--rbc``: red blood cells (15.64 lattice units across, 642 nodes; the membrane of
+samples/suspension_tube.py) in a tube of radius 20 and length 176 (20 um across at agrid
+0.5 um), filled to the target first and then fed, Poiseuille inflow of mean velocity 0.004;
+the zone's hematocrit is averaged over the whole run (default 30000 steps, about 9 minutes).
 """
 
 import argparse
@@ -36,17 +41,50 @@ def run(target, steps, seed):
             f"({random} random) | {feeding.skipped} | {len(feeding.removed)} | {seconds:.0f} s |")
 
 
+def run_rbc(target, steps, seed):
+    import cortexflow as cf
+    from cortexflow.analysis.poiseuille import pipe_inlet_profile
+
+    radius, length, side = 20.0, 176, 44
+    system = cf.System(box_l=[length, side, side], time_step=1.0, periodic=(False, True, True))
+    system.lb = cf.LBFluid(kinematic_viscosity=1 / 6, density=1.0, agrid=1.0, tau=1.0)
+    centre = (0, side / 2, side / 2)
+    system.lb.add_boundary(cf.shapes.Pipe(center=centre, axis=(1, 0, 0), radius=radius))
+    system.lb.add_inlet("x-", pipe_inlet_profile(centre, (1, 0, 0), radius, 0.004))
+    system.lb.add_outlet("x+")
+    system.repulsion = cf.interactions.SoftRepulsion(strength=2e-4, cutoff=1.0)
+    membrane = [cf.interactions.Skalak(shear_modulus=4e-4, area_dilation=50.0),
+                cf.interactions.HelfrichBending(bending_modulus=4e-3),
+                cf.interactions.VolumeConservation(modulus=0.05)]
+    species = [suspensions.Species(cf.meshes.red_blood_cell(diameter=15.64, subdivisions=2), membrane, fraction=1.0)]
+    suspensions.fill(system, None, species, hematocrit=target, seed=seed)
+    feeding = suspensions.Feeding(species, hematocrit=target, seed=seed + 1, check_every=50)
+    system.feeding = feeding
+    started = time.perf_counter()
+    system.integrator.run(steps, progress=False)
+    seconds = time.perf_counter() - started
+    zone = np.array([s["hematocrit"][0] for s in feeding.samples])
+    random = sum(1 for r in feeding.inserted if r["placed"] == "random")
+    error = 100 * (zone.mean() / target - 1)
+    return (f"| RBC {target:.2f} | {zone.mean():.4f} | {error:+.1f} % | {zone.std():.3f} | {len(feeding.inserted)} "
+            f"({random} random) | {feeding.skipped} | {len(feeding.removed)} | {seconds:.0f} s |")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=12000)
     parser.add_argument("--targets", type=float, nargs="+", default=[0.1, 0.2, 0.25])
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--rbc", action="store_true", help="red blood cells in a 20 um tube instead of capsules")
     args = parser.parse_args()
     print("| target | zone mean | error | zone std | inserted | skipped | removed | wall |")
     print("|---|---|---|---|---|---|---|---|")
     for target in args.targets:
         try:
-            print(run(target, args.steps, args.seed), flush=True)
+            if args.rbc:
+                print(run_rbc(target, args.steps if args.steps != 12000 else 30000, args.seed), flush=True)
+            else:
+                print(run(target, args.steps, args.seed), flush=True)
         except (ValueError, RuntimeError) as error:
             print(f"| {target:.2f} | failed: {error} |", flush=True)
 

@@ -145,7 +145,7 @@ class _Reservoir:
             raise ValueError(f"Feeding: the inlet zone of {_face_name(face)} (insertion_depth {self.depth:.6g}, a "
                              f"cell's length {largest:.6g}, reservoir_length {self.length:.6g}) and a cell do not fit "
                              f"the box's {self.box_length:.6g} along {'xyz'[axis]}; allowed: reservoir_length <= "
-                             f"{max(self.box_length - self.depth - 3 * largest, 0.0):.6g} or a longer vessel")
+                             f"{max(self.box_length - self.depth - 2 * largest, 0.0):.6g} or a longer vessel")
         # The reservoir's geometry: the inlet's cross-section along a periodic axis, as ``fill``
         # sees a lattice (the mask of solid nodes, the box faces of non-periodic axes).
         mask = np.repeat(np.expand_dims(section, axis), self.layers, axis=axis)
