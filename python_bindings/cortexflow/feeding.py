@@ -167,6 +167,7 @@ class _Reservoir:
                              "count > 0")
         self.offset = 0.0  # how far the reservoir has been conveyed into the vessel
         self.integral = 0.0  # the hematocrit control's integral term
+        self.controlling = False  # whether the correction runs (the zone has been full)
         self.copies = 0
         self.pending = []  # [copy, species, centre in the reservoir (3), rotation (3, 3)]
         # The inlet zone's fluid volume: its fluid lattice nodes (inside the region, if one).
@@ -351,8 +352,13 @@ class Feeding:
                 velocity = np.mean([np.asarray(cells[i].velocities)[:, reservoir.face[0]].mean() for i in in_zone])
                 speed = max(0.0, inward * float(velocity))
                 hematocrit = sum(float(cells[i].volume()) for i in in_zone) / reservoir.zone_volume
-        if reservoir.offset < reservoir.zone[1]:
-            return speed  # the first cells have not crossed the zone yet
+        # The correction starts once the zone is full: the first reservoir cells have crossed
+        # it, or it already holds the target (a vessel filled before feeding). Earlier, an empty
+        # zone's error would only wind the integral up.
+        reservoir.controlling = (reservoir.controlling or reservoir.offset >= reservoir.zone[1]
+                                 or hematocrit >= reservoir.target)
+        if not reservoir.controlling:
+            return speed
         # Proportional-integral control on the zone's hematocrit, the integral over transit
         # times of the zone: conveyed at the zone cells' speed alone the zone ends 15-20 % low
         # (doc/suspensions.md), the cells right behind the inlet being slower than the zone's.
@@ -456,7 +462,8 @@ class Feeding:
         species, position and rotation), the records and each reservoir's conveyor."""
         return {"history": self.history, "inserted": self.inserted, "removed": self.removed,
                 "samples": self.samples, "skipped": self.skipped, "last_step": int(self._last_step),
-                "reservoirs": [{"offset": r.offset, "integral": r.integral, "copies": r.copies,
+                "reservoirs": [{"offset": r.offset, "integral": r.integral, "controlling": r.controlling,
+                                "copies": r.copies,
                                 "pending": [[int(c), int(k)] + [float(v) for v in centre] +
                                             [float(v) for v in rotation.ravel()]
                                             for c, k, centre, rotation in r.pending]} for r in self.reservoirs]}
@@ -485,6 +492,7 @@ class Feeding:
         self.samples, self.skipped, self._last_step = state["samples"], int(state["skipped"]), int(state["last_step"])
         for reservoir, stored in zip(self.reservoirs, state["reservoirs"]):
             reservoir.offset, reservoir.integral = float(stored["offset"]), float(stored["integral"])
+            reservoir.controlling = bool(stored["controlling"])
             reservoir.copies = int(stored["copies"])
             reservoir.pending = [[int(p[0]), int(p[1]), np.array(p[2:5], dtype=float),
                                   np.array(p[5:14], dtype=float).reshape(3, 3)] for p in stored["pending"]]
