@@ -412,18 +412,23 @@ class Feeding:
     def _elsewhere(self, reservoir, kind, rng, present, box, periodic, attempts=24):
         """A random orientation and place for a cell of ``kind`` in the inlet zone's first part
         (its trailing end between the insertion depth and a cell's length before the zone's
-        end, anywhere in the inlet's section), clear of the walls and the cells: (nodes,
-        rotation), or (None, None)."""
+        end, anywhere in the inlet's section where the walls leave it room), clear of the walls
+        and the cells: (nodes, rotation), or (None, None)."""
         axis = reservoir.face[0]
         lateral = [a for a in range(3) if a != axis]
         body = self.species[kind].shape.body
         inward = 1.0 if reservoir.face[1] == 0 else -1.0
         deepest = max(reservoir.zone[1] - 2.0 * self.species[kind].radius, reservoir.depth)
-        points = reservoir.walls.random_points(rng, attempts, self.gap)
         depths = rng.uniform(reservoir.depth, deepest, size=attempts)
-        for rotation, point, depth in zip(suspensions._rotations(rng, attempts), points, depths):
+        for rotation, depth in zip(suspensions._rotations(rng, attempts), depths):
             trial = body @ rotation.T
-            trial[:, lateral] += point[lateral]
+            # The centre where the walls leave room for this orientation: the distance to the
+            # walls (1-Lipschitz) at least the cell's reach across the section plus the gap.
+            reach = float(np.max(np.linalg.norm(trial[:, lateral], axis=1)))
+            point = reservoir.walls.random_points(rng, 1, reach + self.gap)
+            if point is None:
+                continue  # no room across the section in this orientation
+            trial[:, lateral] += point[0, lateral]
             trial[:, axis] += inward * (depth - float(reservoir.depth_of(trial).min()))
             if self._clear(trial, self._triangles[kind], present, box, periodic):
                 return trial, rotation

@@ -108,7 +108,7 @@ def confluence_system():
         # Inflow along the daughter, towards the junction.
         direction = np.array([-np.sin(0.05 * np.pi), -sign * np.cos(0.05 * np.pi), 0.0])
         centre = (28 + 28.0 * np.sin(0.05 * np.pi) / np.cos(0.05 * np.pi), end, 9)
-        system.lb.add_inlet(face, pipe_inlet_profile(centre, direction, 7.0, 0.01))
+        system.lb.add_inlet(face, pipe_inlet_profile(centre, direction, 7.0, 0.015))
     system.lb.add_outlet("x-")
     return system, region, ["y-", "y+"], ["x-"]
 
@@ -140,7 +140,7 @@ def test_cells_enter_clear_of_walls_and_cells_in_a_channel_a_bifurcation_and_a_c
                 if j != index:
                     d = np.linalg.norm(np.asarray(other.positions)[:, None, :] - x[None, :, :], axis=-1)
                     assert d.min() >= 0.5 - 1e-9
-    assert len(feeding.inserted) >= 4  # in 1200 steps (measured: 15, 5 and 4)
+    assert len(feeding.inserted) >= 4  # in 1200 steps (measured: 15, 5 and 10)
     # Every inlet fed (a confluence: both).
     assert {r["inlet"] for r in feeding.inserted} == set(inlets)
     assert feeding.outlets == [system.lb._face(f, "test") for f in outlets]
