@@ -372,7 +372,6 @@ System::Neighbourhood System::repulsion_neighbourhood(double cutoff) const {
   parallel::sum_over_ranks_in_place(boxes);
   // The pairs of cells whose boxes come within the cutoff (geometry/near_boxes.hpp: binned, so
   // linear in the cell count; the test is the one of a loop over all pairs).
-  std::vector<std::uint8_t> shared(n, 0);
   std::vector<std::uint8_t> local(n, 0);
   for (std::size_t c = 0; c < n; ++c) {
     local[c] = static_cast<std::uint8_t>(local[c] | (owners_[c] == rank ? 1 : 0));
@@ -382,7 +381,6 @@ System::Neighbourhood System::repulsion_neighbourhood(double cutoff) const {
     if (owners_[c] == owners_[d]) {
       continue;
     }
-    shared[c] = shared[d] = 1;
     result.deliveries.emplace_back(c, owners_[d]);
     result.deliveries.emplace_back(d, owners_[c]);
     if (owners_[c] == rank) {
@@ -397,9 +395,6 @@ System::Neighbourhood System::repulsion_neighbourhood(double cutoff) const {
   result.deliveries.erase(std::unique(result.deliveries.begin(), result.deliveries.end()),
                           result.deliveries.end());
   for (std::size_t c = 0; c < n; ++c) {
-    if (shared[c] != 0) {
-      result.shared.push_back(c);
-    }
     if (local[c] != 0) {
       result.local.push_back(c);
     }

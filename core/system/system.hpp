@@ -146,11 +146,11 @@ private:
   void add_repulsion_forces();
   /// The owned cells' forces under the routed coupling (and the repulsion, if on).
   void routed_forces();
-  /// For the routed repulsion (collective): the cells within `cutoff` of a cell of another
-  /// rank (their positions are shared), and the cells this rank evaluates (its own and their
-  /// neighbours on other ranks); cell indices, ascending.
+  /// For the routed repulsion (collective): the cells this rank evaluates (its own and their
+  /// neighbours within `cutoff` on other ranks; cell indices, ascending), and where the
+  /// positions of the cells near another rank's go.
   struct Neighbourhood {
-    std::vector<std::size_t> shared, local;
+    std::vector<std::size_t> local;
     /// (cell, rank): the rank evaluates a cell of its own next to this one of another rank.
     std::vector<std::pair<std::size_t, int>> deliveries;
   };

@@ -24,8 +24,10 @@ proportional-integral correction of that speed on the zone's measured hematocrit
 the cells that enter late (doc/suspensions.md). A reservoir cell is copied into the vessel, as the
 same rigid, stress-free cell with the species' interactions, once its trailing end is
 ``insertion_depth`` inside (default two lattice spacings, the widest IBM kernel's reach, plus
-``gap``: no kernel reaches past the inlet face) and it is at least ``gap`` from the walls and from every cell there; a cell
-that finds no room before it has crossed the zone is dropped and counted in ``skipped``. This is
+``gap``: no kernel reaches past the inlet face) and it is at least ``gap`` from the walls and
+from every cell there. Where its place is taken, it is placed at random in the zone's first part
+instead (random sequential addition); a cell that finds no room before it has crossed the zone
+is dropped and counted in ``skipped``. This is
 HemoCell's periodic pre-inlet (Zavodszky et al., Front. Physiol. 8, 563 (2017)) without its
 fluid: the reservoir's cells move as the inlet zone's cells do instead of in a second simulated
 flow, which costs one packing per reservoir length instead of a second lattice.
@@ -105,6 +107,30 @@ def _inside(membrane, triangles, points):
     return bool(np.any(np.einsum("ij,ij->i", points[near] - membrane[nearest], normals[nearest]) < 0))
 
 
+class _Present:
+    """The cells in the vessel during one check: their nodes and triangles, with centres and
+    bounding radii computed once (the clearance tests of every trial placement read them)."""
+
+    def __init__(self, cells):
+        self.nodes, self.triangles = [], []
+        self.centres, self.radii = np.zeros((0, 3)), np.zeros(0)
+        for cell in cells:
+            self.add(np.asarray(cell.positions, dtype=float), np.asarray(cell.mesh.triangles))
+
+    def add(self, nodes, triangles):
+        centre = nodes.mean(axis=0)
+        self.nodes.append(nodes)
+        self.triangles.append(triangles)
+        self.centres = np.vstack([self.centres, centre])
+        self.radii = np.append(self.radii, np.max(np.linalg.norm(nodes - centre, axis=1)))
+
+
+def _in_zone(reservoir, centres):
+    """Which of the cell ``centres`` (n, 3) lie in the reservoir's inlet zone."""
+    depth = reservoir.depth_of(np.asarray(centres, dtype=float).reshape(-1, 3))
+    return (depth >= reservoir.zone[0]) & (depth < reservoir.zone[1])
+
+
 class _Reservoir:
     """The pre-inlet of one inlet face: its packing geometry, the copies packed so far and the
     cells not yet copied into the vessel, conveyed by ``offset`` (module docstring)."""
@@ -159,8 +185,8 @@ class _Reservoir:
                                         feeding.gap)
         # Cells per copy of each species (fractions of the hematocrit, or counts per length) and
         # the volume fraction they make: the zone's target.
-        self.expected = [s.count if s.fraction is None else s.fraction * feeding.hematocrit * self.walls.volume / s.volume
-                         for s in feeding.species]
+        self.expected = [s.count if s.fraction is None
+                         else s.fraction * feeding.hematocrit * self.walls.volume / s.volume for s in feeding.species]
         self.target = sum(x * s.volume for x, s in zip(self.expected, feeding.species)) / self.walls.volume
         if self.target <= 0:
             raise ValueError("Feeding: the species would bring no cells (counts of 0); allowed: a fraction or a "
@@ -326,8 +352,8 @@ class Feeding:
             system._core._remove_cells([index for index, _ in leaving])
         self._added = []
         cells = list(system.cells)
-        present = [(np.asarray(c.positions, dtype=float), np.asarray(c.mesh.triangles)) for c in cells]
-        centres = np.array([p.mean(axis=0) for p, _ in present]).reshape(-1, 3)
+        present = _Present(cells)
+        centres = present.centres.copy()  # before this check's insertions
         for k, reservoir in enumerate(self.reservoirs):
             reservoir.offset += self._conveying_velocity(reservoir, cells, centres, elapsed) * elapsed
             reservoir.pack_due_copies(self, self._seed(k))
@@ -345,8 +371,7 @@ class Feeding:
         speed = reservoir.inflow_velocity
         hematocrit = 0.0
         if len(cells):
-            depth = reservoir.depth_of(centres)
-            in_zone = np.flatnonzero((depth >= reservoir.zone[0]) & (depth < reservoir.zone[1]))
+            in_zone = np.flatnonzero(_in_zone(reservoir, centres))
             if len(in_zone):
                 inward = 1.0 if reservoir.face[1] == 0 else -1.0
                 velocity = np.mean([np.asarray(cells[i].velocities)[:, reservoir.face[0]].mean() for i in in_zone])
@@ -403,7 +428,7 @@ class Feeding:
             self._added.append([int(kind)] + [float(v) for v in position] + [float(v) for v in rotation.ravel()])
             for interaction in s.interactions:
                 cell.add(interaction)
-            present.append((np.asarray(cell.positions, dtype=float), self._triangles[kind]))
+            present.add(np.asarray(cell.positions, dtype=float), self._triangles[kind])
             self.inserted.append({"step": system.step, "time": system.time, "cell": len(system.cells) - 1,
                                   "inlet": _face_name(reservoir.face), "volume": float(cell.volume()),
                                   "placed": placed})
@@ -434,29 +459,27 @@ class Feeding:
                 return trial, rotation
         return None, None
 
-    def _clear(self, nodes, triangles, cells, box, periodic):
+    def _clear(self, nodes, triangles, present, box, periodic):
         """Whether a new cell's ``nodes`` (its mesh's ``triangles``) keep ``gap`` from the walls
-        and from the nodes of every cell of ``cells`` ((positions, triangles) pairs), and lie on
-        neither side of another's membrane."""
+        and from the nodes of every cell ``present`` (a _Present), and lie on neither side of
+        another's membrane."""
         from scipy.spatial import cKDTree
 
         if self.walls.distance(nodes).min() < self.gap:
             return False
-        if not cells:
+        if not present.nodes:
             return True
         centre = nodes.mean(axis=0)
         radius = float(np.max(np.linalg.norm(nodes - centre, axis=1)))
-        centres = np.array([p.mean(axis=0) for p, _ in cells])
-        radii = np.array([np.max(np.linalg.norm(p - c, axis=1)) for (p, _), c in zip(cells, centres)])
-        offsets = _minimum_image(centres - centre, box, periodic)
-        near = np.flatnonzero(np.linalg.norm(offsets, axis=1) < radius + radii + self.gap)
+        offsets = _minimum_image(present.centres - centre, box, periodic)
+        near = np.flatnonzero(np.linalg.norm(offsets, axis=1) < radius + present.radii + self.gap)
         tree = cKDTree(nodes)
         for j in near:
             # The other cell brought next to the new one (minimum image of the centres).
-            other = cells[j][0] + (offsets[j] - (centres[j] - centre))
+            other = present.nodes[j] + (offsets[j] - (present.centres[j] - centre))
             if tree.query(other)[0].min() < self.gap:
                 return False
-            if _inside(other, cells[j][1], nodes) or _inside(nodes, triangles, other):
+            if _inside(other, present.triangles[j], nodes) or _inside(nodes, triangles, other):
                 return False
         return True
 
@@ -505,14 +528,7 @@ class Feeding:
     # -- measuring -----------------------------------------------------------------------------
     def inlet_hematocrit(self, system):
         """Per inlet, the volume fraction of the cells whose centroid lies in its zone now."""
-        result = []
-        centres = [np.asarray(c.positions, dtype=float).mean(axis=0) for c in system.cells]
-        volumes = [float(c.volume()) for c in system.cells]
-        for reservoir in self.reservoirs:
-            total = 0.0
-            for centre, volume in zip(centres, volumes):
-                depth = float(reservoir.depth_of(centre))
-                if reservoir.zone[0] <= depth < reservoir.zone[1]:
-                    total += volume
-            result.append(total / reservoir.zone_volume)
-        return result
+        cells = list(system.cells)
+        centres = np.array([np.asarray(c.positions, dtype=float).mean(axis=0) for c in cells]).reshape(-1, 3)
+        volumes = np.array([float(c.volume()) for c in cells])
+        return [float(volumes[_in_zone(r, centres)].sum()) / r.zone_volume for r in self.reservoirs]

@@ -299,3 +299,18 @@ def test_a_rare_species_comes_in_at_its_rate_and_tethered_cells_stay():
     feeding(system)
     assert [r["cell"] for r in feeding.removed] == [0] and feeding.removed[0]["outlet"] == "x+"
     assert "tether" in system.cells[0].interaction_names
+
+
+def test_more_bad_requests_name_the_parameter():
+    species = capsule_species()
+    with pytest.raises(ValueError, match="outlet_margin = -1 is not allowed"):
+        suspensions.Feeding(species, hematocrit=0.2, outlet_margin=-1)
+    with pytest.raises(ValueError, match="insertion_depth = 0 is not allowed"):
+        suspensions.Feeding(species, hematocrit=0.2, insertion_depth=0)
+    system = open_pipe()
+    with pytest.raises(ValueError, match="face = 'q-' is not allowed"):
+        system.feeding = suspensions.Feeding(species, hematocrit=0.2, inlets=["q-"])
+    with pytest.raises(ValueError, match="the species would bring no cells"):
+        system.feeding = suspensions.Feeding([suspensions.Species(cf.meshes.icosphere(3.5, 2), count=0)],
+                                             hematocrit=None)
+    assert system.feeding is None  # a refused feeding is not attached
