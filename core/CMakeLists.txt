@@ -29,6 +29,7 @@ add_library(cortexflow_core STATIC
   membrane/cell.cpp
   membrane/fragmentation.cpp
   membrane/mesh.cpp
+  membrane/mesh_redistribution.cpp
   membrane/mesh_surgery.cpp
   membrane/node_areas.cpp
   io/h5md_writer.cpp

@@ -207,6 +207,16 @@ std::unique_ptr<Interaction> ActiveStress::for_fragment(const membrane::Mesh& me
   return copy;
 }
 
+void ActiveStress::rebase(const membrane::Mesh& /*mesh*/, const NodeArrays& reference) {
+  if (target_ < 0) {
+    throw ParameterError("ActiveStress: add it to a cell (cell.add) before rebasing it");
+  }
+  auto& target = state_->targets[static_cast<std::size_t>(target_)];
+  State::Target trial{reference, {}, {}, target.origin};
+  state_->resolve_target(trial);
+  target = std::move(trial);
+}
+
 void ActiveStress::set_tension(TensionSpec axial, TensionSpec azimuthal) {
   validate(axial, state_->anisotropic ? "axial" : "tension");
   if (state_->anisotropic) {

@@ -78,6 +78,10 @@ public:
   for_fragment(const membrane::Mesh& mesh, const NodeArrays& reference, const NodeArrays& positions,
                const FragmentOrigin& origin) const override;
 
+  /// Profiles are evaluated again on the new reference (they follow the material); per-node
+  /// tensions and directors stay with the node index.
+  void rebase(const membrane::Mesh& mesh, const NodeArrays& reference) override;
+
   /// Replaces the tensions (same validation as construction) for every cell using this
   /// interaction; profiles are evaluated on each cell's reference shape.
   void set_tension(TensionSpec axial, TensionSpec azimuthal);

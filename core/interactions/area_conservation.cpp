@@ -66,6 +66,12 @@ void AreaConservation::prepare(const membrane::Mesh& mesh, const NodeArrays& ref
   }
 }
 
+void AreaConservation::rebase(const membrane::Mesh& mesh, const NodeArrays& reference) {
+  const double total = area0_;
+  prepare(mesh, reference);
+  area0_ = total;
+}
+
 template <bool with_forces>
 double AreaConservation::run(const membrane::Mesh& mesh, const NodeArrays& p,
                              NodeArrays* forces) const {

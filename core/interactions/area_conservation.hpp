@@ -28,6 +28,8 @@ public:
   [[nodiscard]] std::unique_ptr<Interaction>
   for_fragment(const membrane::Mesh& mesh, const NodeArrays& reference, const NodeArrays& positions,
                const FragmentOrigin& origin) const override;
+  /// The triangles' targets come from the new reference; the total-area target stays.
+  void rebase(const membrane::Mesh& mesh, const NodeArrays& reference) override;
 
 private:
   template <bool with_forces>

@@ -59,6 +59,16 @@ public:
     copy->prepare(mesh, reference);
     return copy;
   }
+  /// The cell's stress-free `reference` changed under the same mesh: its nodes were moved over
+  /// the surface and each took the reference position of the material it now sits on
+  /// (membrane/mesh_redistribution.hpp). Updates what was derived from the reference shape;
+  /// global targets (volume, area) and per-node parameters stay. By default prepare() again.
+  virtual void rebase(const membrane::Mesh& mesh, const NodeArrays& reference) {
+    prepare(mesh, reference);
+  }
+  /// Marks (pinned[i] = 1) the nodes whose material this interaction acts on by index, which a
+  /// redistribution must not move (a tether's nodes, the tip forces' nodes).
+  virtual void mark_pinned_nodes(std::vector<char>& /*pinned*/) const {}
   /// For in-plane elastic interactions: adds each triangle's Cauchy tension at `positions`
   /// (a tangential 3x3 tensor, xx, yy, zz, xy, xz, yz, force per current length) to `tension`
   /// (one entry per triangle) and returns true; the others return false.

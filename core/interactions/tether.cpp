@@ -90,6 +90,12 @@ double Tether::energy(const membrane::Mesh& mesh, const NodeArrays& positions) c
   return add_forces(mesh, positions, scratch);
 }
 
+void Tether::mark_pinned_nodes(std::vector<char>& pinned) const {
+  for (int node : nodes_) {
+    pinned.at(static_cast<std::size_t>(node)) = 1;
+  }
+}
+
 std::string Tether::describe() const {
   std::ostringstream out;
   out << "Tether(nodes=" << nodes_.size() << ", stiffness=" << format_value(stiffness_) << ")";

@@ -32,6 +32,8 @@ public:
   [[nodiscard]] std::unique_ptr<Interaction>
   for_fragment(const membrane::Mesh& mesh, const NodeArrays& reference, const NodeArrays& positions,
                const FragmentOrigin& origin) const override;
+  /// The tethered nodes hold their material at its anchors: they do not slide.
+  void mark_pinned_nodes(std::vector<char>& pinned) const override;
 
   [[nodiscard]] const std::vector<int>& nodes() const { return nodes_; }
   [[nodiscard]] const std::vector<membrane::Vertex>& anchors() const { return anchors_; }

@@ -70,6 +70,14 @@ void TipForcePair::prepare(const membrane::Mesh& mesh, const NodeArrays& /*refer
   }
 }
 
+void TipForcePair::mark_pinned_nodes(std::vector<char>& pinned) const {
+  for (const auto* set : {&tip_, &base_}) {
+    for (int node : *set) {
+      pinned.at(static_cast<std::size_t>(node)) = 1;
+    }
+  }
+}
+
 double TipForcePair::add_forces(const membrane::Mesh& /*mesh*/, const NodeArrays& positions,
                                 NodeArrays& forces) const {
   const auto tip = mean_position(tip_, positions);

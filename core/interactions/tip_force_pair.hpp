@@ -32,6 +32,8 @@ public:
   [[nodiscard]] std::unique_ptr<Interaction>
   for_fragment(const membrane::Mesh& mesh, const NodeArrays& reference, const NodeArrays& positions,
                const FragmentOrigin& origin) const override;
+  /// The tip and base nodes carry the forces: they do not slide.
+  void mark_pinned_nodes(std::vector<char>& pinned) const override;
 
   [[nodiscard]] double force() const { return force_; }
 

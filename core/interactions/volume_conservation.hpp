@@ -28,6 +28,8 @@ public:
   [[nodiscard]] std::unique_ptr<Interaction>
   for_fragment(const membrane::Mesh& mesh, const NodeArrays& reference, const NodeArrays& positions,
                const FragmentOrigin& origin) const override;
+  /// The target volume stays (a redistribution moves no material).
+  void rebase(const membrane::Mesh& /*mesh*/, const NodeArrays& /*reference*/) override {}
   [[nodiscard]] double reference_volume() const { return volume0_; }
 
 private:

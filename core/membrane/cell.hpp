@@ -5,6 +5,7 @@
 
 #include "interactions/interaction.hpp"
 #include "membrane/mesh.hpp"
+#include "membrane/mesh_redistribution.hpp"
 
 #include <memory>
 #include <string>
@@ -31,6 +32,21 @@ public:
   /// Node velocities of the last step (zero before the first).
   [[nodiscard]] const NodeArrays& velocities() const { return velocities_; }
   [[nodiscard]] const NodeArrays& reference() const { return reference_; }
+  /// Replaces the stress-free reference shape (one finite entry per node, else
+  /// ParameterError) and rebases the interactions on it (Interaction::rebase: their volume and
+  /// area targets and per-node parameters stay).
+  void set_reference(NodeArrays reference);
+  /// The nodes a redistribution must not move (pinned[i] = 1): those the interactions act on
+  /// by index (tethers, tip forces) and those with external forces.
+  [[nodiscard]] std::vector<char> pinned_nodes() const;
+  /// Moves the free nodes over the surface and gives them the reference positions of the
+  /// material they then sit on (membrane/mesh_redistribution.hpp); returns what it did (its
+  /// position and reference arrays moved into the cell, empty).
+  RedistributionResult redistribute_nodes(const RedistributionOptions& options);
+  /// The positions after the last redistribution (empty before the first): what the next one
+  /// measures the nodes' drift from. For checkpoints: set_mesh_anchor (empty: none).
+  [[nodiscard]] const NodeArrays& mesh_anchor() const { return mesh_anchor_; }
+  void set_mesh_anchor(NodeArrays anchor);
   [[nodiscard]] const NodeArrays& forces() const { return forces_; }
   /// For system-level interactions (repulsion) that add to the forces after compute_forces().
   NodeArrays& mutable_forces() { return forces_; }
@@ -102,6 +118,7 @@ private:
   NodeArrays reference_;
   NodeArrays forces_;
   NodeArrays velocities_;
+  NodeArrays mesh_anchor_;
   std::vector<std::unique_ptr<interactions::Interaction>> interactions_;
   std::vector<std::string> names_;
   std::vector<std::pair<std::string, double>> energies_;

@@ -124,9 +124,27 @@ RadiusProfile material_radius_profile(const Cell& cell) {
       tangent[k] = {d[0] / length, d[1] / length, d[2] / length};
     }
   }
+  // The line passes through the centroid of the slice and its two neighbours: a slice may hold
+  // part of a ring only (rings run obliquely through the slices once a redistribution moved
+  // the nodes over the material, membrane/mesh_redistribution.hpp), and its own centroid then
+  // lies off the axis.
+  std::vector<std::array<double, 3>> through(slices, {0.0, 0.0, 0.0});
+  for (std::size_t k = 0; k < slices; ++k) {
+    double weight = 0.0;
+    for (std::size_t j = k > 0 ? k - 1 : 0; j <= std::min(k + 1, slices - 1); ++j) {
+      const double w = profile.count[j];
+      for (std::size_t a = 0; a < 3; ++a) {
+        through[k][a] += w * profile.centre[j][a];
+      }
+      weight += w;
+    }
+    for (double& c : through[k]) {
+      c /= std::max(weight, 1.0);
+    }
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t k = slice_of[i];
-    const auto& c = profile.centre[k];
+    const auto& c = through[k];
     const auto& t = tangent[k];
     const std::array<double, 3> d = {positions.x[i] - c[0], positions.y[i] - c[1],
                                      positions.z[i] - c[2]};

@@ -610,6 +610,30 @@ std::vector<System::FragmentationEvent> System::fragment_cells(double minimum_ra
   return events;
 }
 
+System::RedistributionSummary
+System::redistribute_meshes(const membrane::RedistributionOptions& options) {
+  membrane::validate(options);
+  const auto start = AccumulatingTimer::Clock::now();
+  RedistributionSummary summary;
+  for (std::size_t c = 0; c < cells_.size(); ++c) {
+    membrane::RedistributionResult result;
+    try {
+      result = cells_[c]->redistribute_nodes(options);
+    } catch (const ParameterError& error) {
+      throw SimulationError("cell " + std::to_string(c) + " at step " + std::to_string(step_) +
+                            ": its nodes could not be redistributed: " + error.what());
+    }
+    ++summary.cells;
+    summary.largest_move = std::max(summary.largest_move, result.largest_move);
+    summary.worst_quality_before =
+        std::min(summary.worst_quality_before, result.worst_quality_before);
+    summary.worst_quality_after = std::min(summary.worst_quality_after, result.worst_quality_after);
+    summary.kept_nodes += result.kept_nodes;
+  }
+  timers_["mesh_redistribution"].add(AccumulatingTimer::Clock::now() - start);
+  return summary;
+}
+
 void System::remove_cells(std::vector<std::size_t> indices) {
   std::sort(indices.begin(), indices.end());
   indices.erase(std::unique(indices.begin(), indices.end()), indices.end());
@@ -701,7 +725,7 @@ std::map<std::string, double> System::timings() const {
   }
   // Effects run between integrate() calls (fragmentation) report their time per step too, and
   // so does the repulsion, a part of membrane_forces (its neighbour search and forces).
-  for (const char* name : {"fragmentation", "repulsion"}) {
+  for (const char* name : {"fragmentation", "mesh_redistribution", "repulsion"}) {
     const auto it = timers_.find(name);
     if (it != timers_.end()) {
       result[it->first] = it->second.seconds() / steps;

@@ -105,6 +105,20 @@ public:
   /// the same). SimulationError naming the cell and step if a cut fails (no cell changed).
   std::vector<FragmentationEvent> fragment_cells(double minimum_radius);
 
+  /// What redistribute_meshes() did, over all cells.
+  struct RedistributionSummary {
+    std::size_t cells = 0;
+    double largest_move = 0.0;
+    double worst_quality_before = 1.0;
+    double worst_quality_after = 1.0;
+    int kept_nodes = 0;
+  };
+  /// Moves the nodes of every cell over its surface (membrane/mesh_redistribution.hpp; the
+  /// reference follows the material). Collective under MPI: every rank holds every cell
+  /// between integrate() calls and moves the same. SimulationError naming the cell and step if
+  /// one fails (the cells before it are moved).
+  RedistributionSummary redistribute_meshes(const membrane::RedistributionOptions& options);
+
   /// Removes the cells at `indices` (e.g. fragments that reached an outlet); the others keep
   /// their order. ParameterError for an index out of range.
   void remove_cells(std::vector<std::size_t> indices);

@@ -20,6 +20,7 @@ _install_arguments(_core)  # before lb.py subclasses the core classes
 from . import analysis, biogenesis, interactions, io, lees_edwards, meshes, observers, shapes, stops, suspensions, units  # noqa: E402
 from ._core import Mesh  # noqa: E402
 from .fragmentation import Fragmentation  # noqa: E402
+from .mesh_redistribution import MeshRedistribution  # noqa: E402
 from .lb import LBFluid  # noqa: E402
 from .system import Integrator, System  # noqa: E402
 
@@ -28,6 +29,7 @@ from . import cells as _cells, system as _system  # noqa: E402
 
 # The pure-Python API answers a wrong argument as the core does (cf.ArgumentError).
 _install_python(meshes, units, units.Units, io.H5MDWriter, io.VTKWriter, stops, stops.NeckRadius, LBFluid, Fragmentation,
+                MeshRedistribution,
                 _system.System, _system.Integrator, _cells.CellList, observers.ObserverList)
 
 __version__ = _core.build_info()["version"]
@@ -70,5 +72,5 @@ def get_num_threads():
     return _core.get_num_threads()
 
 
-__all__ = ["ArgumentError", "Fragmentation", "System", "Integrator", "LBFluid", "Mesh", "analysis", "biogenesis", "interactions", "io", "meshes", "observers", "shapes", "stops", "units", "build_info", "set_num_threads",
+__all__ = ["ArgumentError", "Fragmentation", "MeshRedistribution", "System", "Integrator", "LBFluid", "Mesh", "analysis", "biogenesis", "interactions", "io", "meshes", "observers", "shapes", "stops", "units", "build_info", "set_num_threads",
            "get_num_threads", "mpi_rank", "mpi_size", "mpi_traffic", "__version__"]

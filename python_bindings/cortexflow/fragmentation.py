@@ -21,7 +21,7 @@ run at the first pinch-off instead.
 
 ``history``: what a checkpoint needs to rebuild the cells after cuts (scenes/checkpoint.py): per
 check that changed the cells, its step, the positions just before the cuts of every cell that
-was cut (a cut is a deterministic function of the cell's reference shape, interactions and
+was cut (with a ``system.mesh_redistribution``, their reference shapes too, under ``references``) (a cut is a deterministic function of the cell's reference shape, interactions and
 positions) and the indices removed at outlets. ``replay(system, history)`` applies them again to
 the cells of the scene, in order, and checks that each check cuts as many necks as it did.
 """
@@ -69,6 +69,9 @@ class Fragmentation:
         """Cuts the necks now and removes fragments at outlets; returns the new events."""
         # The positions before the cuts, kept for the cells that are cut (the history).
         before = [cell.positions for cell in system.cells]
+        # With a redistribution the reference shapes change as well (cf.MeshRedistribution).
+        references = [cell.reference_positions for cell in system.cells] \
+            if system.mesh_redistribution is not None else None
         events = []
         for event in system._core._fragment_cells(self.minimum_neck_radius):
             volumes = tuple(float(v) for v in event["volumes"])
@@ -88,9 +91,11 @@ class Fragmentation:
             # A parent index beyond the cells before the check is a fragment of this check cut
             # again: the replay rebuilds it from its own parent's positions.
             cut = sorted({e["parent"] for e in events if e["parent"] < len(before)})
-            self.history.append({"step": int(system.step), "cuts": len(events),
-                                 "positions": {index: before[index] for index in cut},
-                                 "removed": [int(r["cell"]) for r in self.removed[removed_before:]]})
+            entry = {"step": int(system.step), "cuts": len(events), "positions": {index: before[index] for index in cut},
+                     "removed": [int(r["cell"]) for r in self.removed[removed_before:]]}
+            if references is not None:
+                entry["references"] = {index: references[index] for index in cut}
+            self.history.append(entry)
         return events
 
     def replay(self, system, history):
@@ -102,6 +107,8 @@ class Fragmentation:
                 if not 0 <= int(index) < len(system.cells):
                     raise ValueError(f"Fragmentation history: the check at step {entry['step']} cut cell {index}, "
                                      f"but there are {len(system.cells)} cells")
+                if "references" in entry:
+                    system.cells[int(index)]._set_reference(entry["references"][index])
                 system.cells[int(index)].positions = positions
             cuts = system._core._fragment_cells(self.minimum_neck_radius)
             if len(cuts) != entry["cuts"]:

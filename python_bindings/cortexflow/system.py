@@ -134,8 +134,10 @@ class Integrator:
                 due = observers.steps_to_next(self._system.step)
                 if due is not None:
                     n = min(n, due)
-                # The checks between steps that change the cells: neck cuts, feeding.
-                hooks = [h for h in (self._system.fragmentation, self._system.feeding) if h is not None]
+                # The checks between steps that change the cells: the mesh's redistribution (before
+                # the neck search, which then sees the regular mesh), neck cuts, feeding.
+                hooks = [h for h in (self._system.mesh_redistribution, self._system.fragmentation,
+                                     self._system.feeding) if h is not None]
                 for hook in hooks:
                     n = min(n, hook.steps_to_next(self._system.step))
                 started = time.perf_counter()
@@ -287,6 +289,7 @@ class System:
         self.lees_edwards = LeesEdwards(self)
         self._fragmentation = None
         self._feeding = None
+        self._mesh_redistribution = None
         # The Python object of the attached fluid is kept so that system.lb returns it (with its
         # Python-level conveniences), not a bare wrapper of the C++ object.
         self._lb = None
@@ -316,6 +319,20 @@ class System:
             raise ValueError(f"System: fragmentation = {value!r} is not allowed; allowed: None or a "
                              "cortexflow.Fragmentation")
         self._fragmentation = value
+
+    @property
+    def mesh_redistribution(self):
+        """The tangential redistribution of the cells' nodes during runs (cf.MeshRedistribution), or None."""
+        return self._mesh_redistribution
+
+    @mesh_redistribution.setter
+    def mesh_redistribution(self, value):
+        from .mesh_redistribution import MeshRedistribution
+
+        if value is not None and not isinstance(value, MeshRedistribution):
+            raise ValueError(f"System: mesh_redistribution = {value!r} is not allowed; allowed: None or a "
+                             "cortexflow.MeshRedistribution")
+        self._mesh_redistribution = value
 
     @property
     def feeding(self):

@@ -318,6 +318,10 @@ def build(scene, base_dir="."):
         spec = scene["fragmentation"]
         system.fragmentation = cf.Fragmentation(minimum_neck_radius=spec["minimum_neck_radius"],
                                                 check_every=spec["check_every"], outlet_margin=spec["outlet_margin"])
+    if scene["mesh_redistribution"] is not None:
+        spec = scene["mesh_redistribution"]
+        system.mesh_redistribution = cf.MeshRedistribution(every=spec["every"], strength=spec["strength"],
+                                                           passes=spec["passes"], undo_drift=spec["undo_drift"])
     if scene["repulsion"] is not None:
         system.repulsion = cf.interactions.SoftRepulsion(strength=scene["repulsion"]["strength"],
                                                           cutoff=scene["repulsion"]["cutoff"])

@@ -8,8 +8,13 @@ Contents (through core/io's HDF5 wrapper, parallel HDF5 under MPI):
   /lb/counters      [lb_steps, random numbers drawn]; the thermal noise is keyed by (seed,
                     LB step, global node), so the counter restores the same noise
   /cells/<k>/state  positions, velocities, forces (x, y, z blocks) and energies of cell k
+  /cells/<k>/reference  with a [mesh_redistribution]: the reference shape of cell k (N x 3), which
+                    the redistribution moved with the nodes (cf.MeshRedistribution), and
+                    /cells/<k>/mesh_anchor its positions after the last redistribution (the drift
+                    the next one undoes); the attribute mesh_redistribution (JSON) holds its records
   /fragmentation/history/<check>/<cell>  after cuts (attribute cuts > 0): the positions of each
-                    cell cut at that check just before it was cut; the attribute fragmentation
+                    cell cut at that check just before it was cut (with a redistribution, its
+                    reference shape then in /fragmentation/history_reference/<check>/<cell>); the attribute fragmentation
                     (JSON) holds the events, the removed fragments and per check its step, its
                     number of cuts and the cells removed at outlets. The scene's cells are cut
                     again from these (cf.Fragmentation.replay: the cuts are deterministic) before
@@ -118,8 +123,15 @@ def write(system, path, scene_text, failure=None):
             _write_checked(f, "/lb/populations", populations)
             _write_checked(f, "/lb/counters", np.array([system.lb.lb_steps, system.lb.random_numbers_drawn],
                                                        dtype=np.int64))
+        redistribution = system.mesh_redistribution
         for k, cell in enumerate(system.cells):
             _write_checked(f, f"/cells/{k}/state", cell._state())
+            if redistribution is not None:
+                _write_checked(f, f"/cells/{k}/reference", np.ascontiguousarray(cell.reference_positions).ravel())
+                if cell._mesh_anchor is not None:
+                    _write_checked(f, f"/cells/{k}/mesh_anchor", np.ascontiguousarray(cell._mesh_anchor).ravel())
+        if redistribution is not None:
+            f.set_attribute("/", "mesh_redistribution", json.dumps(redistribution.state()))
         fragmentation = system.fragmentation
         cuts = len(fragmentation.events) if fragmentation is not None else 0
         f.set_attribute("/", "cuts", [int(cuts)])
@@ -128,6 +140,8 @@ def write(system, path, scene_text, failure=None):
             for k, entry in enumerate(fragmentation.history):
                 for index, positions in entry["positions"].items():
                     _write_checked(f, f"/fragmentation/history/{k}/{index}", np.asarray(positions, dtype=float))
+                for index, reference in entry.get("references", {}).items():
+                    _write_checked(f, f"/fragmentation/history_reference/{k}/{index}", np.asarray(reference, dtype=float))
                 checks.append({"step": entry["step"], "cuts": entry["cuts"], "cells": sorted(entry["positions"]),
                                "removed": entry["removed"]})
             f.set_attribute("/", "fragmentation", json.dumps({"checks": checks, "events": fragmentation.events,
@@ -180,11 +194,18 @@ def _read_fragmentation(system, f, path):
     history = []
     for k, check in enumerate(stored["checks"]):
         positions = {}
+        references = {}
         for index in check["cells"]:
             values = _read_checked(f, path, f"/fragmentation/history/{k}/{index}")
             positions[int(index)] = np.asarray(values, dtype=float).reshape(-1, 3)
-        history.append({"step": int(check["step"]), "cuts": int(check["cuts"]), "positions": positions,
-                        "removed": [int(i) for i in check["removed"]]})
+            if f.exists(f"/fragmentation/history_reference/{k}/{index}"):
+                values = _read_checked(f, path, f"/fragmentation/history_reference/{k}/{index}")
+                references[int(index)] = np.asarray(values, dtype=float).reshape(-1, 3)
+        entry = {"step": int(check["step"]), "cuts": int(check["cuts"]), "positions": positions,
+                 "removed": [int(i) for i in check["removed"]]}
+        if references:
+            entry["references"] = references
+        history.append(entry)
     fragmentation.events = [_tuples(e) for e in stored["events"]]
     fragmentation.removed = stored["removed"]
     return history
@@ -267,7 +288,22 @@ def restore(system, path, scene_text, compare=None):
             if not f.exists(f"/cells/{k}/state"):
                 raise OSError(f"checkpoint {path}: holds {k} cells, the scene (after the cuts and feeding replayed) "
                               f"{len(system.cells)}")
+            if f.exists(f"/cells/{k}/reference"):
+                if system.mesh_redistribution is None:
+                    raise OSError(f"checkpoint {path}: holds reference shapes moved by a mesh_redistribution the "
+                                  "scene does not have")
+                reference = np.asarray(_read_checked(f, path, f"/cells/{k}/reference"), dtype=float).reshape(-1, 3)
+                if not np.array_equal(reference, cell.reference_positions):
+                    cell._set_reference(reference)
+                anchor = None
+                if f.exists(f"/cells/{k}/mesh_anchor"):
+                    anchor = np.asarray(_read_checked(f, path, f"/cells/{k}/mesh_anchor"), dtype=float).reshape(-1, 3)
+                cell._set_mesh_anchor(anchor)
+            elif system.mesh_redistribution is not None:
+                raise OSError(f"checkpoint {path}: written without the [mesh_redistribution] the scene has")
             cell._set_state(_read_checked(f, path, f"/cells/{k}/state"))
+        if system.mesh_redistribution is not None and f.has_attribute("/", "mesh_redistribution"):
+            system.mesh_redistribution.restore(json.loads(f.string_attribute("/", "mesh_redistribution")))
         if f.exists(f"/cells/{len(system.cells)}"):
             raise OSError(f"checkpoint {path}: holds more cells than the scene (after the cuts and feeding replayed)")
     except (RuntimeError, ValueError) as error:

@@ -298,6 +298,15 @@ SCHEMA = Table("A scene.", tables={
         "check_every": Field("int", "Steps between two looks for necks.", default=100, minimum=1),
         "outlet_margin": Field("quantity", "Remove released fragments this close to a pressure outlet "
                                "(default: three lattice spacings).", default=None, dimension="length", minimum=0)}),
+    "mesh_redistribution": Table("Move the cells' nodes over their surfaces so that the mesh follows the shape, not "
+                                 "the material; the reference follows the material (cf.MeshRedistribution, "
+                                 "doc/membranes.md).", {
+        "every": Field("int", "Steps between two redistributions.", default=50, minimum=1),
+        "strength": Field("quantity", "Fraction of the tangential move to the one-ring's centre per pass, at most 1.",
+                          default=0.5, exclusive_minimum=0),
+        "passes": Field("int", "Sweeps per redistribution (at most 100).", default=1, minimum=1),
+        "undo_drift": Field("bool", "Take each node back by its tangential non-rigid drift since the last "
+                            "redistribution (experimental: the mesh follows the shape's motion).", default=False)}),
     "coupling": Table("Immersed-boundary coupling.", {
         "ibm_kernel": Field("string", "Kernel.", default="2-point", choices=["2-point", "3-point", "4-point"]),
         "membrane_substeps": Field("int", "Membrane sub-steps per step.", default=1, minimum=1)}),
