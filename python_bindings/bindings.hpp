@@ -44,7 +44,8 @@ template <class T> std::string describe_if_constructed(const pybind11::handle& s
 
 namespace cortexflow::membrane {
 struct NodeArrays;
-}
+struct RedistributionReport;
+} // namespace cortexflow::membrane
 
 namespace cortexflow::bindings {
 /// (N, 3) array to node arrays (ParameterError naming `owner` and `name` on a bad shape).
@@ -52,4 +53,7 @@ membrane::NodeArrays node_arrays_from_numpy(const pybind11::array& array, const 
                                             const char* name);
 /// Node arrays to an (N, 3) NumPy array (a copy).
 pybind11::array_t<double> node_arrays_to_numpy(const membrane::NodeArrays& nodes);
+/// A mesh redistribution's report as a dict (largest_move, worst_quality_before/after,
+/// kept_nodes), for Cell.redistribute_nodes and System._redistribute_meshes.
+pybind11::dict redistribution_report(const membrane::RedistributionReport& report);
 } // namespace cortexflow::bindings

@@ -66,6 +66,15 @@ NodeArrays node_arrays_from_numpy(const py::array& array, const char* owner, con
   return out;
 }
 
+py::dict redistribution_report(const membrane::RedistributionReport& report) {
+  py::dict d;
+  d["largest_move"] = report.largest_move;
+  d["worst_quality_before"] = report.worst_quality_before;
+  d["worst_quality_after"] = report.worst_quality_after;
+  d["kept_nodes"] = report.kept_nodes;
+  return d;
+}
+
 void bind_cells(py::module_& module) {
   auto sub = module.def_submodule("interactions", "Bonded membrane interactions");
   py::class_<Interaction, std::shared_ptr<Interaction>>(sub, "Interaction")
@@ -187,21 +196,6 @@ void bind_cells(py::module_& module) {
             cell.set_reference(node_arrays_from_numpy(value, "Cell", "reference"));
           },
           py::arg("reference"))
-      .def_property_readonly("_mesh_anchor",
-                             [](const Cell& cell) -> py::object {
-                               if (cell.mesh_anchor().empty()) {
-                                 return py::none();
-                               }
-                               return node_arrays_to_numpy(cell.mesh_anchor());
-                             })
-      .def(
-          "_set_mesh_anchor",
-          [](Cell& cell, const py::object& value) {
-            cell.set_mesh_anchor(value.is_none() ? NodeArrays()
-                                                 : node_arrays_from_numpy(value.cast<py::array>(),
-                                                                          "Cell", "mesh anchor"));
-          },
-          py::arg("anchor"))
       .def(
           "triangle_qualities",
           [](const Cell& cell) {
@@ -214,24 +208,15 @@ void bind_cells(py::module_& module) {
           "l3^2): 1 equilateral, 0 degenerate.")
       .def(
           "redistribute_nodes",
-          [](Cell& cell, double strength, int passes, bool undo_drift) {
-            const auto r = cell.redistribute_nodes(
-                membrane::RedistributionOptions{strength, passes, undo_drift});
-            py::dict d;
-            d["largest_move"] = r.largest_move;
-            d["worst_quality_before"] = r.worst_quality_before;
-            d["worst_quality_after"] = r.worst_quality_after;
-            d["kept_nodes"] = r.kept_nodes;
-            return d;
+          [](Cell& cell, double strength, int passes) {
+            return redistribution_report(
+                cell.redistribute_nodes(membrane::RedistributionOptions{strength, passes}));
           },
           py::kw_only(), py::arg("strength") = 0.5, py::arg("passes") = 1,
-          py::arg("undo_drift") = false,
           "Moves the free nodes over the surface towards the centres of their one-rings and gives "
           "them the reference positions of the material they then sit on (the mesh follows the "
           "shape, not the material: doc/membranes.md, mesh redistribution); nodes of tethers, tip "
-          "forces and add_force stay. With undo_drift, each node also goes back by the tangential "
-          "part of its non-rigid displacement since the last call, so that the mesh follows the "
-          "shape's rigid and normal motion. Returns largest_move, worst_quality_before/after, "
+          "forces and add_force stay. Returns largest_move, worst_quality_before/after, "
           "kept_nodes.")
       .def_property_readonly(
           "forces", [](const Cell& cell) { return node_arrays_to_numpy(cell.forces()); },

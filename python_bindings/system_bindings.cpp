@@ -111,18 +111,13 @@ void bind_system(py::module_& module) {
           py::arg("minimum_radius"))
       .def(
           "_redistribute_meshes",
-          [](system::System& s, double strength, int passes, bool undo_drift) {
-            const auto r = s.redistribute_meshes(
-                membrane::RedistributionOptions{strength, passes, undo_drift});
-            py::dict d;
+          [](system::System& s, double strength, int passes) {
+            const auto r = s.redistribute_meshes(membrane::RedistributionOptions{strength, passes});
+            py::dict d = redistribution_report(r.report);
             d["cells"] = r.cells;
-            d["largest_move"] = r.largest_move;
-            d["worst_quality_before"] = r.worst_quality_before;
-            d["worst_quality_after"] = r.worst_quality_after;
-            d["kept_nodes"] = r.kept_nodes;
             return d;
           },
-          py::arg("strength"), py::arg("passes"), py::arg("undo_drift"))
+          py::arg("strength"), py::arg("passes"))
       .def("_remove_cells", &system::System::remove_cells, py::arg("indices"))
       .def_property_readonly("cell_migrations", &system::System::cell_migrations)
       .def_property_readonly("cell_owners", &system::System::cell_owners)

@@ -2,6 +2,7 @@
 
 #include "membrane/node_areas.hpp"
 #include "utils/errors.hpp"
+#include "utils/vector3.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -71,9 +72,7 @@ std::vector<double> resolve(const TensionSpec& spec, const char* name, const Nod
   return values;
 }
 
-double dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+using vector3::dot;
 
 } // namespace
 

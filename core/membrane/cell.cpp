@@ -53,36 +53,14 @@ std::vector<char> Cell::pinned_nodes() const {
   return pinned;
 }
 
-RedistributionResult Cell::redistribute_nodes(const RedistributionOptions& options) {
-  NodeArrays drift;
-  const bool tracked = options.undo_drift && mesh_anchor_.size() == node_count();
-  if (tracked) {
-    drift = NodeArrays(node_count());
-    const auto& period = mesh_->period();
-    for (std::size_t i = 0; i < node_count(); ++i) {
-      drift.x[i] = minimum_image(positions_.x[i] - mesh_anchor_.x[i], period[0]);
-      drift.y[i] = minimum_image(positions_.y[i] - mesh_anchor_.y[i], period[1]);
-      drift.z[i] = minimum_image(positions_.z[i] - mesh_anchor_.z[i], period[2]);
-    }
-  }
-  auto result = redistribute_tangentially(*mesh_, positions_, reference_, pinned_nodes(), options,
-                                          tracked ? &drift : nullptr);
+RedistributionReport Cell::redistribute_nodes(const RedistributionOptions& options) {
+  auto result = redistribute_tangentially(*mesh_, positions_, reference_, pinned_nodes(), options);
   // Both checked before either is taken: a failure leaves the cell as it was.
   require_node_arrays(result.positions, "redistributed positions");
   require_node_arrays(result.reference, "redistributed reference");
   positions_ = std::move(result.positions);
   set_reference(std::move(result.reference));
-  mesh_anchor_ = options.undo_drift ? positions_ : NodeArrays();
-  result.positions = NodeArrays();
-  result.reference = NodeArrays();
-  return result;
-}
-
-void Cell::set_mesh_anchor(NodeArrays anchor) {
-  if (!anchor.empty()) {
-    require_node_arrays(anchor, "mesh anchor");
-  }
-  mesh_anchor_ = std::move(anchor);
+  return result.report;
 }
 
 void Cell::set_positions(NodeArrays positions) {

@@ -40,13 +40,8 @@ public:
   /// by index (tethers, tip forces) and those with external forces.
   [[nodiscard]] std::vector<char> pinned_nodes() const;
   /// Moves the free nodes over the surface and gives them the reference positions of the
-  /// material they then sit on (membrane/mesh_redistribution.hpp); returns what it did (its
-  /// position and reference arrays moved into the cell, empty).
-  RedistributionResult redistribute_nodes(const RedistributionOptions& options);
-  /// The positions after the last redistribution (empty before the first): what the next one
-  /// measures the nodes' drift from. For checkpoints: set_mesh_anchor (empty: none).
-  [[nodiscard]] const NodeArrays& mesh_anchor() const { return mesh_anchor_; }
-  void set_mesh_anchor(NodeArrays anchor);
+  /// material they then sit on (membrane/mesh_redistribution.hpp); returns what it did.
+  RedistributionReport redistribute_nodes(const RedistributionOptions& options);
   [[nodiscard]] const NodeArrays& forces() const { return forces_; }
   /// For system-level interactions (repulsion) that add to the forces after compute_forces().
   NodeArrays& mutable_forces() { return forces_; }
@@ -118,7 +113,6 @@ private:
   NodeArrays reference_;
   NodeArrays forces_;
   NodeArrays velocities_;
-  NodeArrays mesh_anchor_;
   std::vector<std::unique_ptr<interactions::Interaction>> interactions_;
   std::vector<std::string> names_;
   std::vector<std::pair<std::string, double>> energies_;

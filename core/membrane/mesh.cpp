@@ -1,6 +1,7 @@
 #include "membrane/mesh.hpp"
 
 #include "utils/errors.hpp"
+#include "utils/vector3.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,21 +12,11 @@ namespace cortexflow::membrane {
 
 namespace {
 
-Vertex subtract(const Vertex& a, const Vertex& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
+using vector3::sub;
 
-Vertex cross(const Vertex& a, const Vertex& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-
-double dot(const Vertex& a, const Vertex& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-double norm(const Vertex& a) {
-  return std::sqrt(dot(a, a));
-}
+using vector3::cross;
+using vector3::dot;
+using vector3::norm;
 
 std::string describe_triangle(const std::vector<Triangle>& triangles, int t) {
   const auto& tri = triangles[static_cast<std::size_t>(t)];
@@ -139,8 +130,7 @@ Mesh::Mesh(std::vector<Vertex> vertices, std::vector<Triangle> triangles, bool r
 }
 
 Vertex Mesh::edge_vector(const std::vector<Vertex>& positions, int a, int b) const {
-  Vertex d =
-      subtract(positions[static_cast<std::size_t>(b)], positions[static_cast<std::size_t>(a)]);
+  Vertex d = sub(positions[static_cast<std::size_t>(b)], positions[static_cast<std::size_t>(a)]);
   for (std::size_t axis = 0; axis < 3; ++axis) {
     d[axis] = minimum_image(d[axis], period_[axis]);
   }

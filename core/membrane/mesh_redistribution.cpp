@@ -2,6 +2,7 @@
 
 #include "membrane/triangle_edges.hpp"
 #include "utils/errors.hpp"
+#include "utils/vector3.hpp"
 
 #include <Eigen/Dense>
 
@@ -14,24 +15,12 @@ namespace cortexflow::membrane {
 
 namespace {
 
-using Vec = std::array<double, 3>;
-
-Vec sub(const Vec& a, const Vec& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-Vec add_scaled(const Vec& a, const Vec& b, double s) {
-  return {a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]};
-}
-double dot(const Vec& a, const Vec& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-Vec cross(const Vec& a, const Vec& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-Vec normalized(const Vec& a) {
-  const double length = std::sqrt(dot(a, a));
-  return {a[0] / length, a[1] / length, a[2] / length};
-}
+using Vec = vector3::Vec3;
+using vector3::add_scaled;
+using vector3::cross;
+using vector3::dot;
+using vector3::normalized;
+using vector3::sub;
 
 /// p_j - p_i, as a minimum image along the mesh's periodic axes.
 Vec relative(const Mesh& mesh, const NodeArrays& p, int i, int j) {
@@ -74,11 +63,17 @@ bool fit_basis(const std::vector<Vec>& points, double scale, Eigen::Matrix<doubl
     normal += phi * phi.transpose();
     rhs += phi * (point[2] / scale);
   }
-  const Eigen::FullPivLU<Eigen::Matrix<double, N, N>> lu(normal);
-  if (static_cast<int>(points.size()) < N || lu.rank() < N) {
+  if (static_cast<int>(points.size()) < N) {
     return false;
   }
-  x = lu.solve(rhs);
+  // The normal matrix is symmetric positive semi-definite: LDLT, with a pivot far below the
+  // largest taken as a rank deficiency (points on a line, a conic through too few points).
+  const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(normal);
+  const auto pivots = ldlt.vectorD();
+  if (ldlt.info() != Eigen::Success || !(pivots.minCoeff() > 1e-10 * pivots.maxCoeff())) {
+    return false;
+  }
+  x = ldlt.solve(rhs);
   return x.allFinite();
 }
 
@@ -100,53 +95,10 @@ Quadric fit_quadric(const std::vector<Vec>& points, double scale) {
   return q;
 }
 
-/// The non-rigid part of the nodes' displacements `drift`: minus the least-squares rigid motion
-/// (translation and, for a mesh not closed through a periodic axis, a small rotation about the
-/// centroid of `p`), which the mesh follows as a whole.
-NodeArrays non_rigid_part(const Mesh& mesh, const NodeArrays& p, const NodeArrays& drift) {
-  const std::size_t n = p.size();
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    translation += Eigen::Vector3d(drift.x[i], drift.y[i], drift.z[i]);
-    centre += Eigen::Vector3d(p.x[i], p.y[i], p.z[i]);
-  }
-  translation /= static_cast<double>(n);
-  centre /= static_cast<double>(n);
-  Eigen::Vector3d rotation = Eigen::Vector3d::Zero();
-  if (!closed_through_period(mesh)) {
-    // D_i - T = w x r_i in the least-squares sense: (sum |r|^2 I - r r^T) w = sum r x (D - T).
-    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d moment = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d r = Eigen::Vector3d(p.x[i], p.y[i], p.z[i]) - centre;
-      const Eigen::Vector3d d = Eigen::Vector3d(drift.x[i], drift.y[i], drift.z[i]) - translation;
-      inertia += r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose();
-      moment += r.cross(d);
-    }
-    const Eigen::FullPivLU<Eigen::Matrix3d> lu(inertia);
-    if (lu.rank() == 3) {
-      rotation = lu.solve(moment);
-    }
-  }
-  NodeArrays rest(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d r = Eigen::Vector3d(p.x[i], p.y[i], p.z[i]) - centre;
-    const Eigen::Vector3d d =
-        Eigen::Vector3d(drift.x[i], drift.y[i], drift.z[i]) - translation - rotation.cross(r);
-    rest.x[i] = d[0];
-    rest.y[i] = d[1];
-    rest.z[i] = d[2];
-  }
-  return rest;
-}
-
-/// One Jacobi sweep: new positions and references of every node from `p` and `ref`; with
-/// `drift` (non-rigid displacements since the last redistribution) each node also goes back by
-/// its tangential part.
+/// One Jacobi sweep: new positions and references of every node from `p` and `ref`.
 void sweep(const Mesh& mesh, const NodeArrays& p, const NodeArrays& ref,
-           const std::vector<char>& pinned, double strength, const NodeArrays* drift,
-           NodeArrays& p_new, NodeArrays& ref_new, int& kept) {
+           const std::vector<char>& pinned, double strength, NodeArrays& p_new, NodeArrays& ref_new,
+           int& kept) {
   const auto& offsets = mesh.one_ring_offsets();
   const auto& ring = mesh.one_ring_vertices();
   const int n = mesh.vertex_count();
@@ -172,13 +124,13 @@ void sweep(const Mesh& mesh, const NodeArrays& p, const NodeArrays& ref,
     const int begin = offsets[si];
     const int end = offsets[si + 1];
     const int valence = end - begin;
-    // The umbrella (centroid of the one-ring).
+    // The target: the umbrella, the centroid of the one-ring neighbours.
     const Vec& normal = node_normal[si];
-    Vec umbrella{};
+    Vec centre{};
     double edge_sum = 0.0;
     for (int k = begin; k < end; ++k) {
       const Vec rj = relative(mesh, p, i, ring[static_cast<std::size_t>(k)]);
-      umbrella = add_scaled(umbrella, rj, 1.0 / valence);
+      centre = add_scaled(centre, rj, 1.0 / valence);
       edge_sum += std::sqrt(dot(rj, rj));
     }
     const double normal_length = std::sqrt(dot(normal, normal));
@@ -217,38 +169,34 @@ void sweep(const Mesh& mesh, const NodeArrays& p, const NodeArrays& ref,
       }
     }
     const Quadric quadric = fit_quadric(local, edge_sum / valence);
-    double u0 = strength * dot(umbrella, e1);
-    double v0 = strength * dot(umbrella, e2);
-    if (drift != nullptr) {
-      const Vec d{drift->x[si], drift->y[si], drift->z[si]};
-      u0 -= dot(d, e1);
-      v0 -= dot(d, e2);
-    }
-    // The one-ring triangle the moved node lies in (its projection on the triangle's plane);
-    // a move out of the one-ring is halved until it is inside.
+    const double u0 = strength * dot(centre, e1);
+    const double v0 = strength * dot(centre, e2);
+    // The one-ring triangle the moved node lies in, judged in the tangent plane: the projected
+    // triangles of a one-ring tile the plane around the node without gaps, where the triangles'
+    // own planes leave gaps of the surface's curvature along every edge (a move along an edge
+    // would lie outside both). A move out of the one-ring is halved until it is inside.
     for (double shrink = 1.0; shrink > 0.1; shrink *= 0.5) {
       const double u = shrink * u0;
       const double v = shrink * v0;
-      Vec q = add_scaled(add_scaled({}, e1, u), e2, v);
-      q = add_scaled(q, nu, quadric.height(u, v));
       double best = -1.0;
       int best_k = -1;
       double best_b = 0.0;
       double best_c = 0.0;
       for (int k = begin; k < end; ++k) {
-        const int j = ring[static_cast<std::size_t>(k)];
-        const int next = ring[static_cast<std::size_t>(k + 1 < end ? k + 1 : begin)];
-        const Vec rj = relative(mesh, p, i, j);
-        const Vec rn = relative(mesh, p, i, next);
-        const double g11 = dot(rj, rj);
-        const double g12 = dot(rj, rn);
-        const double g22 = dot(rn, rn);
-        const double det = g11 * g22 - g12 * g12;
+        const Vec rj = relative(mesh, p, i, ring[static_cast<std::size_t>(k)]);
+        const Vec rn =
+            relative(mesh, p, i, ring[static_cast<std::size_t>(k + 1 < end ? k + 1 : begin)]);
+        // (u, v) = b rj + c rn in the frame (e1, e2).
+        const double a1 = dot(rj, e1);
+        const double a2 = dot(rj, e2);
+        const double n1 = dot(rn, e1);
+        const double n2 = dot(rn, e2);
+        const double det = a1 * n2 - a2 * n1;
         if (!(det > 0.0)) {
-          continue;
+          continue; // turned over (or edge-on) in the tangent plane
         }
-        const double b = (g22 * dot(rj, q) - g12 * dot(rn, q)) / det;
-        const double c = (g11 * dot(rn, q) - g12 * dot(rj, q)) / det;
+        const double b = (u * n2 - v * n1) / det;
+        const double c = (a1 * v - a2 * u) / det;
         const double score = std::min({1.0 - b - c, b, c});
         if (score > best || best_k < 0) {
           best = score;
@@ -257,9 +205,11 @@ void sweep(const Mesh& mesh, const NodeArrays& p, const NodeArrays& ref,
           best_c = c;
         }
       }
+      // Shared edges project to the same line: a point on one lies in both up to rounding.
       if (best_k < 0 || best < -1e-12) {
         continue;
       }
+      const Vec q = add_scaled(add_scaled(add_scaled({}, e1, u), e2, v), nu, quadric.height(u, v));
       const int j = ring[static_cast<std::size_t>(best_k)];
       const int next = ring[static_cast<std::size_t>(best_k + 1 < end ? best_k + 1 : begin)];
       p_new.x[si] = p.x[si] + q[0];
@@ -327,10 +277,18 @@ std::vector<double> triangle_qualities(const Mesh& mesh, const NodeArrays& posit
   return quality;
 }
 
+void RedistributionReport::merge(const RedistributionReport& other) {
+  largest_move = std::max(largest_move, other.largest_move);
+  worst_quality_before = std::min(worst_quality_before, other.worst_quality_before);
+  worst_quality_after = std::min(worst_quality_after, other.worst_quality_after);
+  kept_nodes += other.kept_nodes;
+}
+
 void validate(const RedistributionOptions& options) {
   if (!(options.strength > 0.0 && options.strength <= 1.0)) {
-    throw_parameter_error("MeshRedistribution", "strength", options.strength,
-                          "0 < strength <= 1 (the fraction of the tangential umbrella move)");
+    throw_parameter_error(
+        "MeshRedistribution", "strength", options.strength,
+        "0 < strength <= 1 (the fraction of the tangential move to the one-ring's centre)");
   }
   if (options.passes < 1 || options.passes > 100) {
     throw_parameter_error("MeshRedistribution", "passes", options.passes,
@@ -341,8 +299,7 @@ void validate(const RedistributionOptions& options) {
 RedistributionResult redistribute_tangentially(const Mesh& mesh, const NodeArrays& positions,
                                                const NodeArrays& reference,
                                                const std::vector<char>& pinned,
-                                               const RedistributionOptions& options,
-                                               const NodeArrays* drift) {
+                                               const RedistributionOptions& options) {
   validate(options);
   const auto n = static_cast<std::size_t>(mesh.vertex_count());
   if (positions.size() != n || reference.size() != n || (!pinned.empty() && pinned.size() != n)) {
@@ -352,22 +309,15 @@ RedistributionResult redistribute_tangentially(const Mesh& mesh, const NodeArray
   }
   RedistributionResult result;
   const auto before = triangle_qualities(mesh, positions);
-  result.worst_quality_before =
+  result.report.worst_quality_before =
       before.empty() ? 0.0 : *std::min_element(before.begin(), before.end());
   result.positions = positions;
   result.reference = reference;
   NodeArrays p_new;
   NodeArrays ref_new;
-  NodeArrays non_rigid;
-  if (drift != nullptr && drift->size() == n) {
-    // A cell with pinned nodes is held by them (a tether): its whole drift is the material's.
-    const bool held = std::any_of(pinned.begin(), pinned.end(), [](char c) { return c != 0; });
-    non_rigid = held ? *drift : non_rigid_part(mesh, positions, *drift);
-  }
   for (int pass = 0; pass < options.passes; ++pass) {
-    const NodeArrays* undo = pass == 0 && !non_rigid.empty() ? &non_rigid : nullptr;
-    sweep(mesh, result.positions, result.reference, pinned, options.strength, undo, p_new, ref_new,
-          result.kept_nodes);
+    sweep(mesh, result.positions, result.reference, pinned, options.strength, p_new, ref_new,
+          result.report.kept_nodes);
     std::swap(result.positions, p_new);
     std::swap(result.reference, ref_new);
   }
@@ -376,10 +326,11 @@ RedistributionResult redistribute_tangentially(const Mesh& mesh, const NodeArray
     const Vec d{minimum_image(result.positions.x[i] - positions.x[i], period[0]),
                 minimum_image(result.positions.y[i] - positions.y[i], period[1]),
                 minimum_image(result.positions.z[i] - positions.z[i], period[2])};
-    result.largest_move = std::max(result.largest_move, std::sqrt(dot(d, d)));
+    result.report.largest_move = std::max(result.report.largest_move, std::sqrt(dot(d, d)));
   }
   const auto after = triangle_qualities(mesh, result.positions);
-  result.worst_quality_after = after.empty() ? 0.0 : *std::min_element(after.begin(), after.end());
+  result.report.worst_quality_after =
+      after.empty() ? 0.0 : *std::min_element(after.begin(), after.end());
   return result;
 }
 

@@ -9,7 +9,11 @@
 // surface towards the centre of its one-ring, and the material it then sits on gets its
 // reference position:
 //   1. Target: the umbrella (centroid of the one-ring neighbours), its component in the node's
-//      tangent plane (normal: area-weighted over the one-ring), times `strength`.
+//      tangent plane (normal: area-weighted over the one-ring), times `strength`. It evens out
+//      edge lengths between neighbours but keeps each ring's node count: where material packs
+//      whole rings into a small place (a retracting tip) its fixed point is a fan of rings
+//      shrinking geometrically, which only a change of the mesh's topology can thin out.
+//      (Weighting by the triangles' areas evens out areas instead, but empties necks.)
 //   2. Shape: the moved node is put on the quadric h(u, v) = a u^2 + b uv + c v^2 + d u + e v
 //      fitted by least squares to the two-ring in the node's tangent frame (the height the
 //      node itself has is 0), so the surface changes at third order in the move.
@@ -19,12 +23,6 @@
 //      deformation map from the reference to the current shape is thereby interpolated
 //      linearly onto the new nodes, so elastic energies and tensions stay those of the same
 //      material state (to the interpolation's second order in the edge length).
-// With the nodes' displacements since the last redistribution, step 1 also takes each node
-// back by the tangential part of its displacement less the cell's rigid motion (none for a cell
-// with pinned nodes, which hold it): the mesh then
-// moves with the surface's shape (its rigid motion and normal velocity), and the material flows
-// through it (a sink of material at a retracting tip, a cortex flowing towards a furrow, a
-// tank-treading membrane), which the smoothing alone cannot keep up with.
 // All nodes move at once from the previous positions (a Jacobi sweep); a triangle that would
 // turn over keeps its corners where they were. Nodes marked as pinned (tethers, tip forces,
 // external forces act on their material) do not move.
@@ -44,40 +42,39 @@ namespace cortexflow::membrane {
 [[nodiscard]] std::vector<double> triangle_qualities(const Mesh& mesh, const NodeArrays& positions);
 
 struct RedistributionOptions {
-  /// Fraction of the tangential umbrella displacement taken per pass, 0 < strength <= 1.
+  /// Fraction of the tangential move to the one-ring's centre taken per pass, 0 < strength <= 1.
   double strength = 0.5;
   /// Sweeps per call, >= 1.
   int passes = 1;
-  /// Whether a cell's redistribution undoes the tangential non-rigid drift of its nodes since
-  /// the last one (Cell::redistribute_nodes; the module comment).
-  /// Experimental, off by default: on the retracting proplatelet it fails sooner than the
-  /// smoothing alone (doc/membranes.md).
-  bool undo_drift = false;
 };
 
 /// Throws ParameterError naming the option and its allowed range.
 void validate(const RedistributionOptions& options);
 
+/// What a redistribution did, for one cell or (merge) several.
+struct RedistributionReport {
+  /// The largest distance a node moved (over all passes).
+  double largest_move = 0.0;
+  /// The worst triangle quality before and after (1 when nothing was looked at).
+  double worst_quality_before = 1.0;
+  double worst_quality_after = 1.0;
+  /// Node moves undone because a triangle would have turned over (all passes).
+  int kept_nodes = 0;
+  void merge(const RedistributionReport& other);
+};
+
 struct RedistributionResult {
   NodeArrays positions;
   NodeArrays reference;
-  /// The largest distance a node moved (summed over the passes).
-  double largest_move = 0.0;
-  /// The worst triangle quality before and after.
-  double worst_quality_before = 0.0;
-  double worst_quality_after = 0.0;
-  /// Node moves undone because a triangle would have turned over (all passes).
-  int kept_nodes = 0;
+  RedistributionReport report;
 };
 
 /// Redistributes the nodes of a cell with `positions` and stress-free `reference` (module
-/// comment); `pinned[i] != 0`: node i stays (empty: none pinned). `drift` (optional): each
-/// node's displacement since the last redistribution; the tangential part of its non-rigid
-/// part is undone in the first pass, so that the mesh follows the rigid motion and the normal
-/// motion of the surface but not the material's flow over it.
-[[nodiscard]] RedistributionResult
-redistribute_tangentially(const Mesh& mesh, const NodeArrays& positions,
-                          const NodeArrays& reference, const std::vector<char>& pinned,
-                          const RedistributionOptions& options, const NodeArrays* drift = nullptr);
+/// comment); `pinned[i] != 0`: node i stays (empty: none pinned).
+[[nodiscard]] RedistributionResult redistribute_tangentially(const Mesh& mesh,
+                                                             const NodeArrays& positions,
+                                                             const NodeArrays& reference,
+                                                             const std::vector<char>& pinned,
+                                                             const RedistributionOptions& options);
 
 } // namespace cortexflow::membrane

@@ -1,6 +1,7 @@
 #include "suspensions/packing_pushes.hpp"
 
 #include "utils/errors.hpp"
+#include "utils/vector3.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,17 +14,10 @@ namespace {
 
 using Vec = std::array<double, 3>;
 
-Vec minus(const Vec& a, const Vec& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
+using vector3::sub;
 
-double dot(const Vec& a, const Vec& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-Vec cross(const Vec& a, const Vec& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
+using vector3::cross;
+using vector3::dot;
 
 /// The minimum image of a difference along the periodic axes.
 Vec minimum_image(Vec d, const PackingWalls& walls) {
@@ -240,7 +234,7 @@ Pushes packing_pushes(const std::vector<PackingShape>& shapes, const PackingWall
       const PackingShape& guest_shape = shapes[static_cast<std::size_t>(kinds[guest])];
       const double* host_rotation = &rotations[9 * host];
       const double* guest_rotation = &rotations[9 * guest];
-      const Vec between = minimum_image(minus(centre_of(guest), centre_of(host)), walls);
+      const Vec between = minimum_image(sub(centre_of(guest), centre_of(host)), walls);
       const double host_scale = scales[host];
       const double guest_scale = scales[guest];
       const double reach = host_scale * host_shape.radius + gap;

@@ -616,19 +616,13 @@ System::redistribute_meshes(const membrane::RedistributionOptions& options) {
   const auto start = AccumulatingTimer::Clock::now();
   RedistributionSummary summary;
   for (std::size_t c = 0; c < cells_.size(); ++c) {
-    membrane::RedistributionResult result;
     try {
-      result = cells_[c]->redistribute_nodes(options);
+      summary.report.merge(cells_[c]->redistribute_nodes(options));
     } catch (const ParameterError& error) {
       throw SimulationError("cell " + std::to_string(c) + " at step " + std::to_string(step_) +
                             ": its nodes could not be redistributed: " + error.what());
     }
     ++summary.cells;
-    summary.largest_move = std::max(summary.largest_move, result.largest_move);
-    summary.worst_quality_before =
-        std::min(summary.worst_quality_before, result.worst_quality_before);
-    summary.worst_quality_after = std::min(summary.worst_quality_after, result.worst_quality_after);
-    summary.kept_nodes += result.kept_nodes;
   }
   timers_["mesh_redistribution"].add(AccumulatingTimer::Clock::now() - start);
   return summary;

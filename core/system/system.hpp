@@ -108,10 +108,7 @@ public:
   /// What redistribute_meshes() did, over all cells.
   struct RedistributionSummary {
     std::size_t cells = 0;
-    double largest_move = 0.0;
-    double worst_quality_before = 1.0;
-    double worst_quality_after = 1.0;
-    int kept_nodes = 0;
+    membrane::RedistributionReport report;
   };
   /// Moves the nodes of every cell over its surface (membrane/mesh_redistribution.hpp; the
   /// reference follows the material). Collective under MPI: every rank holds every cell

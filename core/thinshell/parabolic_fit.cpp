@@ -3,6 +3,7 @@
 #include "membrane/node_areas.hpp"
 #include "membrane/triangle_edges.hpp"
 #include "utils/errors.hpp"
+#include "utils/vector3.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -50,16 +51,9 @@ template <std::size_t M> Vector<M> monomials(double xi, double eta) {
 constexpr std::array<int, quartic_unknowns> monomial_degree = {2, 2, 2, 1, 1, 3, 3,
                                                                3, 3, 4, 4, 4, 4, 4};
 
-double dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-Vec3 normalized(const Vec3& a) {
-  const double length = std::sqrt(dot(a, a));
-  return {a[0] / length, a[1] / length, a[2] / length};
-}
+using vector3::cross;
+using vector3::dot;
+using vector3::normalized;
 
 /// A unit tangent perpendicular to n (along the coordinate axis least aligned with n).
 Vec3 any_tangent(const Vec3& n) {

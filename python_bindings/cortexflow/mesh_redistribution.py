@@ -1,5 +1,5 @@
 """Tangential redistribution of the cells' nodes during runs,
-``system.mesh_redistribution = cf.MeshRedistribution(every=50, strength=0.5, passes=1, undo_drift=False)``.
+``system.mesh_redistribution = cf.MeshRedistribution(every=50, strength=0.5, passes=1)``.
 
 The nodes of a cell are material points carried by the fluid. Where the material flows a long
 way over the surface (an actively contracting cortex with little shear elasticity, a
@@ -11,17 +11,6 @@ fitted to its two-ring, so the shape changes at third order in the move; and eac
 takes the reference position of the material it now sits on (barycentric interpolation in the
 triangle it moved into), so the elastic energies and tensions stay those of the same material
 state (core/membrane/mesh_redistribution.hpp; doc/membranes.md, "Mesh redistribution").
-
-With ``undo_drift`` (experimental, off by default) each node first goes back by the tangential part of its
-displacement since the last redistribution, less the cell's rigid motion (a least-squares
-translation and rotation): the mesh then follows the shape (its rigid motion and normal motion)
-while the material flows through it. Smoothing alone cannot keep up where material flows
-steadily into a place (a retracting tip, the cortex next to a tether, a tank-treading membrane):
-the nodes pile up there. ``every`` should then be small enough that a node drifts less than about
-half an edge between two calls (the move is halved until it stays within the node's one-ring).
-Measured on the retracting proplatelet without flow (doc/membranes.md) it fails sooner than the
-smoothing alone: a retracting tip moves locally like a translating cap, whose tangential motion
-is the shape's, not the material's; and a rigidly rotated cell is not yet followed exactly.
 
 Nodes of a ``Tether``, of a ``TipForcePair`` and of ``cell.add_force`` stay where they are: those
 interactions act on their material. Per-node tension arrays and directors of ``ActiveStress``
@@ -46,7 +35,7 @@ class MeshRedistribution:
 
     name = "mesh_redistribution"
 
-    def __init__(self, every=50, strength=0.5, passes=1, undo_drift=False):
+    def __init__(self, every=50, strength=0.5, passes=1):
         if isinstance(every, bool) or not isinstance(every, numbers.Integral) or every < 1:
             raise ValueError(f"MeshRedistribution: every = {every!r} is not allowed; allowed: an integer >= 1 (steps)")
         if isinstance(strength, bool) or not isinstance(strength, numbers.Real) or not math.isfinite(strength) \
@@ -56,9 +45,6 @@ class MeshRedistribution:
         if isinstance(passes, bool) or not isinstance(passes, numbers.Integral) or not 1 <= passes <= 100:
             raise ValueError(f"MeshRedistribution: passes = {passes!r} is not allowed; allowed: an integer from 1 "
                              "to 100")
-        if not isinstance(undo_drift, bool):
-            raise ValueError(f"MeshRedistribution: undo_drift = {undo_drift!r} is not allowed; allowed: True or False")
-        self.undo_drift = undo_drift
         self.every = int(every)
         self.strength = float(strength)
         self.passes = int(passes)
@@ -77,7 +63,7 @@ class MeshRedistribution:
 
     def __call__(self, system):
         """Redistributes the nodes of every cell now; returns the summary (``last``)."""
-        summary = dict(system._core._redistribute_meshes(self.strength, self.passes, self.undo_drift))
+        summary = dict(system._core._redistribute_meshes(self.strength, self.passes))
         summary["step"] = int(system.step)
         self.calls += 1
         self.last = summary
@@ -97,5 +83,4 @@ class MeshRedistribution:
         self.worst_quality = state["worst_quality"]
 
     def __repr__(self):
-        return (f"MeshRedistribution(every={self.every}, strength={self.strength!r}, passes={self.passes}, "
-                f"undo_drift={self.undo_drift})")
+        return f"MeshRedistribution(every={self.every}, strength={self.strength!r}, passes={self.passes})"

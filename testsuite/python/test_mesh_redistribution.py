@@ -53,7 +53,7 @@ def test_a_tangled_sphere_is_untangled_and_its_nodes_stay_on_the_sphere():
         assert inverted_triangles(mesh, x, 0.0) == 0
         assert subdivisions == 2 or tangled > 0
         # The worst triangle: 0.15-0.01 before, 0.955-0.966 after (measured); 0.9 is far above
-        # what any tangled mesh reaches and below what the umbrella's fixed point gives.
+        # what any tangled mesh reaches and below what the smoothing's fixed point gives.
         assert before < 0.2 and cell.triangle_qualities().min() > 0.9
         assert summary["worst_quality_after"] == pytest.approx(cell.triangle_qualities().min(), rel=1e-12)
         errors.append(np.abs(np.linalg.norm(x, axis=1) - 1.0).max())
@@ -72,7 +72,7 @@ def test_the_reference_follows_the_material_so_the_elastic_energy_stays():
     stretch = np.diag([1.3, 1.0, 1 / 1.3])
     changes, off = [], []
     for subdivisions in (2, 3, 4):
-        mesh, y, _ = jittered_sphere(subdivisions, 0.1, seed=4)
+        mesh, y, spacing = jittered_sphere(subdivisions, 0.1, seed=4)
         _, cell = free_cell(mesh, y @ stretch.T, y)
         cell.add(cf.interactions.Skalak(shear_modulus=1.0, area_dilation=1.0))
         before = cell.energies()["skalak"]
@@ -83,13 +83,16 @@ def test_the_reference_follows_the_material_so_the_elastic_energy_stays():
         changes.append(abs(after - before) / before)
         x = (cell.positions - 5.0) @ np.linalg.inv(stretch).T
         off.append(np.abs(np.linalg.norm(x, axis=1) - 1.0).max())
-        assert moved > 0.02  # measured 0.06, 0.044, 0.021: the nodes did move
-    # Measured: energy changes 1.0 %, 0.13 %, 0.002 % at 162, 642, 2562 nodes; distances from the
-    # ellipsoid 8.7e-3, 9.6e-4, 1.2e-4. Required: convergence at least at second order in the
-    # spacing (a factor 4 per halving) for the energy and third for the shape (a factor 6, as on
-    # the sphere), and the finest within a factor of a few of the measured values.
-    assert changes[0] / changes[1] > 4 and changes[1] / changes[2] > 4
-    assert changes[2] < 1e-4
+        assert moved > 0.1 * spacing  # the nodes did move: measured 0.21, 0.32, 0.30 spacings
+    # Measured: energy changes 0.59 %, 0.020 %, 0.0085 % at 162, 642, 2562 nodes; distances from
+    # the ellipsoid 8.7e-3, 9.6e-4, 1.2e-4. The remap interpolates the deformation map linearly:
+    # an O(h^2) error of a moved node's reference position, O(h) in the strain of its triangles,
+    # and the energy of a stressed state changes at first order in the strain. Required: at
+    # least first order (a factor 1.6 per halving, 2 at first order; measured 30 and 2.3), the
+    # finest within a factor of about two of the measured, and third order for the shape (a
+    # factor 6, as on the sphere).
+    assert changes[0] / changes[1] > 1.6 and changes[1] / changes[2] > 1.6
+    assert changes[2] < 2e-4
     assert off[0] / off[1] > 6 and off[1] / off[2] > 6
     assert off[2] < 5e-4
 
@@ -127,7 +130,7 @@ def test_the_integrator_redistributes_every_few_steps_and_reports_its_time():
     assert 0 < redistribution.worst_quality < 1.2 * before
     assert cell.triangle_qualities().min() > max(before, redistribution.worst_quality)
     assert "mesh_redistribution" in system.timings() and system.timings()["mesh_redistribution"] > 0
-    assert repr(redistribution) == "MeshRedistribution(every=10, strength=0.5, passes=1, undo_drift=False)"
+    assert repr(redistribution) == "MeshRedistribution(every=10, strength=0.5, passes=1)"
 
 
 def test_a_restart_with_redistribution_after_a_cut_goes_on_bit_for_bit(tmp_path):
@@ -147,27 +150,32 @@ def test_a_restart_with_redistribution_after_a_cut_goes_on_bit_for_bit(tmp_path)
     assert whole.mesh_redistribution.calls == restarted.mesh_redistribution.calls == 10
 
 
-def test_a_scene_section_switches_it_on(tmp_path):
+def built_scene(tmp_path, section):
+    """The system of a small scene with the [mesh_redistribution] lines `section`."""
     from cortexflow.scenes import build, runner
 
-    text = """
+    (tmp_path / "scene.toml").write_text(f"""
 [box]
 size = [16, 16, 16]
 [fluid]
 viscosity = 0.1666
 [[cells]]
 position = [8, 8, 8]
-mesh = { type = "icosphere", radius = 3, subdivisions = 2 }
+mesh = {{ type = "icosphere", radius = 3, subdivisions = 1 }}
 [mesh_redistribution]
-every = 20
-strength = 0.25
+{section}
 [run]
 steps = 10
-"""
-    (tmp_path / "scene.toml").write_text(text)
+""")
     scene, _, _ = runner.load(tmp_path / "scene.toml")
-    system = build.build(scene)
-    assert repr(system.mesh_redistribution) == "MeshRedistribution(every=20, strength=0.25, passes=1, undo_drift=False)"
+    return build.build(scene)
+
+
+def test_a_scene_section_switches_it_on_and_a_bad_strength_is_refused(tmp_path):
+    system = built_scene(tmp_path, "every = 20\nstrength = 0.25")
+    assert repr(system.mesh_redistribution) == "MeshRedistribution(every=20, strength=0.25, passes=1)"
+    with pytest.raises(ValueError, match="MeshRedistribution: strength = 2"):
+        built_scene(tmp_path, "strength = 2")
 
 
 @pytest.mark.parametrize("arguments, name", [
@@ -190,4 +198,57 @@ def test_bad_calls_are_refused():
         system.mesh_redistribution = "often"
     with pytest.raises(ValueError, match="reference"):
         cell._set_reference(np.full((len(y), 3), np.nan))
+
+
+
+def test_every_free_node_moves_and_the_moves_commute_with_rigid_motions():
+    # On the regular icosphere many umbrella moves run along an edge. The moved point is found in
+    # the one-ring projected onto the tangent plane, where the triangles tile without gaps (in the
+    # triangles' own planes a point along an edge of a curved surface lies outside both, and such
+    # nodes stayed). Every node moves by half its tangential umbrella move (strength 0.5), up to
+    # the quadric's normal offset (second order: 5 % of the move is ample).
+    mesh, y, _ = jittered_sphere(3, 0.0)
+    _, cell = free_cell(mesh, y, None)
+    x = cell.positions - 5.0
+    offsets, ring = mesh.one_ring_offsets, mesh.one_ring_vertices
+    normals = np.zeros_like(x)
+    t = mesh.triangles
+    face = np.cross(x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]])
+    for k in range(3):
+        np.add.at(normals, t[:, k], face)
+    normals /= np.linalg.norm(normals, axis=1)[:, None]
+    umbrella = np.array([x[ring[offsets[i]:offsets[i + 1]]].mean(0) - x[i] for i in range(len(x))])
+    tangential = umbrella - (umbrella * normals).sum(1)[:, None] * normals
+    cell.redistribute_nodes(strength=0.5)
+    moved = np.linalg.norm(cell.positions - 5.0 - x, axis=1)
+    expected = 0.5 * np.linalg.norm(tangential, axis=1)
+    assert np.all(np.abs(moved - expected) <= 0.05 * expected + 1e-15)
+    assert (expected > 1e-3).sum() > 100  # many nodes move visibly
+    # Moving the cell rigidly first gives the same mesh, moved (to rounding).
+    _, turned = free_cell(mesh, y, None)
+    angle = 0.3
+    rotation = np.array([[math.cos(angle), -math.sin(angle), 0], [math.sin(angle), math.cos(angle), 0], [0, 0, 1]])
+    shift = np.array([0.2, -0.1, 0.05])
+    turned.positions = x @ rotation.T + 5.0 + shift
+    turned.redistribute_nodes(strength=0.5)
+    assert np.abs(turned.positions - ((cell.positions - 5.0) @ rotation.T + 5.0 + shift)).max() < 1e-12
+
+
+def test_a_checkpoint_and_a_scene_that_disagree_on_redistribution_are_refused(tmp_path):
+    from cortexflow.scenes import checkpoint
+    from test_fragmentation import tube_system
+
+    def make(redistributed):
+        system, _, _ = tube_system()
+        if redistributed:
+            system.mesh_redistribution = cf.MeshRedistribution(every=5)
+        return system
+
+    for written, restored, message in ((True, False, "moved by a mesh_redistribution the scene does not have"),
+                                       (False, True, "written without the \\[mesh_redistribution\\]")):
+        system = make(written)
+        system.integrator.run(10)
+        path = checkpoint.write(system, tmp_path / f"{written}.h5", "scene")
+        with pytest.raises(OSError, match=message):
+            checkpoint.restore(make(restored), path, "scene")
 

@@ -321,7 +321,7 @@ def build(scene, base_dir="."):
     if scene["mesh_redistribution"] is not None:
         spec = scene["mesh_redistribution"]
         system.mesh_redistribution = cf.MeshRedistribution(every=spec["every"], strength=spec["strength"],
-                                                           passes=spec["passes"], undo_drift=spec["undo_drift"])
+                                                           passes=spec["passes"])
     if scene["repulsion"] is not None:
         system.repulsion = cf.interactions.SoftRepulsion(strength=scene["repulsion"]["strength"],
                                                           cutoff=scene["repulsion"]["cutoff"])

@@ -9,9 +9,7 @@ Contents (through core/io's HDF5 wrapper, parallel HDF5 under MPI):
                     LB step, global node), so the counter restores the same noise
   /cells/<k>/state  positions, velocities, forces (x, y, z blocks) and energies of cell k
   /cells/<k>/reference  with a [mesh_redistribution]: the reference shape of cell k (N x 3), which
-                    the redistribution moved with the nodes (cf.MeshRedistribution), and
-                    /cells/<k>/mesh_anchor its positions after the last redistribution (the drift
-                    the next one undoes); the attribute mesh_redistribution (JSON) holds its records
+                    the redistribution moved with the nodes (cf.MeshRedistribution); the attribute mesh_redistribution (JSON) holds its records
   /fragmentation/history/<check>/<cell>  after cuts (attribute cuts > 0): the positions of each
                     cell cut at that check just before it was cut (with a redistribution, its
                     reference shape then in /fragmentation/history_reference/<check>/<cell>); the attribute fragmentation
@@ -128,8 +126,6 @@ def write(system, path, scene_text, failure=None):
             _write_checked(f, f"/cells/{k}/state", cell._state())
             if redistribution is not None:
                 _write_checked(f, f"/cells/{k}/reference", np.ascontiguousarray(cell.reference_positions).ravel())
-                if cell._mesh_anchor is not None:
-                    _write_checked(f, f"/cells/{k}/mesh_anchor", np.ascontiguousarray(cell._mesh_anchor).ravel())
         if redistribution is not None:
             f.set_attribute("/", "mesh_redistribution", json.dumps(redistribution.state()))
         fragmentation = system.fragmentation
@@ -295,10 +291,6 @@ def restore(system, path, scene_text, compare=None):
                 reference = np.asarray(_read_checked(f, path, f"/cells/{k}/reference"), dtype=float).reshape(-1, 3)
                 if not np.array_equal(reference, cell.reference_positions):
                     cell._set_reference(reference)
-                anchor = None
-                if f.exists(f"/cells/{k}/mesh_anchor"):
-                    anchor = np.asarray(_read_checked(f, path, f"/cells/{k}/mesh_anchor"), dtype=float).reshape(-1, 3)
-                cell._set_mesh_anchor(anchor)
             elif system.mesh_redistribution is not None:
                 raise OSError(f"checkpoint {path}: written without the [mesh_redistribution] the scene has")
             cell._set_state(_read_checked(f, path, f"/cells/{k}/state"))

@@ -304,9 +304,7 @@ SCHEMA = Table("A scene.", tables={
         "every": Field("int", "Steps between two redistributions.", default=50, minimum=1),
         "strength": Field("quantity", "Fraction of the tangential move to the one-ring's centre per pass, at most 1.",
                           default=0.5, exclusive_minimum=0),
-        "passes": Field("int", "Sweeps per redistribution (at most 100).", default=1, minimum=1),
-        "undo_drift": Field("bool", "Take each node back by its tangential non-rigid drift since the last "
-                            "redistribution (experimental: the mesh follows the shape's motion).", default=False)}),
+        "passes": Field("int", "Sweeps per redistribution (at most 100).", default=1, minimum=1)}),
     "coupling": Table("Immersed-boundary coupling.", {
         "ibm_kernel": Field("string", "Kernel.", default="2-point", choices=["2-point", "3-point", "4-point"]),
         "membrane_substeps": Field("int", "Membrane sub-steps per step.", default=1, minimum=1)}),
@@ -558,7 +556,7 @@ def _document_table(name, table, level, lines):
     if table.kinds:
         lines += ["", "`type` chooses one of:"]
         for kind, (doc, fields) in table.kinds.items():
-            lines += [f"", f"- `type = \"{kind}\"`: {doc}"]
+            lines += ["", f"- `type = \"{kind}\"`: {doc}"]
             lines += ["  " + _field_line(k, f) for k, f in fields.items()]
     for key, sub in table.tables.items():
         _document_table(f"{name}.{key}", sub, min(level + 1, 6), lines)
