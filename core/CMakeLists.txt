@@ -30,6 +30,7 @@ add_library(cortexflow_core STATIC
   membrane/fragmentation.cpp
   membrane/mesh.cpp
   membrane/mesh_redistribution.cpp
+  membrane/mesh_remeshing.cpp
   membrane/mesh_surgery.cpp
   membrane/node_areas.cpp
   io/h5md_writer.cpp

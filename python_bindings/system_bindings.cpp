@@ -118,6 +118,23 @@ void bind_system(py::module_& module) {
             return d;
           },
           py::arg("strength"), py::arg("passes"))
+      .def(
+          "_remesh_cells",
+          [](system::System& s, double collapse_ratio, bool flip, double flip_angle,
+             int max_valence, int passes, const std::vector<std::size_t>& indices) {
+            const auto r = s.remesh_cells(
+                membrane::RemeshOptions{collapse_ratio, flip, flip_angle, max_valence, passes},
+                indices);
+            py::dict d;
+            d["changed"] = r.changed;
+            d["flips"] = r.report.flips;
+            d["collapses"] = r.report.collapses;
+            d["worst_quality_before"] = r.report.worst_quality_before;
+            d["worst_quality_after"] = r.report.worst_quality_after;
+            return d;
+          },
+          py::arg("collapse_ratio"), py::arg("flip"), py::arg("flip_angle"), py::arg("max_valence"),
+          py::arg("passes"), py::arg("indices") = std::vector<std::size_t>{})
       .def("_remove_cells", &system::System::remove_cells, py::arg("indices"))
       .def_property_readonly("cell_migrations", &system::System::cell_migrations)
       .def_property_readonly("cell_owners", &system::System::cell_owners)

@@ -63,6 +63,17 @@ RedistributionReport Cell::redistribute_nodes(const RedistributionOptions& optio
   return result.report;
 }
 
+std::pair<std::shared_ptr<Cell>, RemeshReport> Cell::remeshed(const RemeshOptions& options) const {
+  auto result = remesh(*mesh_, positions_, reference_, pinned_nodes(), options);
+  if (!result.mesh) {
+    return {nullptr, result.report};
+  }
+  const std::vector<char> new_node(result.parent_node.size(), 0);
+  auto successor = make_fragment(std::move(result.mesh), std::move(result.positions),
+                                 std::move(result.reference), result.parent_node, new_node);
+  return {std::move(successor), result.report};
+}
+
 void Cell::set_positions(NodeArrays positions) {
   require_node_arrays(positions, "positions");
   positions_ = std::move(positions);

@@ -6,6 +6,7 @@
 #include "interactions/interaction.hpp"
 #include "membrane/mesh.hpp"
 #include "membrane/mesh_redistribution.hpp"
+#include "membrane/mesh_remeshing.hpp"
 
 #include <memory>
 #include <string>
@@ -42,6 +43,11 @@ public:
   /// Moves the free nodes over the surface and gives them the reference positions of the
   /// material they then sit on (membrane/mesh_redistribution.hpp); returns what it did.
   RedistributionReport redistribute_nodes(const RedistributionOptions& options);
+  /// Flips and collapses edges of this cell's mesh (membrane/mesh_remeshing.hpp): the cell that
+  /// continues it, with this cell's interactions carried over as onto a fragment that keeps all
+  /// of it (make_fragment), or nullptr where nothing changed; and what was done.
+  [[nodiscard]] std::pair<std::shared_ptr<Cell>, RemeshReport>
+  remeshed(const RemeshOptions& options) const;
   [[nodiscard]] const NodeArrays& forces() const { return forces_; }
   /// For system-level interactions (repulsion) that add to the forces after compute_forces().
   NodeArrays& mutable_forces() { return forces_; }

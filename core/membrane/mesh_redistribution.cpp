@@ -277,6 +277,21 @@ std::vector<double> triangle_qualities(const Mesh& mesh, const NodeArrays& posit
   return quality;
 }
 
+double worst_triangle_quality(const Mesh& mesh, const NodeArrays& positions) {
+  const auto quality = triangle_qualities(mesh, positions);
+  return quality.empty() ? 1.0 : *std::min_element(quality.begin(), quality.end());
+}
+
+void require_node_entries(const char* owner, const Mesh& mesh, const NodeArrays& positions,
+                          const NodeArrays& reference, const std::vector<char>& pinned) {
+  const auto n = static_cast<std::size_t>(mesh.vertex_count());
+  if (positions.size() != n || reference.size() != n || (!pinned.empty() && pinned.size() != n)) {
+    throw ParameterError(std::string(owner) +
+                         ": positions, reference and pinned need one entry per node of the mesh (" +
+                         std::to_string(n) + ")");
+  }
+}
+
 void RedistributionReport::merge(const RedistributionReport& other) {
   largest_move = std::max(largest_move, other.largest_move);
   worst_quality_before = std::min(worst_quality_before, other.worst_quality_before);
@@ -301,16 +316,9 @@ RedistributionResult redistribute_tangentially(const Mesh& mesh, const NodeArray
                                                const std::vector<char>& pinned,
                                                const RedistributionOptions& options) {
   validate(options);
-  const auto n = static_cast<std::size_t>(mesh.vertex_count());
-  if (positions.size() != n || reference.size() != n || (!pinned.empty() && pinned.size() != n)) {
-    throw ParameterError("MeshRedistribution: positions, reference and pinned need one entry per "
-                         "node of the mesh (" +
-                         std::to_string(n) + ")");
-  }
+  require_node_entries("MeshRedistribution", mesh, positions, reference, pinned);
   RedistributionResult result;
-  const auto before = triangle_qualities(mesh, positions);
-  result.report.worst_quality_before =
-      before.empty() ? 0.0 : *std::min_element(before.begin(), before.end());
+  result.report.worst_quality_before = worst_triangle_quality(mesh, positions);
   result.positions = positions;
   result.reference = reference;
   NodeArrays p_new;
@@ -322,15 +330,13 @@ RedistributionResult redistribute_tangentially(const Mesh& mesh, const NodeArray
     std::swap(result.reference, ref_new);
   }
   const auto& period = mesh.period();
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < positions.size(); ++i) {
     const Vec d{minimum_image(result.positions.x[i] - positions.x[i], period[0]),
                 minimum_image(result.positions.y[i] - positions.y[i], period[1]),
                 minimum_image(result.positions.z[i] - positions.z[i], period[2])};
     result.report.largest_move = std::max(result.report.largest_move, std::sqrt(dot(d, d)));
   }
-  const auto after = triangle_qualities(mesh, result.positions);
-  result.report.worst_quality_after =
-      after.empty() ? 0.0 : *std::min_element(after.begin(), after.end());
+  result.report.worst_quality_after = worst_triangle_quality(mesh, result.positions);
   return result;
 }
 

@@ -41,6 +41,14 @@ namespace cortexflow::membrane {
 /// an equilateral triangle and 0 for a degenerate one.
 [[nodiscard]] std::vector<double> triangle_qualities(const Mesh& mesh, const NodeArrays& positions);
 
+/// The lowest of triangle_qualities() (1 for a mesh without triangles).
+[[nodiscard]] double worst_triangle_quality(const Mesh& mesh, const NodeArrays& positions);
+
+/// Throws ParameterError("<owner>: positions, reference and pinned need one entry per node ...")
+/// unless each has one entry per vertex of `mesh` (pinned may be empty).
+void require_node_entries(const char* owner, const Mesh& mesh, const NodeArrays& positions,
+                          const NodeArrays& reference, const std::vector<char>& pinned);
+
 struct RedistributionOptions {
   /// Fraction of the tangential move to the one-ring's centre taken per pass, 0 < strength <= 1.
   double strength = 0.5;

@@ -24,6 +24,15 @@ struct NodeArrays {
     std::fill(z.begin(), z.end(), value);
   }
   [[nodiscard]] Vertex at(std::size_t i) const { return {x[i], y[i], z[i]}; }
+  [[nodiscard]] static NodeArrays from_vertices(const std::vector<Vertex>& vertices) {
+    NodeArrays out(vertices.size());
+    for (std::size_t i = 0; i < vertices.size(); ++i) {
+      out.x[i] = vertices[i][0];
+      out.y[i] = vertices[i][1];
+      out.z[i] = vertices[i][2];
+    }
+    return out;
+  }
   [[nodiscard]] std::vector<Vertex> to_vertices() const {
     std::vector<Vertex> out(size());
     for (std::size_t i = 0; i < size(); ++i) {

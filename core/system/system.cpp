@@ -628,6 +628,47 @@ System::redistribute_meshes(const membrane::RedistributionOptions& options) {
   return summary;
 }
 
+System::RemeshSummary System::remesh_cells(const membrane::RemeshOptions& options,
+                                           const std::vector<std::size_t>& indices) {
+  membrane::validate(options);
+  for (std::size_t c : indices) {
+    if (c >= cells_.size()) {
+      throw_parameter_error("remesh_cells", "cell index", c,
+                            "0 <= index < " + std::to_string(cells_.size()));
+    }
+  }
+  const auto start = AccumulatingTimer::Clock::now();
+  RemeshSummary summary;
+  auto cells = cells_;
+  std::vector<std::size_t> which = indices;
+  if (which.empty()) {
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      which.push_back(c);
+    }
+  }
+  for (std::size_t c : which) {
+    try {
+      auto [successor, report] = cells[c]->remeshed(options);
+      summary.report.merge(report);
+      if (successor) {
+        cells[c] = std::move(successor);
+        summary.changed.push_back(c);
+      }
+    } catch (const std::exception& error) {
+      throw SimulationError("cell " + std::to_string(c) + " at step " + std::to_string(step_) +
+                            ": its mesh could not be changed: " + error.what());
+    }
+  }
+  if (!summary.changed.empty()) {
+    cells_ = std::move(cells);
+    ++cells_version_;
+    // The coupling's stencils belong to the old nodes.
+    coupling_.set_kernel(coupling_.kernel());
+  }
+  timers_["remeshing"].add(AccumulatingTimer::Clock::now() - start);
+  return summary;
+}
+
 void System::remove_cells(std::vector<std::size_t> indices) {
   std::sort(indices.begin(), indices.end());
   indices.erase(std::unique(indices.begin(), indices.end()), indices.end());
@@ -719,7 +760,7 @@ std::map<std::string, double> System::timings() const {
   }
   // Effects run between integrate() calls (fragmentation) report their time per step too, and
   // so does the repulsion, a part of membrane_forces (its neighbour search and forces).
-  for (const char* name : {"fragmentation", "mesh_redistribution", "repulsion"}) {
+  for (const char* name : {"fragmentation", "mesh_redistribution", "remeshing", "repulsion"}) {
     const auto it = timers_.find(name);
     if (it != timers_.end()) {
       result[it->first] = it->second.seconds() / steps;

@@ -116,6 +116,18 @@ public:
   /// one fails (the cells before it are moved).
   RedistributionSummary redistribute_meshes(const membrane::RedistributionOptions& options);
 
+  /// What remesh_cells() did: the cells whose mesh changed, and the operations over all cells.
+  struct RemeshSummary {
+    std::vector<std::size_t> changed;
+    membrane::RemeshReport report;
+  };
+  /// Flips and collapses edges of the cells at `indices` (all cells if empty;
+  /// membrane/mesh_remeshing.hpp): each changed cell is replaced by its successor
+  /// (Cell::remeshed) at the same index. Collective under MPI like redistribute_meshes().
+  /// SimulationError naming the cell and step if one fails (no cell changed).
+  RemeshSummary remesh_cells(const membrane::RemeshOptions& options,
+                             const std::vector<std::size_t>& indices = {});
+
   /// Removes the cells at `indices` (e.g. fragments that reached an outlet); the others keep
   /// their order. ParameterError for an index out of range.
   void remove_cells(std::vector<std::size_t> indices);

@@ -11,6 +11,7 @@ Under mpiexec every rank calls the writers (the H5MD file is written with parall
 VTK files by rank 0).
 """
 
+import hashlib
 import json
 import pathlib
 
@@ -29,6 +30,16 @@ def _cell_observables(system):
         "cells/centroid": np.array([c.centroid() for c in cells]),
         "cells/taylor_deformation": np.array([c.taylor_deformation() for c in cells]),
     }
+
+
+def _layout(system):
+    """What one H5MD file holds fixed: the node count of every cell and the triangles (a digest
+    of the global connectivity the writer stores)."""
+    counts = tuple(c.node_count for c in system.cells)
+    offsets = np.cumsum((0,) + counts)
+    triangles = [np.asarray(c.mesh.triangles, dtype=np.int64) + offsets[k] for k, c in enumerate(system.cells)]
+    flat = np.concatenate(triangles).ravel() if triangles else np.zeros(0, dtype=np.int64)
+    return counts, hashlib.sha1(flat.tobytes()).hexdigest()
 
 
 class H5MDWriter:
@@ -83,13 +94,15 @@ class H5MDWriter:
         return self._first_path.with_name(f"{self._first_path.stem}.part{k}{self._first_path.suffix}")
 
     def _stored_layout(self):
-        """The node counts per cell of the file continued, None when it holds no frame."""
+        """The layout (_layout) of the file continued, None when it holds no frame."""
         f = _core.Hdf5File(str(self.path), _core.Hdf5Mode.read)
         try:
             cells = f"/particles/{self.group}/cell"
             if not f.exists(cells) or not f.exists(f"/particles/{self.group}/position/step"):
                 return None
-            return tuple(int(n) for n in np.bincount(np.asarray(f.read_int(cells), dtype=np.int64)))
+            counts = tuple(int(n) for n in np.bincount(np.asarray(f.read_int(cells), dtype=np.int64)))
+            triangles = np.asarray(f.read_int(f"/connectivity/{self.group}/triangles"), dtype=np.int64)
+            return counts, hashlib.sha1(triangles.tobytes()).hexdigest()
         finally:
             f.close()
 
@@ -105,10 +118,11 @@ class H5MDWriter:
                                         periodic=list(system.periodic), group=self.group)
 
     def __call__(self, system):
-        layout = tuple(c.node_count for c in system.cells)
+        layout = _layout(system)
         if self._layout is not None and layout != self._layout and (self._writer is None or self._writer.frames):
-            # The cells changed (a fragmentation cut, a fragment removed at an outlet): an H5MD
-            # particle group has one node set, so the trajectory goes on in a new file next to
+            # The cells changed (a fragmentation cut, a fragment removed at an outlet, a mesh
+            # changed by cf.MeshRedistribution(remesh=True)): an H5MD particle group has one node
+            # set and connectivity, so the trajectory goes on in a new file next to
             # this one, trajectory.part1.h5, trajectory.part2.h5, ... (self.paths lists them).
             if self._writer is None:
                 self._open(system)  # a restart: the continued part's frames after the restart go

@@ -17,6 +17,16 @@ interactions act on their material. Per-node tension arrays and directors of ``A
 stay with the node index (on sliding nodes they follow the mesh, not the material); tension
 profiles (callables) are evaluated again on the new reference. Volume and area targets stay.
 
+``remesh=True`` changes the meshes' topology first at every call (core/membrane/mesh_remeshing.hpp):
+edges shorter than ``collapse_ratio`` times the cell's mean edge length collapse (their two nodes
+merge, the enclosed volume kept; not between two pinned nodes), and edges whose triangles' angles
+opposite them sum to more than pi flip where the surface is flat enough (``flip_angle``, radians,
+between the two triangles' normals). Only removing nodes thins out the whole rings that a
+retracting tube packs into its tip or onto its tether; moving them cannot. A changed cell gets a
+new mesh and carries its interactions over as a fragment that keeps all of it does (volume and area
+targets, tensions, tethers); the H5MD trajectory goes on in a new part file, and checkpoints keep
+the positions before each change (``history``) so that a restart makes the same changes again.
+
 Records: ``calls``, ``last`` (the summary of the last call: ``largest_move``, the worst triangle
 quality before and after, ``kept_nodes``: moves undone because a triangle would have turned
 over) and ``worst_quality`` (the lowest quality any call found before it moved). Time per step:
@@ -35,7 +45,7 @@ class MeshRedistribution:
 
     name = "mesh_redistribution"
 
-    def __init__(self, every=50, strength=0.5, passes=1):
+    def __init__(self, every=50, strength=0.5, passes=1, remesh=False, collapse_ratio=0.5, flip_angle=0.5):
         if isinstance(every, bool) or not isinstance(every, numbers.Integral) or every < 1:
             raise ValueError(f"MeshRedistribution: every = {every!r} is not allowed; allowed: an integer >= 1 (steps)")
         if isinstance(strength, bool) or not isinstance(strength, numbers.Real) or not math.isfinite(strength) \
@@ -45,6 +55,22 @@ class MeshRedistribution:
         if isinstance(passes, bool) or not isinstance(passes, numbers.Integral) or not 1 <= passes <= 100:
             raise ValueError(f"MeshRedistribution: passes = {passes!r} is not allowed; allowed: an integer from 1 "
                              "to 100")
+        if not isinstance(remesh, bool):
+            raise ValueError(f"MeshRedistribution: remesh = {remesh!r} is not allowed; allowed: True or False")
+        if isinstance(collapse_ratio, bool) or not isinstance(collapse_ratio, numbers.Real) \
+                or not 0 <= collapse_ratio <= 0.8:
+            raise ValueError(f"MeshRedistribution: collapse_ratio = {collapse_ratio!r} is not allowed; allowed: "
+                             "0 <= collapse_ratio <= 0.8 (times the mean edge length; 0: no collapses)")
+        if isinstance(flip_angle, bool) or not isinstance(flip_angle, numbers.Real) \
+                or not 0 < flip_angle <= math.pi / 2:
+            raise ValueError(f"MeshRedistribution: flip_angle = {flip_angle!r} is not allowed; allowed: "
+                             "0 < flip_angle <= pi/2 (radians)")
+        self.remesh = remesh
+        self.collapse_ratio = float(collapse_ratio)
+        self.flip_angle = float(flip_angle)
+        self.flips = 0
+        self.collapses = 0
+        self.history = []
         self.every = int(every)
         self.strength = float(strength)
         self.passes = int(passes)
@@ -62,8 +88,19 @@ class MeshRedistribution:
         return self.every - step % self.every
 
     def __call__(self, system):
-        """Redistributes the nodes of every cell now; returns the summary (``last``)."""
+        """Changes the meshes (``remesh``) and redistributes the nodes of every cell now; returns
+        the summary (``last``)."""
+        changes = None
+        if self.remesh:
+            before = [(cell.positions, cell.reference_positions) for cell in system.cells]
+            changes = self._remesh(system)
+            if changes["changed"]:
+                self.history.append({"step": int(system.step), "changed": list(changes["changed"]),
+                                     "positions": {k: before[k][0] for k in changes["changed"]},
+                                     "references": {k: before[k][1] for k in changes["changed"]}})
         summary = dict(system._core._redistribute_meshes(self.strength, self.passes))
+        if changes is not None:
+            summary.update(flips=changes["flips"], collapses=changes["collapses"], remeshed=list(changes["changed"]))
         summary["step"] = int(system.step)
         self.calls += 1
         self.last = summary
@@ -72,15 +109,42 @@ class MeshRedistribution:
             self.worst_quality = before if self.worst_quality is None else min(self.worst_quality, before)
         return summary
 
+    def _remesh(self, system, indices=()):
+        changes = dict(system._core._remesh_cells(self.collapse_ratio, True, self.flip_angle, 9, 3, list(indices)))
+        self.flips += int(changes["flips"])
+        self.collapses += int(changes["collapses"])
+        return changes
+
+    def replay(self, system, entry):
+        """Makes the mesh changes of one ``history`` entry again on ``system``'s cells (a restart):
+        the changed cells get the positions and references they had, and are remeshed again.
+        ValueError when the replay does not change the same cells."""
+        for index in entry["changed"]:
+            if not 0 <= int(index) < len(system.cells):
+                raise ValueError(f"MeshRedistribution history: the step {entry['step']} changed cell {index}, but "
+                                 f"there are {len(system.cells)} cells")
+            system.cells[int(index)]._set_reference(entry["references"][index])
+            system.cells[int(index)].positions = entry["positions"][index]
+        changes = self._remesh(system, [int(k) for k in entry["changed"]])
+        if list(changes["changed"]) != [int(k) for k in entry["changed"]]:
+            raise ValueError(f"MeshRedistribution history: the step {entry['step']} changed cells {entry['changed']}, "
+                             f"its replay {list(changes['changed'])} (another collapse_ratio, mesh or version?)")
+        self.history.append(entry)
+
     def state(self):
-        """The records (for checkpoints): calls, last, worst_quality."""
-        return {"calls": self.calls, "last": self.last, "worst_quality": self.worst_quality}
+        """The records (for checkpoints): calls, last, worst_quality, flips, collapses."""
+        return {"calls": self.calls, "last": self.last, "worst_quality": self.worst_quality, "flips": self.flips,
+                "collapses": self.collapses}
 
     def restore(self, state):
         """Takes the records of state()."""
         self.calls = int(state["calls"])
         self.last = state["last"]
         self.worst_quality = state["worst_quality"]
+        self.flips = int(state.get("flips", 0))
+        self.collapses = int(state.get("collapses", 0))
 
     def __repr__(self):
-        return f"MeshRedistribution(every={self.every}, strength={self.strength!r}, passes={self.passes})"
+        extra = f", remesh=True, collapse_ratio={self.collapse_ratio!r}, flip_angle={self.flip_angle!r}" \
+            if self.remesh else ""
+        return f"MeshRedistribution(every={self.every}, strength={self.strength!r}, passes={self.passes}{extra})"

@@ -536,7 +536,7 @@ def test_a_checkpoint_whose_cuts_cannot_be_replayed_is_refused(tmp_path):
     other, _, _ = tube_system()
     other.fragmentation = cf.Fragmentation(minimum_neck_radius=0.01, check_every=10)
     with pytest.raises(OSError,
-                       match=r"cannot be cut or fed again as they were: .*step 10 made 1 cut\(s\), its replay 0"):
+                       match=r"cannot be remeshed, cut or fed again as they were: .*step 10 made 1 cut\(s\), its replay 0"):
         checkpoint.restore(other, path, "scene")
     without, _, _ = tube_system()
     with pytest.raises(OSError, match="fragmentation the scene does not have"):

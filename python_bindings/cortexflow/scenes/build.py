@@ -321,7 +321,9 @@ def build(scene, base_dir="."):
     if scene["mesh_redistribution"] is not None:
         spec = scene["mesh_redistribution"]
         system.mesh_redistribution = cf.MeshRedistribution(every=spec["every"], strength=spec["strength"],
-                                                           passes=spec["passes"])
+                                                           passes=spec["passes"], remesh=spec["remesh"],
+                                                           collapse_ratio=spec["collapse_ratio"],
+                                                           flip_angle=spec["flip_angle"])
     if scene["repulsion"] is not None:
         system.repulsion = cf.interactions.SoftRepulsion(strength=scene["repulsion"]["strength"],
                                                           cutoff=scene["repulsion"]["cutoff"])

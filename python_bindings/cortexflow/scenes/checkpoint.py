@@ -10,6 +10,10 @@ Contents (through core/io's HDF5 wrapper, parallel HDF5 under MPI):
   /cells/<k>/state  positions, velocities, forces (x, y, z blocks) and energies of cell k
   /cells/<k>/reference  with a [mesh_redistribution]: the reference shape of cell k (N x 3), which
                     the redistribution moved with the nodes (cf.MeshRedistribution); the attribute mesh_redistribution (JSON) holds its records
+  /mesh_redistribution/history/<k>/<cell>  with remesh = true: the positions of each cell whose
+                    mesh the k-th change flipped or collapsed, just before (its reference shape then
+                    in /mesh_redistribution/history_reference/<k>/<cell>); steps and cells in the
+                    attribute mesh_redistribution. Replayed like the cuts (MeshRedistribution.replay).
   /fragmentation/history/<check>/<cell>  after cuts (attribute cuts > 0): the positions of each
                     cell cut at that check just before it was cut (with a redistribution, its
                     reference shape then in /fragmentation/history_reference/<check>/<cell>); the attribute fragmentation
@@ -21,7 +25,8 @@ Contents (through core/io's HDF5 wrapper, parallel HDF5 under MPI):
                     text, eight bytes per integer: the cells removed and added per check (with
                     species, position and rotation), the records and the reservoirs' conveyors.
                     The scene's cells get the same changes again, in the order of the steps
-                    (at a step, the fragmentation's before the feeding's, as in a run).
+                    (at a step, the mesh changes first, then the fragmentation's, then the
+                    feeding's, as in a run).
 Every dataset carries a CRC-32 of its values (attribute crc32), checked on restart together
 with the finiteness of every value: a damaged or blown-up file is refused at load, naming the
 file and the dataset. Everything else (boundaries, meshes, reference shapes, interaction
@@ -127,7 +132,15 @@ def write(system, path, scene_text, failure=None):
             if redistribution is not None:
                 _write_checked(f, f"/cells/{k}/reference", np.ascontiguousarray(cell.reference_positions).ravel())
         if redistribution is not None:
-            f.set_attribute("/", "mesh_redistribution", json.dumps(redistribution.state()))
+            state = dict(redistribution.state(), history=[
+                {"step": e["step"], "changed": e["changed"]} for e in redistribution.history])
+            for k, entry in enumerate(redistribution.history):
+                for index in entry["changed"]:
+                    _write_checked(f, f"/mesh_redistribution/history/{k}/{index}",
+                                   np.asarray(entry["positions"][index], dtype=float))
+                    _write_checked(f, f"/mesh_redistribution/history_reference/{k}/{index}",
+                                   np.asarray(entry["references"][index], dtype=float))
+            f.set_attribute("/", "mesh_redistribution", json.dumps(state))
         fragmentation = system.fragmentation
         cuts = len(fragmentation.events) if fragmentation is not None else 0
         f.set_attribute("/", "cuts", [int(cuts)])
@@ -207,12 +220,39 @@ def _read_fragmentation(system, f, path):
     return history
 
 
+def _read_remeshing(system, f, path):
+    """The mesh changes of the checkpoint's cf.MeshRedistribution(remesh=True), in the form of its
+    history."""
+    if not f.has_attribute("/", "mesh_redistribution"):
+        return []
+    stored = json.loads(f.string_attribute("/", "mesh_redistribution")).get("history", [])
+    if stored and system.mesh_redistribution is None:
+        raise OSError(f"checkpoint {path}: holds meshes changed by a mesh_redistribution the scene does not have")
+    history = []
+    for k, entry in enumerate(stored):
+        positions, references = {}, {}
+        for index in entry["changed"]:
+            values = _read_checked(f, path, f"/mesh_redistribution/history/{k}/{index}")
+            positions[int(index)] = np.asarray(values, dtype=float).reshape(-1, 3)
+            values = _read_checked(f, path, f"/mesh_redistribution/history_reference/{k}/{index}")
+            references[int(index)] = np.asarray(values, dtype=float).reshape(-1, 3)
+        history.append({"step": int(entry["step"]), "changed": [int(i) for i in entry["changed"]],
+                        "positions": positions, "references": references})
+    return history
+
+
 def _replay_cell_changes(system, f, path):
     """Cuts and feeds the scene's cells as the run that wrote the checkpoint did, check by check
     in the order of the steps (cf.Fragmentation.replay, cf.suspensions.Feeding.replay), and
     restores the records of both."""
     changes = []
     history = []
+    # At one step the redistribution's mesh changes come before the fragmentation's cuts (kind
+    # -1), as in a run (the integrator's hooks).
+    remeshing = _read_remeshing(system, f, path)
+    if remeshing:
+        system.mesh_redistribution.history = []
+    changes += [(entry["step"], -1, entry) for entry in remeshing]
     if f.has_attribute("/", "fragmentation"):
         history = _read_fragmentation(system, f, path)
         changes += [(entry["step"], 0, entry) for entry in history]
@@ -226,7 +266,9 @@ def _replay_cell_changes(system, f, path):
         raise OSError(f"checkpoint {path}: written without the [feeding] the scene has")
     try:
         for _, kind, entry in sorted(changes, key=lambda change: change[:2]):
-            if kind == 0:
+            if kind == -1:
+                system.mesh_redistribution.replay(system, entry)
+            elif kind == 0:
                 system.fragmentation.replay(system, [entry])
             else:
                 feeding.replay(system, entry)
@@ -235,7 +277,8 @@ def _replay_cell_changes(system, f, path):
         if feeding is not None:
             feeding.restore(state)
     except (ValueError, RuntimeError) as error:
-        raise OSError(f"checkpoint {path}: the cells cannot be cut or fed again as they were: {error}") from None
+        raise OSError(f"checkpoint {path}: the cells cannot be remeshed, cut or fed again as they were: "
+                      f"{error}") from None
     # The fragments lie where their parent was and the fed cells were placed clear of the
     # others: not an overlap for the start checks.
     system.integrator._checked_cells = len(system.cells)

@@ -304,7 +304,13 @@ SCHEMA = Table("A scene.", tables={
         "every": Field("int", "Steps between two redistributions.", default=50, minimum=1),
         "strength": Field("quantity", "Fraction of the tangential move to the one-ring's centre per pass, at most 1.",
                           default=0.5, exclusive_minimum=0),
-        "passes": Field("int", "Sweeps per redistribution (at most 100).", default=1, minimum=1)}),
+        "passes": Field("int", "Sweeps per redistribution (at most 100).", default=1, minimum=1),
+        "remesh": Field("bool", "Also flip and collapse edges first (the mesh's topology changes; "
+                        "core/membrane/mesh_remeshing.hpp).", default=False),
+        "collapse_ratio": Field("quantity", "With remesh: collapse edges shorter than this times the mean edge length "
+                                "(at most 0.8; 0: flips only).", default=0.5, minimum=0),
+        "flip_angle": Field("quantity", "With remesh: largest angle (radians) between the normals of two triangles "
+                            "whose common edge may flip, at most pi/2.", default=0.5, exclusive_minimum=0)}),
     "coupling": Table("Immersed-boundary coupling.", {
         "ibm_kernel": Field("string", "Kernel.", default="2-point", choices=["2-point", "3-point", "4-point"]),
         "membrane_substeps": Field("int", "Membrane sub-steps per step.", default=1, minimum=1)}),
