@@ -127,14 +127,25 @@ void bind_system(py::module_& module) {
                 indices);
             py::dict d;
             d["changed"] = r.changed;
+            py::list positions;
+            py::list references;
+            for (const auto& cell : r.replaced) {
+              positions.append(node_arrays_to_numpy(cell->positions()));
+              references.append(node_arrays_to_numpy(cell->reference()));
+            }
+            d["positions_before"] = positions;
+            d["references_before"] = references;
             d["flips"] = r.report.flips;
             d["collapses"] = r.report.collapses;
             d["worst_quality_before"] = r.report.worst_quality_before;
             d["worst_quality_after"] = r.report.worst_quality_after;
             return d;
           },
-          py::arg("collapse_ratio"), py::arg("flip"), py::arg("flip_angle"), py::arg("max_valence"),
-          py::arg("passes"), py::arg("indices") = std::vector<std::size_t>{})
+          py::arg("collapse_ratio"), py::arg("flip") = membrane::RemeshOptions{}.flip,
+          py::arg("flip_angle") = membrane::RemeshOptions{}.flip_angle,
+          py::arg("max_valence") = membrane::RemeshOptions{}.max_valence,
+          py::arg("passes") = membrane::RemeshOptions{}.passes,
+          py::arg("indices") = std::vector<std::size_t>{})
       .def("_remove_cells", &system::System::remove_cells, py::arg("indices"))
       .def_property_readonly("cell_migrations", &system::System::cell_migrations)
       .def_property_readonly("cell_owners", &system::System::cell_owners)

@@ -94,8 +94,25 @@ struct ActiveStress::State {
     NodeArrays reference;
     std::vector<double> axial, azimuthal;
     std::vector<int> origin;
+    bool in_use = true;
   };
   std::vector<Target> targets;
+
+  /// Stores `target` in a slot a destroyed cell's interaction left free, or a new one (cells
+  /// remeshed or cut many times would otherwise leave one dead entry per change); its index.
+  int add(Target target) {
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      if (!targets[k].in_use) {
+        targets[k] = std::move(target);
+        return static_cast<int>(k);
+      }
+    }
+    targets.push_back(std::move(target));
+    return static_cast<int>(targets.size()) - 1;
+  }
+  void release(int index) {
+    targets[static_cast<std::size_t>(index)] = Target{{}, {}, {}, {}, false};
+  }
 
   void resolve_target(Target& target) const {
     target.axial =
@@ -162,6 +179,12 @@ ActiveStress::ActiveStress(TensionSpec axial, TensionSpec azimuthal, bool anisot
 ActiveStress::ActiveStress(std::shared_ptr<State> state, int target)
     : state_(std::move(state)), target_(target) {}
 
+ActiveStress::~ActiveStress() {
+  if (target_ >= 0) {
+    state_->release(target_);
+  }
+}
+
 std::unique_ptr<Interaction> ActiveStress::clone() const {
   // Unprepared, but sharing the parameters: set_tension on the prototype reaches every cell.
   return std::unique_ptr<Interaction>(new ActiveStress(state_, -1));
@@ -179,8 +202,10 @@ void ActiveStress::prepare(const membrane::Mesh& mesh, const NodeArrays& referen
   stencils_ = thinshell::FitStencils(mesh, state_->stencil, state_->order, owner);
   State::Target target{reference, {}, {}, {}};
   state_->resolve_target(target);
-  state_->targets.push_back(std::move(target));
-  target_ = static_cast<int>(state_->targets.size()) - 1;
+  if (target_ >= 0) {
+    state_->release(target_); // prepared again: its old entry goes
+  }
+  target_ = state_->add(std::move(target));
 }
 
 std::unique_ptr<Interaction> ActiveStress::for_fragment(const membrane::Mesh& mesh,
@@ -201,8 +226,7 @@ std::unique_ptr<Interaction> ActiveStress::for_fragment(const membrane::Mesh& me
   auto copy = std::unique_ptr<ActiveStress>(new ActiveStress(state_, -1));
   copy->stencils_ = thinshell::FitStencils(mesh, state_->stencil, state_->order, owner);
   state_->resolve_target(target);
-  state_->targets.push_back(std::move(target));
-  copy->target_ = static_cast<int>(state_->targets.size()) - 1;
+  copy->target_ = state_->add(std::move(target));
   return copy;
 }
 
@@ -228,7 +252,9 @@ void ActiveStress::set_tension(TensionSpec axial, TensionSpec azimuthal) {
   trial.azimuthal = state_->anisotropic ? std::move(azimuthal) : trial.axial;
   std::vector<State::Target> resolved = state_->targets;
   for (auto& target : resolved) {
-    trial.resolve_target(target);
+    if (target.in_use) {
+      trial.resolve_target(target);
+    }
   }
   state_->axial = std::move(trial.axial);
   state_->azimuthal = std::move(trial.azimuthal);

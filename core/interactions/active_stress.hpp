@@ -64,6 +64,14 @@ public:
                const std::string& stencil, int fit_order,
                const std::string& profile_on = "reference");
 
+  /// Frees this cell's entry in the shared state (a cell replaced by its remeshed successor or
+  /// its fragments, or removed).
+  ~ActiveStress() override;
+  ActiveStress(const ActiveStress&) = delete;
+  ActiveStress& operator=(const ActiveStress&) = delete;
+  ActiveStress(ActiveStress&&) = delete;
+  ActiveStress& operator=(ActiveStress&&) = delete;
+
   [[nodiscard]] std::string name() const override { return "active_stress"; }
   [[nodiscard]] std::unique_ptr<Interaction> clone() const override;
   void prepare(const membrane::Mesh& mesh, const NodeArrays& reference) override;

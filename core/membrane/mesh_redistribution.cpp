@@ -261,18 +261,18 @@ void sweep(const Mesh& mesh, const NodeArrays& p, const NodeArrays& ref,
 
 } // namespace
 
+double triangle_quality(const Vertex& u, const Vertex& v) {
+  const Vec w = sub(v, u);
+  const double squares = dot(u, u) + dot(v, v) + dot(w, w);
+  return squares > 0.0 ? 2.0 * std::sqrt(3.0) * vector3::norm(cross(u, v)) / squares : 0.0;
+}
+
 std::vector<double> triangle_qualities(const Mesh& mesh, const NodeArrays& positions) {
   std::vector<double> quality;
   quality.reserve(static_cast<std::size_t>(mesh.triangle_count()));
   for (const auto& t : mesh.triangles()) {
     const auto e = triangle_edges(mesh, positions, t);
-    const Vec a{e.ax, e.ay, e.az};
-    const Vec b{e.bx, e.by, e.bz};
-    const Vec c = sub(b, a);
-    const double squares = dot(a, a) + dot(b, b) + dot(c, c);
-    const Vec normal = cross(a, b);
-    const double area = 0.5 * std::sqrt(dot(normal, normal));
-    quality.push_back(squares > 0.0 ? 4.0 * std::sqrt(3.0) * area / squares : 0.0);
+    quality.push_back(triangle_quality({e.ax, e.ay, e.az}, {e.bx, e.by, e.bz}));
   }
   return quality;
 }

@@ -37,6 +37,10 @@
 
 namespace cortexflow::membrane {
 
+/// The shape quality of the triangle spanned by the edge vectors `u` and `v` from one corner:
+/// 4 sqrt(3) A / (l1^2 + l2^2 + l3^2), 1 equilateral, 0 degenerate.
+[[nodiscard]] double triangle_quality(const Vertex& u, const Vertex& v);
+
 /// The shape quality of every triangle at `positions`: 4 sqrt(3) A / (l1^2 + l2^2 + l3^2), 1 for
 /// an equilateral triangle and 0 for a degenerate one.
 [[nodiscard]] std::vector<double> triangle_qualities(const Mesh& mesh, const NodeArrays& positions);

@@ -32,11 +32,7 @@ Vec twice_area_normal(const Vec& a, const Vec& b, const Vec& c) {
 }
 
 double quality(const Vec& a, const Vec& b, const Vec& c) {
-  const Vec ab = sub(b, a);
-  const Vec bc = sub(c, b);
-  const Vec ca = sub(a, c);
-  const double squares = dot(ab, ab) + dot(bc, bc) + dot(ca, ca);
-  return squares > 0.0 ? 2.0 * std::sqrt(3.0) * norm(cross(ab, sub(c, a))) / squares : 0.0;
+  return triangle_quality(sub(b, a), sub(c, a));
 }
 
 /// The angle of triangle (a, b, c) at a.
@@ -204,69 +200,48 @@ struct Pass {
       return false;
     }
     const auto& sides = mesh.edge_triangles()[e];
-    // The triangles that stay, with `gone` replaced by `keep`.
-    std::vector<std::pair<int, Triangle>> changed;
+    // The triangles around keep and gone (each once), and those of them that stay, with `gone`
+    // replaced by `keep`.
+    std::vector<int> around;
     for (std::size_t v : {k, g}) {
       for (int p = offsets[v]; p < offsets[v + 1]; ++p) {
         const int t = ring_triangles[static_cast<std::size_t>(p)];
-        if (t == sides[0] || t == sides[1] ||
-            std::any_of(changed.begin(), changed.end(),
-                        [t](const auto& entry) { return entry.first == t; })) {
-          continue;
+        if (std::find(around.begin(), around.end(), t) == around.end()) {
+          around.push_back(t);
         }
-        Triangle tri = triangles[static_cast<std::size_t>(t)];
-        for (int& corner : tri) {
-          if (corner == gone) {
-            corner = keep;
-          }
-        }
-        changed.emplace_back(t, tri);
       }
     }
+    std::vector<std::pair<int, Triangle>> changed;
+    for (int t : around) {
+      if (t == sides[0] || t == sides[1]) {
+        continue;
+      }
+      Triangle tri = triangles[static_cast<std::size_t>(t)];
+      std::replace(tri.begin(), tri.end(), gone, keep);
+      changed.emplace_back(t, tri);
+    }
     // The merged node's place: a pinned node's own; otherwise on the line through the midpoint
-    // along the mean normal, where the enclosed volume stays (the volume is linear in it: the
-    // tetrahedra (0, p, q, r) of the changed triangles with one corner at the point).
+    // along the mean normal of the triangles around, where the enclosed volume stays. Six times
+    // the volume is the sum of det(p, q, r) over the triangles (tetrahedra with the origin), and
+    // those around change; with the merged corner at midpoint + s normal it is linear in s.
     Vec place = at(keep);
     if (!is_pinned(keep)) {
       const Vec midpoint = add_scaled(at(keep), sub(at(gone), at(keep)), 0.5);
       Vec normal{0.0, 0.0, 0.0};
-      for (std::size_t v : {k, g}) {
-        for (int p = offsets[v]; p < offsets[v + 1]; ++p) {
-          const auto& tri =
-              triangles[static_cast<std::size_t>(ring_triangles[static_cast<std::size_t>(p)])];
-          normal = add_scaled(normal, twice_area_normal(at(tri[0]), at(tri[1]), at(tri[2])), 1.0);
-        }
-      }
-      // Volume (times 6) of the triangles around keep and gone before, and after as a function
-      // V(s) = V0 + s V1 of the place midpoint + s normal.
       double before = 0.0;
-      for (std::size_t v : {k, g}) {
-        for (int p = offsets[v]; p < offsets[v + 1]; ++p) {
-          const int t = ring_triangles[static_cast<std::size_t>(p)];
-          if (v == g && std::find(ring_triangles.begin() + offsets[k],
-                                  ring_triangles.begin() + offsets[k + 1],
-                                  t) != ring_triangles.begin() + offsets[k + 1]) {
-            continue; // counted with keep
-          }
-          const auto& tri = triangles[static_cast<std::size_t>(t)];
-          before += dot(at(tri[0]), cross(at(tri[1]), at(tri[2])));
-        }
+      for (int t : around) {
+        const auto& tri = triangles[static_cast<std::size_t>(t)];
+        normal = add_scaled(normal, twice_area_normal(at(tri[0]), at(tri[1]), at(tri[2])), 1.0);
+        before += dot(at(tri[0]), cross(at(tri[1]), at(tri[2])));
       }
       double constant = 0.0;
       double slope = 0.0;
-      for (const auto& [t, tri] : changed) {
-        std::array<Vec, 3> corner{};
-        int which = 0;
-        for (int j = 0; j < 3; ++j) {
-          corner[static_cast<std::size_t>(j)] = at(tri[static_cast<std::size_t>(j)]);
-          if (tri[static_cast<std::size_t>(j)] == keep) {
-            which = j;
-          }
-        }
-        // det(p, q, r) with the keep corner at midpoint + s normal: linear in s.
-        const Vec& q = corner[static_cast<std::size_t>((which + 1) % 3)];
-        const Vec& r = corner[static_cast<std::size_t>((which + 2) % 3)];
-        const Vec qr = cross(q, r);
+      for (const auto& entry : changed) {
+        const Triangle& tri = entry.second;
+        // det(p, q, r) is invariant under cyclic shifts: start it at the merged corner.
+        const auto which =
+            static_cast<std::size_t>(std::find(tri.begin(), tri.end(), keep) - tri.begin());
+        const Vec qr = cross(at(tri[(which + 1) % 3]), at(tri[(which + 2) % 3]));
         constant += dot(midpoint, qr);
         slope += dot(normal, qr);
       }

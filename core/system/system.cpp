@@ -651,6 +651,7 @@ System::RemeshSummary System::remesh_cells(const membrane::RemeshOptions& option
       auto [successor, report] = cells[c]->remeshed(options);
       summary.report.merge(report);
       if (successor) {
+        summary.replaced.push_back(cells[c]);
         cells[c] = std::move(successor);
         summary.changed.push_back(c);
       }

@@ -116,9 +116,12 @@ public:
   /// one fails (the cells before it are moved).
   RedistributionSummary redistribute_meshes(const membrane::RedistributionOptions& options);
 
-  /// What remesh_cells() did: the cells whose mesh changed, and the operations over all cells.
+  /// What remesh_cells() did: the cells whose mesh changed, the cells they replaced (their
+  /// state just before, what a checkpoint needs to make the change again) and the operations
+  /// over all cells.
   struct RemeshSummary {
     std::vector<std::size_t> changed;
+    std::vector<std::shared_ptr<const membrane::Cell>> replaced;
     membrane::RemeshReport report;
   };
   /// Flips and collapses edges of the cells at `indices` (all cells if empty;

@@ -92,12 +92,13 @@ class MeshRedistribution:
         the summary (``last``)."""
         changes = None
         if self.remesh:
-            before = [(cell.positions, cell.reference_positions) for cell in system.cells]
             changes = self._remesh(system)
             if changes["changed"]:
-                self.history.append({"step": int(system.step), "changed": list(changes["changed"]),
-                                     "positions": {k: before[k][0] for k in changes["changed"]},
-                                     "references": {k: before[k][1] for k in changes["changed"]}})
+                changed = [int(k) for k in changes["changed"]]
+                self.history.append({"step": int(system.step), "changed": changed,
+                                     "positions": dict(zip(changed, changes["positions_before"])),
+                                     "references": dict(zip(changed, changes["references_before"])),
+                                     "nodes": [system.cells[k].node_count for k in changed]})
         summary = dict(system._core._redistribute_meshes(self.strength, self.passes))
         if changes is not None:
             summary.update(flips=changes["flips"], collapses=changes["collapses"], remeshed=list(changes["changed"]))
@@ -110,7 +111,8 @@ class MeshRedistribution:
         return summary
 
     def _remesh(self, system, indices=()):
-        changes = dict(system._core._remesh_cells(self.collapse_ratio, True, self.flip_angle, 9, 3, list(indices)))
+        changes = dict(system._core._remesh_cells(self.collapse_ratio, flip_angle=self.flip_angle,
+                                                  indices=list(indices)))
         self.flips += int(changes["flips"])
         self.collapses += int(changes["collapses"])
         return changes
@@ -126,9 +128,11 @@ class MeshRedistribution:
             system.cells[int(index)]._set_reference(entry["references"][index])
             system.cells[int(index)].positions = entry["positions"][index]
         changes = self._remesh(system, [int(k) for k in entry["changed"]])
-        if list(changes["changed"]) != [int(k) for k in entry["changed"]]:
-            raise ValueError(f"MeshRedistribution history: the step {entry['step']} changed cells {entry['changed']}, "
-                             f"its replay {list(changes['changed'])} (another collapse_ratio, mesh or version?)")
+        nodes = [system.cells[int(k)].node_count for k in changes["changed"]]
+        if list(changes["changed"]) != [int(k) for k in entry["changed"]] or nodes != list(entry["nodes"]):
+            raise ValueError(f"MeshRedistribution history: the step {entry['step']} changed cells {entry['changed']} "
+                             f"to {list(entry['nodes'])} nodes, its replay cells {list(changes['changed'])} to {nodes} "
+                             "(another collapse_ratio, mesh or version?)")
         self.history.append(entry)
 
     def state(self):

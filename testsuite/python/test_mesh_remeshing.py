@@ -208,3 +208,43 @@ def test_bad_calls_are_refused():
     with pytest.raises(ValueError, match="cell index"):
         system._core._remesh_cells(0.5, True, 0.5, 9, 3, [3])
     assert math.isfinite(system.cells[0].volume())
+
+
+def test_replaced_cells_free_their_active_stress_entries():
+    # Every prepared cell of an ActiveStress holds an entry (its reference and tensions) in the
+    # state its copies share; a remeshed cell's successor takes a new one, and the replaced cell
+    # frees its own: after several changes set_tension evaluates a profile on the one live cell.
+    system, cell = sphere_cell(crowded_sphere())
+    stress = cf.interactions.ActiveStress(tension=1e-3)
+    cell.add(stress)
+    del cell
+    changes = 0
+    for _ in range(4):
+        system.cells[0].redistribute_nodes(strength=0.5, passes=3)
+        changes += len(remesh(system)["changed"])
+    assert changes >= 3
+    calls = []
+
+    def profile(x):
+        calls.append(len(x))
+        return np.full(len(x), 2e-3)
+
+    stress.set_tension(tension=profile)
+    assert calls == [system.cells[0].node_count]
+
+
+def test_a_checkpoint_whose_mesh_changes_cannot_be_made_again_is_refused(tmp_path):
+    from cortexflow.scenes import checkpoint
+    from test_fragmentation import tube_system
+
+    whole = squeezed_tube()
+    whole.integrator.run(10)
+    path = checkpoint.write(whole, tmp_path / "checkpoint.h5", "scene")
+    other = squeezed_tube()
+    other.mesh_redistribution = cf.MeshRedistribution(every=5, remesh=True, collapse_ratio=0.05)
+    with pytest.raises(OSError, match=r"cannot be remeshed, cut or fed again as they were: "
+                                      r".*changed cells \[0\] to \[\d+\] nodes, its replay"):
+        checkpoint.restore(other, path, "scene")
+    without, _, _ = tube_system(squeeze=0.6)
+    with pytest.raises(OSError, match="holds meshes changed by a mesh_redistribution the scene does not have"):
+        checkpoint.restore(without, path, "scene")

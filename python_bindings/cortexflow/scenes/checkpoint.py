@@ -133,7 +133,7 @@ def write(system, path, scene_text, failure=None):
                 _write_checked(f, f"/cells/{k}/reference", np.ascontiguousarray(cell.reference_positions).ravel())
         if redistribution is not None:
             state = dict(redistribution.state(), history=[
-                {"step": e["step"], "changed": e["changed"]} for e in redistribution.history])
+                {"step": e["step"], "changed": e["changed"], "nodes": e["nodes"]} for e in redistribution.history])
             for k, entry in enumerate(redistribution.history):
                 for index in entry["changed"]:
                     _write_checked(f, f"/mesh_redistribution/history/{k}/{index}",
@@ -237,7 +237,7 @@ def _read_remeshing(system, f, path):
             values = _read_checked(f, path, f"/mesh_redistribution/history_reference/{k}/{index}")
             references[int(index)] = np.asarray(values, dtype=float).reshape(-1, 3)
         history.append({"step": int(entry["step"]), "changed": [int(i) for i in entry["changed"]],
-                        "positions": positions, "references": references})
+                        "nodes": [int(n) for n in entry["nodes"]], "positions": positions, "references": references})
     return history
 
 
