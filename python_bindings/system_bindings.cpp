@@ -111,6 +111,24 @@ void bind_system(py::module_& module) {
             return out;
           },
           py::arg("minimum_radius"))
+      .def("_take_refused_cuts",
+           [](system::System& s) {
+             py::list out;
+             for (const auto& r : s.take_refused_cuts()) {
+               py::dict d;
+               d["step"] = r.step;
+               d["time"] = static_cast<double>(r.step) * s.time_step();
+               d["cell"] = r.cell;
+               d["neck_radius"] = r.neck_radius;
+               d["neck_s"] = r.neck_s;
+               d["slice"] = r.slice;
+               d["neck_position"] =
+                   py::make_tuple(r.neck_position[0], r.neck_position[1], r.neck_position[2]);
+               d["volumes"] = py::make_tuple(r.volumes[0], r.volumes[1]);
+               out.append(d);
+             }
+             return out;
+           })
       .def(
           "_redistribute_meshes",
           [](system::System& s, double strength, int passes) {

@@ -317,7 +317,7 @@ std::array<int, 2> neck_span(const RadiusProfile& profile, int neck, double mini
 }
 
 CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
-                   std::array<int, 2> span) {
+                   std::array<int, 2> span, double smallest_volume) {
   const auto k = static_cast<std::size_t>(neck);
   if (span[0] < 0) {
     span = {neck, neck};
@@ -373,6 +373,17 @@ CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
   const double missing_area = cell.area() - area[0] - area[1];
   const double rims = open[0].piece.rim_radius * open[0].piece.rim_radius +
                       open[1].piece.rim_radius * open[1].piece.rim_radius;
+  for (std::size_t p = 0; p < 2; ++p) {
+    result.target_volumes[p] =
+        volume[p] + missing * open[p].piece.rim_radius * open[p].piece.rim_radius / rims;
+  }
+  // Judged before the caps are fitted (the collar's search is the cut's costly part): a
+  // persistent degenerate neck is then looked at cheaply at every check.
+  if (!(result.target_volumes[0] >= smallest_volume &&
+        result.target_volumes[1] >= smallest_volume)) {
+    result.refused = true;
+    return result;
+  }
   for (std::size_t p = 0; p < 2; ++p) {
     const double weight = open[p].piece.rim_radius * open[p].piece.rim_radius / rims;
     const double share = missing * weight;

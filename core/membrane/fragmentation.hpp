@@ -62,6 +62,12 @@ struct CutResult {
   double neck_s = 0.0;                   ///< material coordinate of the cut
   std::array<double, 3> neck_position{}; ///< current centroid of the neck slice
   int removed_triangles = 0;             ///< the band between the two rims
+  /// The volumes the fragments are to hold (their pieces' with the default caps, plus their
+  /// shares of the removed band's volume).
+  std::array<double, 2> target_volumes{};
+  /// True when a target is below the smallest volume cut_cell() was given (or not finite): the
+  /// cut is not made and `fragments` are null.
+  bool refused = false;
 };
 
 /// Cuts `cell` at slice `neck` of `profile`, removing the slices `span` (neck_span(); by
@@ -71,9 +77,11 @@ struct CutResult {
 /// whose taper the area. The collar is allowed where its untapered length (the missing volume
 /// over the rim's projected area) is at most ten rim radii; tapered to 0.5 it is up to four
 /// times longer. Beyond that (a rim seen nearly edge-on) the dome sits at its highest and the
-/// fragments lose the rest of the volume, which the event's volumes report. SimulationError if
-/// the surgery fails.
+/// fragments lose the rest of the volume, which the event's volumes report. A cut whose
+/// fragment would hold less than `smallest_volume` (an inside-out sliver at a flattened end has
+/// a negative volume) is refused before the caps are fitted: `refused`, no fragments.
+/// SimulationError if the surgery fails.
 [[nodiscard]] CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
-                                 std::array<int, 2> span = {-1, -1});
+                                 std::array<int, 2> span = {-1, -1}, double smallest_volume = 0.0);
 
 } // namespace cortexflow::membrane

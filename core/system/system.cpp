@@ -572,23 +572,30 @@ std::vector<System::FragmentationEvent> System::fragment_cells(double minimum_ra
       if (neck < 0) {
         break;
       }
+      // A piece smaller than a sphere of the cut's threshold radius (or inside out: where a
+      // tube's end is flattened, its material slices pile up and the side above a "neck" can be
+      // a folded sliver of negative volume) is no fragment the mesh can carry on: the cut is
+      // not made (and recorded), and the neck is looked at again at the next check.
+      const double smallest =
+          4.0 / 3.0 * std::numbers::pi * minimum_radius * minimum_radius * minimum_radius;
       membrane::CutResult cut;
       try {
         cut = membrane::cut_cell(*cells[c], profile, neck,
-                                 membrane::neck_span(profile, neck, minimum_radius));
+                                 membrane::neck_span(profile, neck, minimum_radius), smallest);
       } catch (const SimulationError& error) {
         throw SimulationError("cell " + std::to_string(c) + " at step " + std::to_string(step_) +
                               ": the neck of radius " +
                               format_value(profile.radius[static_cast<std::size_t>(neck)]) +
                               " could not be cut: " + error.what());
       }
-      // A piece smaller than a sphere of the cut's threshold radius (or inside out: where a
-      // tube's end is flattened, its material slices pile up and the side above a "neck" can be
-      // a folded sliver of negative volume) is no fragment the mesh can carry on: the cut is
-      // not made, and the neck is looked at again at the next check.
-      const double smallest =
-          4.0 / 3.0 * std::numbers::pi * minimum_radius * minimum_radius * minimum_radius;
-      if (!(cut.fragments[0]->volume() >= smallest && cut.fragments[1]->volume() >= smallest)) {
+      if (!cut.refused &&
+          !(cut.fragments[0]->volume() >= smallest && cut.fragments[1]->volume() >= smallest)) {
+        cut.refused = true;
+        cut.target_volumes = {cut.fragments[0]->volume(), cut.fragments[1]->volume()};
+      }
+      if (cut.refused) {
+        refused_cuts_.push_back(RefusedCut{step_, c, cut.neck_radius, cut.neck_s, profile.slice,
+                                           cut.neck_position, cut.target_volumes});
         break;
       }
       FragmentationEvent event;

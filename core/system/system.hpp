@@ -16,6 +16,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cortexflow::system {
@@ -101,8 +102,26 @@ public:
     /// The cell as it was just before this cut (a checkpoint's history replays cuts from it).
     std::shared_ptr<const membrane::Cell> parent_cell;
   };
+  /// A neck fragment_cells() did not cut: one of its fragments would have held less than a
+  /// sphere of the threshold radius (or a negative volume: an inside-out sliver at a flattened
+  /// end). The neck is looked at again at the next check.
+  struct RefusedCut {
+    std::int64_t step = 0;
+    std::size_t cell = 0;
+    double neck_radius = 0.0;
+    double neck_s = 0.0; ///< material coordinate of the neck (membrane::RadiusProfile)
+    double slice = 0.0;  ///< the profile's slice length
+    std::array<double, 3> neck_position{};
+    std::array<double, 2> volumes{}; ///< what the two fragments would have held
+  };
+  /// The cuts refused since the last call (and forgets them).
+  [[nodiscard]] std::vector<RefusedCut> take_refused_cuts() {
+    return std::exchange(refused_cuts_, {});
+  }
+
   /// Cuts every neck thinner than `minimum_radius` (membrane/fragmentation.hpp), the
   /// fragments too, until none is left; cells closed through a periodic axis are skipped.
+  /// Refused cuts (RefusedCut) are kept for take_refused_cuts().
   /// Collective under MPI (every rank holds every cell between integrate() calls and cuts
   /// the same). SimulationError naming the cell and step if a cut fails (no cell changed).
   std::vector<FragmentationEvent> fragment_cells(double minimum_radius);
@@ -215,6 +234,7 @@ private:
   std::vector<AccumulatingTimer*> pipeline_timers_; ///< timers_ entry of each pipeline effect
   std::int64_t built_for_version_ = -1;
   std::int64_t cells_version_ = 0; ///< counts replacements of cells (fragmentation)
+  std::vector<RefusedCut> refused_cuts_;
   std::int64_t built_for_cells_version_ = -1;
 };
 

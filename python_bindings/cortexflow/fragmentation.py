@@ -16,8 +16,13 @@ fragments, ``neck_radius``, ``neck_position``, ``parent_volume`` and ``volume_er
 (relative change of the total through the cut: the caps are raised until the volume is back;
 where a long thin span went, a dome sits on a tapered collar whose length gives the volume back
 and whose taper the area: in the main job 1e-15 and -0.08 %). ``removed``: dicts with ``step``, ``time``, ``cell``,
-``volume``, ``diameter`` of the fragments taken out at an outlet. ``cf.stops.NeckRadius`` stops a
-run at the first pinch-off instead.
+``volume``, ``diameter`` of the fragments taken out at an outlet. ``refused``: the necks that were
+not cut because a fragment would have held less than a sphere of radius ``minimum_neck_radius``
+(or a negative volume: an inside-out sliver at a tube's flattened end, whose material slices
+pile up): dicts with ``cell``, ``neck_radius``, ``neck_position``, ``neck_s`` (material coordinate),
+``volumes`` (what the two fragments would have held), ``first_step``, ``last_step`` and
+``checks`` (a neck refused at consecutive checks, in the same cell within one slice of the
+material axis, is one entry). ``cf.stops.NeckRadius`` stops a run at the first pinch-off instead.
 
 ``history``: what a checkpoint needs to rebuild the cells after cuts (scenes/checkpoint.py): per
 check that changed the cells, its step, the positions just before the cuts of every cell that
@@ -59,6 +64,8 @@ class Fragmentation:
         self.outlet_margin = None if outlet_margin is None else float(outlet_margin)
         self.events = []
         self.removed = []
+        self.refused = []
+        self._last_check = None
         self.history = []
 
     def steps_to_next(self, step):
@@ -87,6 +94,7 @@ class Fragmentation:
             event["area_error"] = (sum(areas) - event["parent_area"]) / event["parent_area"]
             events.append(event)
         self.events.extend(events)
+        self._record_refused(system, events)
         removed_before = len(self.removed)
         self._remove_at_outlets(system)
         if events or len(self.removed) > removed_before:
@@ -101,6 +109,24 @@ class Fragmentation:
                 entry["references"] = {index: references[index] for index in cut}
             self.history.append(entry)
         return events
+
+    def _record_refused(self, system, events):
+        # Cuts change the cells' indices and material axes: a refusal continues an entry only
+        # if no cut came between.
+        open_entries = [] if events else [r for r in self.refused if r["last_step"] == self._last_check]
+        for r in system._core._take_refused_cuts():
+            same = [e for e in open_entries if e["cell"] == r["cell"] and abs(e["neck_s"] - r["neck_s"]) <= r["slice"]]
+            if same:
+                same[0].update(last_step=int(r["step"]), checks=same[0]["checks"] + 1, neck_radius=float(r["neck_radius"]),
+                               neck_position=tuple(r["neck_position"]), volumes=tuple(r["volumes"]), neck_s=r["neck_s"])
+                continue
+            entry = {"cell": int(r["cell"]), "neck_radius": float(r["neck_radius"]),
+                     "neck_position": tuple(float(x) for x in r["neck_position"]), "neck_s": float(r["neck_s"]),
+                     "volumes": tuple(float(v) for v in r["volumes"]), "first_step": int(r["step"]),
+                     "last_step": int(r["step"]), "checks": 1}
+            self.refused.append(entry)
+            open_entries.append(entry)
+        self._last_check = int(system.step)
 
     def replay(self, system, history):
         """Applies the checks of ``history`` (see ``history``) to ``system``'s cells, in order:
@@ -120,6 +146,7 @@ class Fragmentation:
                                  f"cut(s), its replay {len(cuts)} (another minimum_neck_radius, mesh or version?)")
             if entry["removed"]:
                 system._core._remove_cells(list(entry["removed"]))
+        system._core._take_refused_cuts()  # the restarted run records its own
         self.history = list(history)
 
     def _remove_at_outlets(self, system):

@@ -332,6 +332,47 @@ def test_a_neck_wider_than_the_minimum_is_not_cut():
     assert len(system.cells) == 1 and system.fragmentation.events == []
 
 
+def test_refused_cuts_are_recorded_once_per_neck_while_it_persists():
+    # A refusal needs a folded piece (a real surface beyond a neck holds more than a sphere of
+    # the threshold radius; the C++ test ACutLeavingAPieceBelowTheSmallestVolumeIsRefused covers
+    # the refusal itself): here the engine's report is given, to check how it is recorded.
+    class Core:
+        reports = []
+
+        def _take_refused_cuts(self):
+            return self.reports.pop(0) if self.reports else []
+
+    class Stand_in:
+        _core = Core()
+        step = 0
+
+    def report(step, cell, s, volumes=(-4.8, 900.0)):
+        return {"step": step, "time": float(step), "cell": cell, "neck_radius": 0.9, "neck_s": s, "slice": 1.0,
+                "neck_position": (1.0, 2.0, 3.0), "volumes": volumes}
+
+    system = Stand_in()
+    fragmentation = cf.Fragmentation(minimum_neck_radius=1.0)
+    checks = [[report(100, 0, 10.0)], [report(200, 0, 10.6), report(200, 1, 10.6)], [report(300, 0, 12.0)], [],
+              [report(500, 0, 12.0)]]
+    for step, refused in enumerate(checks, start=1):
+        system.step = 100 * step
+        Core.reports = [refused]
+        fragmentation._record_refused(system, events=[])
+    first, other_cell, moved, again = fragmentation.refused
+    # The same neck at the next check (within a slice along s) extends its entry.
+    assert (first["cell"], first["first_step"], first["last_step"], first["checks"]) == (0, 100, 200, 2)
+    assert first["neck_s"] == 10.6 and first["volumes"] == (-4.8, 900.0)
+    assert (other_cell["cell"], other_cell["checks"]) == (1, 1)
+    # More than a slice away, or after a check without the refusal: a new entry.
+    assert (moved["first_step"], moved["last_step"]) == (300, 300)
+    assert (again["first_step"], again["checks"]) == (500, 1)
+    # A cut in the same check starts a new entry too (the cells' indices and axes change).
+    Core.reports = [[report(600, 0, 12.0)]]
+    system.step = 600
+    fragmentation._record_refused(system, events=[{"step": 600}])
+    assert len(fragmentation.refused) == 5
+
+
 def test_a_periodic_tube_is_skipped_without_error():
     system = cf.System(box_l=[16, 16, 24], time_step=1.0, periodic=(True, True, True))
     system.lb = cf.LBFluid(kinematic_viscosity=1 / 6, density=1.0, agrid=1.0, tau=1.0)

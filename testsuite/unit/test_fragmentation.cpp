@@ -640,6 +640,33 @@ TEST(Fragmentation, CutAtTheNeckGivesTwoValidFragments) {
   EXPECT_EQ(with_tether, 1);
 }
 
+TEST(Fragmentation, ACutLeavingAPieceBelowTheSmallestVolumeIsRefused) {
+  // Squeezed off-centre, so that the two fragments differ in volume: a smallest volume
+  // between them refuses the cut (no fragments, the targets reported), one below both makes
+  // it, and then the fragments hold their targets (the caps restore the volume, 1e-12 here).
+  const Capsule c = capsule(tube_radius, tube_length, ring_size, cap_rings, tip_length);
+  const auto parent = squeezed_cell(c, {0.3 * tube_length});
+  const auto profile = membrane::material_radius_profile(*parent);
+  const int neck = membrane::find_neck(profile, neck_threshold);
+  ASSERT_GE(neck, 0);
+  const membrane::CutResult made = membrane::cut_cell(*parent, profile, neck, {-1, -1}, 0.0);
+  ASSERT_FALSE(made.refused);
+  ASSERT_TRUE(made.fragments[0] && made.fragments[1]);
+  for (std::size_t p = 0; p < 2; ++p) {
+    EXPECT_NEAR(made.fragments[p]->volume(), made.target_volumes[p], 1e-9 * made.target_volumes[p]);
+  }
+  const double smaller = std::min(made.target_volumes[0], made.target_volumes[1]);
+  const double larger = std::max(made.target_volumes[0], made.target_volumes[1]);
+  ASSERT_LT(smaller, 0.8 * larger);
+  const membrane::CutResult refused =
+      membrane::cut_cell(*parent, profile, neck, {-1, -1}, 0.5 * (smaller + larger));
+  EXPECT_TRUE(refused.refused);
+  EXPECT_FALSE(refused.fragments[0] || refused.fragments[1]);
+  EXPECT_EQ(refused.target_volumes, made.target_volumes);
+  // Just below the smaller target, the cut is made.
+  EXPECT_FALSE(membrane::cut_cell(*parent, profile, neck, {-1, -1}, 0.9 * smaller).refused);
+}
+
 TEST(Fragmentation, NoNeckInAStraightCapsuleOrASphere) {
   const Capsule c = capsule(tube_radius, tube_length, ring_size, cap_rings, tip_length);
   const auto straight = squeezed_cell(c, {}, nullptr);

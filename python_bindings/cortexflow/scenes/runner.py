@@ -813,6 +813,7 @@ def run(path, out, steps=None, restart=None, progress=None, quiet=False, overwri
                                 volume_um3=1e18 * fragment["volume"] * length ** 3)
         summary["fragmentation_events"] = fragmentation.events
         summary["removed_fragments"] = fragmentation.removed
+        summary["refused_cuts"] = fragmentation.refused
     if swellings is not None:
         # Per record: the swellings (material coordinate s, current position, radius, volume)
         # and the necks between them of every cell; fusions: two swellings become one uncut.
