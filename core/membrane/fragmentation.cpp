@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <numeric>
 #include <set>
@@ -228,6 +229,73 @@ struct OpenPiece {
   Eigen::Vector3d shift;
 };
 
+/// Moves the rim's vertices onto its mean plane (through its centroid, across its vector area)
+/// where none of their triangles turns by more than 60 degrees or shrinks below a fifth of its
+/// area (else half the way, else not). A rim cut along the material slices of a stretched neck
+/// zigzags by up to one axial edge, 0.7 rim radii there, off its plane, and a cap on such a rim
+/// folded by 50-80 degrees: the fit failed at once (resolution 24, uniform flow at 7 mm/s).
+void flatten_rim(const MeshPiece& piece, std::vector<Vertex>& positions) {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (int v : piece.rim) {
+    const Vertex& x = positions[static_cast<std::size_t>(v)];
+    centre += Eigen::Vector3d(x[0], x[1], x[2]) / static_cast<double>(piece.rim.size());
+  }
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (std::size_t j = 0; j < piece.rim.size(); ++j) {
+    const Vertex& p = positions[static_cast<std::size_t>(piece.rim[j])];
+    const Vertex& q = positions[static_cast<std::size_t>(piece.rim[(j + 1) % piece.rim.size()])];
+    normal += (Eigen::Vector3d(p[0], p[1], p[2]) - centre)
+                  .cross(Eigen::Vector3d(q[0], q[1], q[2]) - centre);
+  }
+  if (!(normal.norm() > 0.0)) {
+    return;
+  }
+  normal.normalize();
+  std::map<int, std::vector<std::size_t>> incident;
+  for (int v : piece.rim) {
+    incident[v];
+  }
+  for (std::size_t t = 0; t < piece.triangles.size(); ++t) {
+    for (int v : piece.triangles[t]) {
+      if (auto it = incident.find(v); it != incident.end()) {
+        it->second.push_back(t);
+      }
+    }
+  }
+  const auto normal_of = [&](std::size_t t) {
+    const auto& tri = piece.triangles[t];
+    const auto at = [&](int k) {
+      const Vertex& x = positions[static_cast<std::size_t>(tri[static_cast<std::size_t>(k)])];
+      return Eigen::Vector3d(x[0], x[1], x[2]);
+    };
+    return Eigen::Vector3d((at(1) - at(0)).cross(at(2) - at(0)));
+  };
+  for (int v : piece.rim) {
+    Vertex& x = positions[static_cast<std::size_t>(v)];
+    const Vertex before = x;
+    const double distance = (Eigen::Vector3d(x[0], x[1], x[2]) - centre).dot(normal);
+    std::vector<Eigen::Vector3d> old_normals;
+    for (std::size_t t : incident[v]) {
+      old_normals.push_back(normal_of(t));
+    }
+    for (double fraction : {1.0, 0.5}) {
+      for (std::size_t a = 0; a < 3; ++a) {
+        x[a] = before[a] - fraction * distance * normal[static_cast<Eigen::Index>(a)];
+      }
+      bool fine = true;
+      for (std::size_t k = 0; k < old_normals.size() && fine; ++k) {
+        const Eigen::Vector3d now = normal_of(incident[v][k]);
+        fine = now.norm() > 0.2 * old_normals[k].norm() &&
+               now.dot(old_normals[k]) > 0.5 * now.norm() * old_normals[k].norm();
+      }
+      if (fine) {
+        break;
+      }
+      x = before;
+    }
+  }
+}
+
 OpenPiece open_piece(const Cell& parent, MeshPiece piece, double relative_height = 0.5,
                      int collar_rings = 0, double collar_length = 0.0, double collar_taper = 1.0) {
   const NodeArrays& parent_positions = parent.positions();
@@ -258,6 +326,7 @@ OpenPiece open_piece(const Cell& parent, MeshPiece piece, double relative_height
     to.emplace_back(r[0], r[1], r[2]);
   }
   std::tie(open.rotation, open.shift) = best_rigid_motion(from, to);
+  flatten_rim(piece, open.positions);
   open.piece = std::move(piece);
   close_piece(open.piece, open.positions, relative_height, collar_rings, collar_length,
               collar_taper);
@@ -402,6 +471,14 @@ CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
     // rings: the dome at its highest instead, and the volume change reported by the cut.
     constexpr double longest_collar = 10.0;
     const double untapered = rest / open[p].piece.rim_area;
+    // A collar shorter than a rim edge would put its ring within the rim's own zigzag (a
+    // material rim lies up to a third of a rim radius off its plane): degenerate triangles
+    // that fold by 50-80 degrees, where the fit failed at once. The dome takes that rest: it
+    // rises less than an edge more than one rim radius.
+    if (std::isfinite(untapered) && untapered < edge) {
+      raise_cap(open[p], height - default_height);
+      continue;
+    }
     if (!(std::isfinite(untapered) && untapered > 0.0 &&
           untapered <= longest_collar * open[p].piece.rim_radius)) {
       raise_cap(open[p], highest - default_height);

@@ -27,7 +27,10 @@ the axial cortical tension to tension - s (the azimuthal one stays): it lengthen
 2 (tension - s) < tension, i.e. s > tension / 2, everywhere along it; or ``elongation``, a
 ``TipForcePair`` force pushing tip and base apart. ``volume_modulus``: default 100 tension / R,
 which holds the volume to 0.1 % over 25000 steps (10 tension / R let the immersed boundary's leak
-take 10 %, and the thinner tube was cut sooner). ``remesh=True`` (a ``[mesh_redistribution]`` with
+take 10 %, and the thinner tube was cut sooner). ``tether_stiffness``: default 100 tension per node
+(10 let the held rings crumple). ``downstream_in_radii``: the room between the tip and the
+outlet in uniform flow along the tube (default 34: the tube grows by about 20 R before its first
+cut at 7 mm/s and resolution 24; 14 let it reach the outlet at 14 mm/s). ``remesh=True`` (a ``[mesh_redistribution]`` with
 collapses, splits and flips every 50 steps) keeps the mesh usable in runs of many ms.
 """
 
@@ -46,7 +49,7 @@ _DEFAULTS = {
     "shear_modulus": None, "area_dilation": 1.0, "bending_modulus": None, "viscosity": "1.2 mPa s",
     "nodes_per_radius": 3, "resolution": 16,
     "tether_stiffness": None, "base_fraction": 0.05, "neck_fraction": 0.35, "elongation": None, "sliding": None,
-    "volume_modulus": None, "remesh": False,
+    "volume_modulus": None, "remesh": False, "downstream_in_radii": 34.0,
 }
 
 
@@ -112,8 +115,12 @@ def proplatelet_scene(flow="uniform", velocity="1 mm/s", orientation="parallel",
         else 0.1 * abs(tension)
     bending = _si(p["bending_modulus"], "energy", "bending_modulus") if p["bending_modulus"] is not None \
         else 0.02 * abs(tension) * radius ** 2
+    # 100 tension per node: at 10 the held rings next to the free tube were pulled 0.5 lattice
+    # spacings off their anchors by the tension and drag, crumpled into a fold of 124 degrees
+    # over 9000-17000 steps (resolution 24, uniform flow 7 mm/s) and the fit failed there after
+    # the first cut; at 100 the worst fold there stays at 23 degrees (doc/platelet_biogenesis.md).
     stiffness = _si(p["tether_stiffness"], "tension", "tether_stiffness") if p["tether_stiffness"] is not None \
-        else 10.0 * abs(tension)
+        else 100.0 * abs(tension)
     volume_modulus = _si(p["volume_modulus"], "pressure", "volume_modulus") if p["volume_modulus"] is not None \
         else 100.0 * abs(tension) / radius
     sliding = _si(p["sliding"], "tension", "sliding") if p["sliding"] is not None else 0.0
@@ -153,7 +160,12 @@ def proplatelet_scene(flow="uniform", velocity="1 mm/s", orientation="parallel",
     perpendicular = orientation == "perpendicular" and flow != "none"
     if not perpendicular:
         # Tube along z; flow (if any) along z.
-        size = [lateral, lateral, tube + 2 * base + (12 * r if flow == "uniform" else 4 * r)]
+        given = p["downstream_in_radii"]
+        downstream = float(given) * r if isinstance(given, (int, float)) and not isinstance(given, bool) else math.nan
+        if not (math.isfinite(downstream) and downstream >= 2 * r):
+            raise ValueError(f"proplatelet_scene: downstream_in_radii = {p['downstream_in_radii']!r} is not allowed; "
+                             "allowed: >= 2 (the room between the tip and the outlet, in radii)")
+        size = [lateral, lateral, tube + base + (round(downstream) if flow == "uniform" else base + 4 * r)]
         periodic = [True, True, flow != "uniform"]
         centre = [size[0] / 2, size[1] / 2, base + tube / 2]
         if flow == "uniform":

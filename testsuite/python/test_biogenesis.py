@@ -57,6 +57,24 @@ def test_bad_requests_name_the_parameter():
         cf.biogenesis.proplatelet_scene(tension=0.0)
     with pytest.raises(ValueError, match="width_in_radii = 3.0 is not allowed; allowed: >= 4"):
         cf.biogenesis.proplatelet_scene(width_in_radii=3.0)
+    for bad in (1.0, "far", float("inf"), True):
+        with pytest.raises(ValueError, match="downstream_in_radii = .* is not allowed; allowed: >= 2"):
+            cf.biogenesis.proplatelet_scene(downstream_in_radii=bad)
+
+
+def test_the_uniform_box_leaves_the_downstream_room_asked_for():
+    # Along z: 2 R below the base, the tube (30 R), then the room between tip and outlet (R = 3
+    # lattice spacings).
+    def box_z(text):
+        line = next(line for line in text.splitlines() if line.startswith("size = "))
+        return float(line.split(",")[2].split('"')[1].split()[0])
+
+    spacing = 0.75e-6 / 3
+    for room in (10.0, 34.0):
+        text = cf.biogenesis.proplatelet_scene(flow="uniform", velocity="7 mm/s", downstream_in_radii=room)
+        assert box_z(text) == pytest.approx((2 + 30 + room) * 3 * spacing)
+    tether = text.split('type = "tether"')[1].splitlines()[1]
+    assert tether.startswith("stiffness = ") and float(tether.split('"')[1].split()[0]) == pytest.approx(100 * 50e-6)
 
 
 def test_the_shipped_main_job_is_the_generators_output():

@@ -94,7 +94,7 @@ def test_without_mpiexec_the_process_is_rank_zero_of_one(tmp_path):
 
 def test_default_run_is_a_proplatelet_that_releases_a_fragment(tmp_path):
     # The main job (python_bindings/cortexflow/scenes/proplatelet_in_uniform_flow.toml): a
-    # tethered proplatelet in uniform flow; its first cut comes at step 5800 of 8000 (about 45 s
+    # tethered proplatelet in uniform flow; its first cut comes at step 6100 of 8000 (about 45 s
     # on 2 cores, doc/platelet_biogenesis.md).
     out = tmp_path / "out"
     result = run([str(BUILD / "cortexflow"), "run", "--out", str(out), "--no-progress"])

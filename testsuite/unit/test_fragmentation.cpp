@@ -667,6 +667,71 @@ TEST(Fragmentation, ACutLeavingAPieceBelowTheSmallestVolumeIsRefused) {
   EXPECT_FALSE(membrane::cut_cell(*parent, profile, neck, {-1, -1}, 0.9 * smaller).refused);
 }
 
+/// The largest angle (degrees) between the normals of two triangles sharing an edge, over the
+/// edges with a node not among `old_positions` (the cap and the rim it closes).
+double worst_cap_fold(const Cell& fragment, const std::set<Vertex>& old_positions) {
+  const auto x = positions_of(fragment);
+  const auto& triangles = fragment.mesh().triangles();
+  std::map<std::pair<int, int>, std::vector<Vertex>> normals;
+  for (const auto& tri : triangles) {
+    const auto at = [&](int k) {
+      return x[static_cast<std::size_t>(tri[static_cast<std::size_t>(k)])];
+    };
+    Vertex n = cross(minus(at(1), at(0)), minus(at(2), at(0)));
+    const double length = std::sqrt(dot(n, n));
+    for (double& c : n) {
+      c /= length;
+    }
+    for (int k = 0; k < 3; ++k) {
+      const int a = tri[static_cast<std::size_t>(k)];
+      const int b = tri[static_cast<std::size_t>((k + 1) % 3)];
+      if (old_positions.count(x[static_cast<std::size_t>(a)]) == 0 ||
+          old_positions.count(x[static_cast<std::size_t>(b)]) == 0) {
+        normals[std::minmax(a, b)].push_back(n);
+      }
+    }
+  }
+  double worst = 0.0;
+  for (const auto& [edge, pair] : normals) {
+    if (pair.size() == 2) {
+      worst = std::max(worst, std::acos(std::clamp(dot(pair[0], pair[1]), -1.0, 1.0)) * 180.0 / pi);
+    }
+  }
+  return worst;
+}
+
+TEST(Fragmentation, TheCapsCloseAZigzagRimWithoutFolding) {
+  // A neck whose rings zigzag along the axis (every other node 0.45 of the neck's radius up,
+  // the others as far down: the material rim of a stretched neck lay up to 0.7 of its radius
+  // off its plane in a proplatelet run): the rim is moved onto its mean plane before the cap
+  // is raised. Its caps then fold by 46 degrees at most against the rim's triangles (the
+  // test is deterministic: 50 leaves room for rounding only); left as cut, the rims folded by
+  // 69 and 118 degrees (measured with the flattening switched off).
+  const Capsule c = capsule(tube_radius, tube_length, ring_size, cap_rings, tip_length);
+  const double z0 = 0.5 * tube_length;
+  const auto parent = squeezed_cell(c, {z0});
+  auto x = parent->positions();
+  const double neck_radius = 0.1 * tube_radius;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double along = c.vertices[i][2] - z0;
+    const double zigzag = (i % 2 == 0 ? 1.0 : -1.0) * 0.45 * neck_radius *
+                          std::exp(-std::pow(along / squeeze_width, 2));
+    x.z[i] += zigzag;
+  }
+  parent->set_positions(x);
+  const auto profile = membrane::material_radius_profile(*parent);
+  const int neck = membrane::find_neck(profile, neck_threshold);
+  ASSERT_GE(neck, 0);
+  const membrane::CutResult cut = membrane::cut_cell(*parent, profile, neck);
+  ASSERT_TRUE(cut.fragments[0] && cut.fragments[1]);
+  const std::set<Vertex> parent_positions = position_set(*parent);
+  for (const auto& fragment : cut.fragments) {
+    EXPECT_LT(worst_cap_fold(*fragment, parent_positions), 50.0);
+  }
+  EXPECT_NEAR((cut.fragments[0]->volume() + cut.fragments[1]->volume()) / parent->volume(), 1.0,
+              0.01);
+}
+
 TEST(Fragmentation, NoNeckInAStraightCapsuleOrASphere) {
   const Capsule c = capsule(tube_radius, tube_length, ring_size, cap_rings, tip_length);
   const auto straight = squeezed_cell(c, {}, nullptr);
