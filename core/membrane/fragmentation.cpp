@@ -230,8 +230,8 @@ struct OpenPiece {
 };
 
 /// Moves the rim's vertices onto its mean plane (through its centroid, across its vector area)
-/// where none of their triangles turns by more than 60 degrees or shrinks below a fifth of its
-/// area (else half the way, else not). A rim cut along the material slices of a stretched neck
+/// where that does not sharpen the worst fold among their triangles (else half the way, else
+/// not). A rim cut along the material slices of a stretched neck
 /// zigzags by up to one axial edge, 0.7 rim radii there, off its plane, and a cap on such a rim
 /// folded by 50-80 degrees: the fit failed at once (resolution 24, uniform flow at 7 mm/s).
 void flatten_rim(const MeshPiece& piece, std::vector<Vertex>& positions) {
@@ -251,44 +251,61 @@ void flatten_rim(const MeshPiece& piece, std::vector<Vertex>& positions) {
     return;
   }
   normal.normalize();
+  // The triangles around each rim vertex, and the neighbours across every edge.
   std::map<int, std::vector<std::size_t>> incident;
   for (int v : piece.rim) {
     incident[v];
   }
+  std::map<std::pair<int, int>, std::vector<std::size_t>> across;
   for (std::size_t t = 0; t < piece.triangles.size(); ++t) {
-    for (int v : piece.triangles[t]) {
-      if (auto it = incident.find(v); it != incident.end()) {
+    const auto& tri = piece.triangles[t];
+    for (std::size_t k = 0; k < 3; ++k) {
+      if (auto it = incident.find(tri[k]); it != incident.end()) {
         it->second.push_back(t);
       }
+      across[std::minmax(tri[k], tri[(k + 1) % 3])].push_back(t);
     }
   }
-  const auto normal_of = [&](std::size_t t) {
+  const auto unit_normal = [&](std::size_t t) {
     const auto& tri = piece.triangles[t];
-    const auto at = [&](int k) {
-      const Vertex& x = positions[static_cast<std::size_t>(tri[static_cast<std::size_t>(k)])];
+    const auto at = [&](std::size_t k) {
+      const Vertex& x = positions[static_cast<std::size_t>(tri[k])];
       return Eigen::Vector3d(x[0], x[1], x[2]);
     };
-    return Eigen::Vector3d((at(1) - at(0)).cross(at(2) - at(0)));
+    const Eigen::Vector3d n = (at(1) - at(0)).cross(at(2) - at(0));
+    return Eigen::Vector3d(n.norm() > 0.0 ? Eigen::Vector3d(n.normalized())
+                                          : Eigen::Vector3d::Zero());
+  };
+  // The sharpest fold (the smallest cosine between the normals of two triangles sharing an
+  // edge) over the edges of the triangles around v.
+  const auto sharpest = [&](int v) {
+    double smallest = 1.0;
+    for (std::size_t t : incident[v]) {
+      const auto& tri = piece.triangles[t];
+      for (std::size_t k = 0; k < 3; ++k) {
+        for (std::size_t u : across[std::minmax(tri[k], tri[(k + 1) % 3])]) {
+          if (u != t) {
+            smallest = std::min(smallest, unit_normal(t).dot(unit_normal(u)));
+          }
+        }
+      }
+    }
+    return smallest;
   };
   for (int v : piece.rim) {
     Vertex& x = positions[static_cast<std::size_t>(v)];
     const Vertex before = x;
     const double distance = (Eigen::Vector3d(x[0], x[1], x[2]) - centre).dot(normal);
-    std::vector<Eigen::Vector3d> old_normals;
-    for (std::size_t t : incident[v]) {
-      old_normals.push_back(normal_of(t));
-    }
+    const double fold_before = sharpest(v);
     for (double fraction : {1.0, 0.5}) {
       for (std::size_t a = 0; a < 3; ++a) {
         x[a] = before[a] - fraction * distance * normal[static_cast<Eigen::Index>(a)];
       }
-      bool fine = true;
-      for (std::size_t k = 0; k < old_normals.size() && fine; ++k) {
-        const Eigen::Vector3d now = normal_of(incident[v][k]);
-        fine = now.norm() > 0.2 * old_normals[k].norm() &&
-               now.dot(old_normals[k]) > 0.5 * now.norm() * old_normals[k].norm();
-      }
-      if (fine) {
+      // A move must not sharpen a fold around the vertex (a rim vertex just off a ring, as an
+      // edge split leaves one, would lie flat in the ring's plane as a sliver folded by 157
+      // degrees against its neighbours) unless all stay within 30 degrees.
+      const double fold_after = sharpest(v);
+      if (fold_after >= fold_before || fold_after >= std::cos(std::numbers::pi / 6.0)) {
         break;
       }
       x = before;
