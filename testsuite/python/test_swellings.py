@@ -61,29 +61,36 @@ def test_bad_input_is_refused():
 
 
 class ProfileCell:
-    """A stand-in for a cell: the tracker reads the material profile and the node count."""
+    """A stand-in for a cell: the tracker reads the material profile (slices ``s`` along
+    ``axis`` from ``origin``, in the reference frame)."""
 
-    def __init__(self, radius, nodes=500):
-        self.radius = radius
-        self.node_count = nodes
+    def __init__(self, radius, s=S, axis=(0.0, 0.0, 1.0), origin=(0.0, 0.0, 0.0)):
+        self.radius, self.s, self.axis, self.origin = radius, s, axis, origin
 
     def _material_profile(self):
-        centre = np.stack([np.zeros_like(S), np.zeros_like(S), S], axis=1)
-        return {"axis": [0.0, 0.0, 1.0], "origin": [0.0, 0.0, 0.0], "s": S, "radius": self.radius,
-                "count": np.full(len(S), 8), "centre": centre}
+        centre = np.asarray(self.origin) + self.s[:, None] * np.asarray(self.axis)[None, :]
+        return {"axis": list(self.axis), "origin": list(self.origin), "s": self.s, "radius": self.radius,
+                "count": np.full(len(self.s), 8), "centre": centre}
+
+
+class FakeFragmentation:
+    def __init__(self):
+        self.events, self.removed = [], []
 
 
 class FakeSystem:
     def __init__(self):
         self.cells, self.step, self.time = [], 0, 0.0
+        self.fragmentation = FakeFragmentation()
 
 
-def run_tracker(separations, nodes=None):
+def run_tracker(separations, cut_before=()):
     tracker = SwellingTracker(relative_prominence=0.1)
     system = FakeSystem()
     for k, separation in enumerate(separations):
-        system.cells = [ProfileCell(two_bumps(separation, noise=0.002, seed=k),
-                                    nodes=500 if nodes is None else nodes[k])]
+        if k in cut_before:
+            system.fragmentation.events.append({"step": 100 * k})
+        system.cells = [ProfileCell(two_bumps(separation, noise=0.002, seed=k))]
         system.step, system.time = 100 * k, 0.5 * k
         tracker(system)
     return tracker
@@ -104,8 +111,30 @@ def test_two_swellings_moving_together_fuse_once():
 def test_a_neck_that_forms_is_no_fusion_and_a_cut_cell_is_not_compared():
     # Swellings separating (the reverse): no fusion.
     assert run_tracker([2, 3, 4, 6, 10]).fusions == []
-    # The cell's node count changes between the calls (it was cut): not compared, no fusion.
-    assert run_tracker([10, 2], nodes=[500, 420]).fusions == []
+    # A cut between the calls: the cells are not compared, no fusion (without it: one).
+    assert run_tracker([10, 2], cut_before=[1]).fusions == []
+    assert len(run_tracker([10, 2]).fusions) == 1
+
+
+def test_a_remeshed_profile_is_compared_through_the_material_points():
+    # The same two swellings (10 apart) sliced again as a remeshing does: another slice length
+    # (0.35 against 0.5), the axis's origin moved by 1.3 and its sign flipped (node 0 gone). The
+    # slice indices of the peaks change; carried through their material points they are the
+    # same swellings: no fusion.
+    # Compared by slice index (the tracker before this test) the same two calls gave a fusion.
+    tracker = SwellingTracker(relative_prominence=0.1)
+    system = FakeSystem()
+    system.cells = [ProfileCell(two_bumps(10))]
+    tracker(system)
+    shifted = 1.3
+    s_new = np.arange(-30.0 + shifted + 0.175, shifted, 0.35)  # material z = shifted - s_new
+    z = shifted - s_new
+    radius = np.interp(z, S, two_bumps(10))
+    system.cells = [ProfileCell(radius, s=s_new, axis=(0.0, 0.0, -1.0), origin=(0.0, 0.0, shifted))]
+    system.step = 100
+    tracker(system)
+    assert list(tracker.counts()[2]) == [2, 2]
+    assert tracker.fusions == []
 
 
 def test_hysteresis_keeps_a_swelling_whose_prominence_dips_below_the_threshold():

@@ -19,7 +19,10 @@ radius profile along a cell's material axis (the long axis of its reference shap
   that records, at each call and for every cell, the number, positions, radii and volumes of
   the swellings and the radii of the necks between them (``records``), and detects
   **fusions** (``fusions``): two swellings of one cell at the previous call whose peaks both
-  lie inside the extent of a single swelling now, the cell not cut in between. The prominence
+  lie inside the extent of a single swelling now, no cell cut (nor removed at an outlet) in
+  between; the old peaks are carried to the new profile through their material points (origin
+  plus s times the axis of the reference shape), so that a remeshing, which changes the slices,
+  does not make or hide fusions. The prominence
   threshold is ``relative_prominence`` times the median radius of the tube at the first call.
   Hysteresis on the necks: each swelling of the last record vouches for the swelling nearest to
   its peak now, and a neck between two vouched-for swellings stays down to half the threshold
@@ -159,7 +162,8 @@ class SwellingTracker:
         self.prominence = None
         self.records = []
         self.fusions = []
-        self._previous = {}  # cell index -> (node count, swellings)
+        self._previous = {}  # cell index -> swellings, with their material points
+        self._cuts_seen = None  # (cuts, removals) of system.fragmentation at the last call
 
     def _threshold(self, profiles):
         if self.prominence is None:
@@ -174,6 +178,12 @@ class SwellingTracker:
             p = cell._material_profile()
             profiles.append({key: np.asarray(value) for key, value in p.items()})
         threshold = self._threshold(profiles) if profiles else None
+        # A cut or a removal at an outlet changes the cells and their indices: nothing is
+        # compared across one (a remeshing keeps the cell and its material).
+        fragmentation = getattr(system, "fragmentation", None)
+        cuts = (len(fragmentation.events), len(fragmentation.removed)) if fragmentation is not None else (0, 0)
+        cut = self._cuts_seen is not None and cuts != self._cuts_seen
+        self._cuts_seen = cuts
         cells = []
         current = {}
         for index, (cell, profile) in enumerate(zip(system.cells, profiles)):
@@ -186,10 +196,18 @@ class SwellingTracker:
                 inner = np.arange(np.flatnonzero(present)[0], np.flatnonzero(present)[-1] + 1)
                 for axis in range(3):
                     centre[inner, axis] = np.interp(inner, np.flatnonzero(present), centre[present, axis])
-            count = int(cell.node_count)
             before = self._previous.get(index)
-            same_cell = before is not None and before[0] == count
-            old = before[1] if same_cell else []
+            same_cell = before is not None and not cut
+            # The last record's peaks as slices of this profile, through their material points:
+            # slice indices alone do not carry over once a remeshing changed the mean edge (the
+            # slice length), the axis's origin or its sign (node 0 collapsed).
+            axis = np.asarray(profile["axis"], dtype=float)
+            origin = np.asarray(profile["origin"], dtype=float)
+            s_now = np.asarray(profile["s"], dtype=float)
+            old = []
+            for o in (before if same_cell else []):
+                at = float(np.dot(o["material_point"] - origin, axis))
+                old.append(dict(o, index=int(np.argmin(np.abs(s_now - at)))))
             # Hysteresis on the necks: candidates at half the threshold; each swelling of the
             # last record vouches for the candidate nearest to its peak; a neck shallower than
             # the threshold stays only between two vouched-for candidates.
@@ -204,11 +222,12 @@ class SwellingTracker:
             profile = dict(profile, centre=centre)
             for swelling in swellings:
                 swelling["position"] = tuple(float(x) for x in profile["centre"][swelling["index"]])
+                swelling["material_point"] = origin + swelling["s"] * axis
             for neck in necks:
                 neck["position"] = tuple(float(x) for x in profile["centre"][neck["index"]])
             if same_cell:
                 self._detect_fusions(system, index, old, swellings)
-            current[index] = (count, swellings)
+            current[index] = swellings
             cells.append({"cell": index, "swellings": [_public(w) for w in swellings],
                           "necks": [{k: n[k] for k in ("s", "radius", "position")} for n in necks]})
         self._previous = current
