@@ -459,9 +459,12 @@ CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
   const double missing_area = cell.area() - area[0] - area[1];
   const double rims = open[0].piece.rim_radius * open[0].piece.rim_radius +
                       open[1].piece.rim_radius * open[1].piece.rim_radius;
+  // The shares of the missing volume, fixed here: a collar replaces open[p], whose rim is then
+  // the collar's narrower top.
+  std::array<double, 2> weights{};
   for (std::size_t p = 0; p < 2; ++p) {
-    result.target_volumes[p] =
-        volume[p] + missing * open[p].piece.rim_radius * open[p].piece.rim_radius / rims;
+    weights[p] = open[p].piece.rim_radius * open[p].piece.rim_radius / rims;
+    result.target_volumes[p] = volume[p] + missing * weights[p];
   }
   // Judged before the caps are fitted (the collar's search is the cut's costly part): a
   // persistent degenerate neck is then looked at cheaply at every check.
@@ -471,7 +474,7 @@ CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
     return result;
   }
   for (std::size_t p = 0; p < 2; ++p) {
-    const double weight = open[p].piece.rim_radius * open[p].piece.rim_radius / rims;
+    const double weight = weights[p];
     const double share = missing * weight;
     const double height = slope[p] > 0.0 ? default_height + share / slope[p] : default_height;
     if (height <= highest || !(slope[p] > 0.0)) {
@@ -546,9 +549,8 @@ CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
   // conservation restores it over the next steps, as the fluid of a removed thin thread would
   // flow into the pieces it joined, and the targets' total stays the parent's.
   for (std::size_t p = 0; p < 2; ++p) {
-    const double weight = open[p].piece.rim_radius * open[p].piece.rim_radius / rims;
     const double held = enclosed_volume(open[p].piece.triangles, open[p].positions);
-    const double not_held = volume[p] + missing * weight - held;
+    const double not_held = result.target_volumes[p] - held;
     try {
       result.fragments[p] = make_fragment(cell, open[p], not_held);
     } catch (const ParameterError& error) {

@@ -732,6 +732,70 @@ TEST(Fragmentation, TheCapsCloseAZigzagRimWithoutFolding) {
               0.01);
 }
 
+/// A thread: a capsule `length` long drawn to `thin` of its radius between z = 3 and
+/// length - 3 (a smooth step) and pinched to 0.6 of that in the middle, with a volume penalty
+/// whose target is the straight capsule's.
+std::shared_ptr<Cell> drawn_thread(double length, double thin) {
+  const Capsule c = capsule(tube_radius, length, ring_size, cap_rings, tip_length);
+  const auto mesh = std::make_shared<const Mesh>(c.vertices, c.triangles);
+  const NodeArrays rest = to_arrays(c.vertices);
+  auto cell = std::make_shared<Cell>(mesh, rest, rest);
+  cell->add_interaction(VolumeConservation(2.0));
+  std::vector<Vertex> drawn = c.vertices;
+  for (auto& p : drawn) {
+    const double step =
+        0.5 * (std::tanh(2.0 * (p[2] - 3.0)) - std::tanh(2.0 * (p[2] - (length - 3.0))));
+    const double factor =
+        (1.0 - (1.0 - thin) * step) * (1.0 - 0.4 * std::exp(-std::pow(p[2] - 0.5 * length, 2)));
+    p[0] *= factor;
+    p[1] *= factor;
+  }
+  cell->set_positions(to_arrays(drawn));
+  return cell;
+}
+
+TEST(Fragmentation, WhatTheCapsCannotHoldGoesIntoTheVolumeTargets) {
+  // The cut removes the whole thread (thinner than 1.5 times the threshold, 0.6 R). Each
+  // fragment's volume target is the parent's in proportion to the volume it is to hold (its
+  // piece's with the default dome plus its share of the removed thread's): the targets add up
+  // to the parent's whether the caps give the volume back or not.
+  for (const double length : {20.0, 30.0}) {
+    SCOPED_TRACE(length);
+    const auto parent = drawn_thread(length, 0.55);
+    const auto profile = membrane::material_radius_profile(*parent);
+    const int neck = membrane::find_neck(profile, neck_threshold);
+    ASSERT_GE(neck, 0);
+    const auto span = membrane::neck_span(profile, neck, neck_threshold);
+    ASSERT_GT((span[1] - span[0] + 1) * profile.slice, length - 8.0); // the thread is removed
+    const membrane::CutResult cut = membrane::cut_cell(*parent, profile, neck, span);
+    ASSERT_TRUE(cut.fragments[0] && cut.fragments[1]);
+    const double held = cut.fragments[0]->volume() + cut.fragments[1]->volume();
+    const double v0 = reference_volume_of(*parent);
+    const double scale = v0 / parent->volume();
+    double targets = 0.0;
+    for (std::size_t p = 0; p < 2; ++p) {
+      const double target = reference_volume_of(*cut.fragments[p]);
+      targets += target;
+      EXPECT_NEAR(target, cut.target_volumes[p] * scale, 1e-9 * target);
+    }
+    EXPECT_NEAR(cut.target_volumes[0] + cut.target_volumes[1], parent->volume(),
+                1e-12 * parent->volume());
+    EXPECT_NEAR(targets, v0, 1e-12 * v0);
+    if (length == 20.0) {
+      // A 14 R thread: the collars (tapered, so their tops are narrower than the rims) give
+      // the volume back. Before, the shares were taken again from the collars' tops, and the
+      // targets added up to 85 % of the parent's.
+      EXPECT_NEAR(held, parent->volume(), 1e-9 * parent->volume());
+    } else {
+      // A 24 R thread: a collar would be longer than ten rim radii, the domes stay at their
+      // highest and the fragments hold less than their targets.
+      for (std::size_t p = 0; p < 2; ++p) {
+        EXPECT_GT(cut.target_volumes[p], 1.2 * cut.fragments[p]->volume());
+      }
+    }
+  }
+}
+
 TEST(Fragmentation, NoNeckInAStraightCapsuleOrASphere) {
   const Capsule c = capsule(tube_radius, tube_length, ring_size, cap_rings, tip_length);
   const auto straight = squeezed_cell(c, {}, nullptr);
