@@ -437,14 +437,15 @@ CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
   // keeps the projected areas): give each cap its share of the missing volume. A dome stays
   // between a quarter and one rim radius high. Where a long thin span was removed, more than
   // a dome of one rim radius holds: the dome sits on a collar (mesh_surgery.hpp) whose length
-  // gives the rest of the volume back exactly and whose taper (0.5 to 1 of the rim's size at
+  // gives the rest of the volume back exactly and whose taper (0.35 to 1 of the rim's size at
   // its top) the area as nearly as it can, as the thin span had more area per volume than a
   // tube of the rim's radius; its rings lie about one rim edge apart, so that its triangles
-  // are as regular as the rim's.
+  // are as regular as the rim's. (Down to 0.5 only, the cuts of the default proplatelet in
+  // Poiseuille and uniform flow lost 1.08 and 0.87 % of the area, at 0.35 0.81 and 0.56 %.)
   constexpr double default_height = 0.5;
   constexpr double lowest = 0.25;
   constexpr double highest = 1.0;
-  constexpr double thinnest_taper = 0.5;
+  constexpr double thinnest_taper = 0.35;
   std::array<double, 2> volume{};
   std::array<double, 2> area{};
   std::array<double, 2> slope{};
@@ -487,7 +488,7 @@ CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
     const double edge = 2.0 * std::numbers::pi * open[p].piece.rim_radius /
                         static_cast<double>(unclosed[p].rim.size());
     // A collar whose untapered length exceeds ten rim radii (a rim seen nearly edge-on: little
-    // projected area; tapered it would be up to four times longer) would be a spike of many
+    // projected area; tapered it would be up to eight times longer) would be a spike of many
     // rings: the dome at its highest instead, and the volume change reported by the cut.
     constexpr double longest_collar = 10.0;
     const double untapered = rest / open[p].piece.rim_area;

@@ -75,7 +75,7 @@ struct CutResult {
 /// (the removed band's volume goes into them, in proportion to their rims' areas): a dome of
 /// 0.25 to 1 rim radius, or a dome on a tapered collar whose length restores the volume and
 /// whose taper the area. The collar is allowed where its untapered length (the missing volume
-/// over the rim's projected area) is at most ten rim radii; tapered to 0.5 it is up to four
+/// over the rim's projected area) is at most ten rim radii; tapered to 0.35 it is up to eight
 /// times longer. Beyond that (a rim seen nearly edge-on) the dome sits at its highest and the
 /// fragments lose the rest of the volume, which the event's volumes report. A cut whose
 /// fragment would hold less than `smallest_volume` (an inside-out sliver at a flattened end has

@@ -5,7 +5,8 @@ flow accelerates it most, and without contractility nothing fragments — in the
 
 Reduced size: runs end at their first cut or at 10500 steps (1.9 ms; without flow 6500); with
 CORTEXFLOW_FULL_VALIDATION=1 the three flows run to 16000 steps. Measured (volume modulus 100
-tension / R, the scenes' default): uniform 1.04 ms, Poiseuille 1.67 ms, no cut without flow.
+tension / R and tether 100 tension per node, the scenes' defaults): uniform 1.10 ms, Poiseuille
+1.67 ms, no cut without flow.
 These are the trends at the scenes' default mesh (16 nodes around); its times are not
 mesh-converged (refined to 24 nodes around with remeshing uniform flow cuts at 3.1 ms, and the
 tip sheds blebs: doc/platelet_biogenesis.md), so this checks the order, not the values.
@@ -28,7 +29,7 @@ def first_cut_ms(record):
 
 def test_flow_accelerates_fragmentation_and_uniform_flow_most(full_validation):
     steps = 16000 if full_validation else 10500
-    # Without flow only a little longer than the uniform run takes to its cut (step 5778).
+    # Without flow only a little longer than the uniform run takes to its cut (step 6100).
     none = sweep.run_case("none", 0.0, "parallel", 9000 if full_validation else 6500, 1, {})
     uniform = sweep.run_case("uniform", 7.0, "parallel", steps, 1, {})
     poiseuille = sweep.run_case("poiseuille", 7.0, "parallel", steps, 1, {})
@@ -36,20 +37,21 @@ def test_flow_accelerates_fragmentation_and_uniform_flow_most(full_validation):
         # A run may stop with a clear message (mesh degradation, doc page); none did at this size.
         assert record["failure"] is None, record["failure"]
     assert first_cut_ms(uniform) is not None and first_cut_ms(poiseuille) is not None
-    # Uniform flow fragments first (1.04 against 1.67 ms measured): the strongest acceleration.
+    # Uniform flow fragments first (1.10 against 1.67 ms measured): the strongest acceleration.
     assert first_cut_ms(uniform) < first_cut_ms(poiseuille)
     # Without flow no cut comes before uniform flow's (none within its whole run: 1.17 ms, full
     # 1.6 ms; the sweep's run without flow: none before its mesh failed at step 9616, 1.7 ms).
     rest = first_cut_ms(none)
     # The run without flow must reach past uniform flow's cut for the comparison to mean
-    # anything (its 6500 steps against the cut at step 5778 measured).
+    # anything (its 6500 steps against the cut at step 6100 measured).
     assert none["steps"] > uniform["events"][0]["step"]
     assert rest is None or rest > first_cut_ms(uniform)
     for record in (uniform, poiseuille):
         for event in record["events"]:
             # Through the cut: the caps (a dome on a tapered collar where a long thin span went)
             # give the volume back exactly and the area to what the collar's taper allows
-            # (measured 1e-15 and -0.08 % in uniform flow); 1 %: the issue's bound.
+            # (measured 1e-15 and -0.56 % in uniform, -0.81 % in Poiseuille flow); 1 %: the
+            # issue's bound.
             assert abs(event["volume_error"]) < 1e-9
             assert abs(event["area_error"]) < 0.01
 
@@ -58,7 +60,7 @@ def test_without_contractility_the_tube_does_not_fragment_in_uniform_flow(full_v
     # The same tube and flow with the active tension switched off (axial = azimuthal = 0; the
     # units still follow the 50 uN/m of the scene, so the membrane's moduli are those of the
     # contractile runs): the flow stretches and bends it, but nothing pinches. With tension it
-    # was cut at step 5778 (1.04 ms); the run goes 1000 steps longer (full: 12000 steps).
+    # was cut at step 6100 (1.10 ms); the run goes 700 steps longer (full: 12000 steps).
     steps = 12000 if full_validation else 6800
     passive = sweep.run_case("uniform", 7.0, "parallel", steps, 1, {"axial": "0 N/m", "azimuthal": "0 N/m"})
     assert passive["failure"] is None, passive["failure"]
