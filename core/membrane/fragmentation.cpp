@@ -233,7 +233,8 @@ struct OpenPiece {
 /// where that does not sharpen the worst fold among their triangles (else half the way, else
 /// not). A rim cut along the material slices of a stretched neck
 /// zigzags by up to one axial edge, 0.7 rim radii there, off its plane, and a cap on such a rim
-/// folded by 50-80 degrees: the fit failed at once (resolution 24, uniform flow at 7 mm/s).
+/// folded by 50-80 degrees: the fit failed at once (resolution 24, uniform flow at 7 mm/s; the
+/// unit test's zigzag: 69-118 degrees, 46 flattened).
 void flatten_rim(const MeshPiece& piece, std::vector<Vertex>& positions) {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (int v : piece.rim) {
@@ -266,13 +267,16 @@ void flatten_rim(const MeshPiece& piece, std::vector<Vertex>& positions) {
       across[std::minmax(tri[k], tri[(k + 1) % 3])].push_back(t);
     }
   }
-  const auto unit_normal = [&](std::size_t t) {
+  const auto area_vector = [&](std::size_t t) {
     const auto& tri = piece.triangles[t];
     const auto at = [&](std::size_t k) {
       const Vertex& x = positions[static_cast<std::size_t>(tri[k])];
       return Eigen::Vector3d(x[0], x[1], x[2]);
     };
-    const Eigen::Vector3d n = (at(1) - at(0)).cross(at(2) - at(0));
+    return Eigen::Vector3d((at(1) - at(0)).cross(at(2) - at(0)));
+  };
+  const auto unit_normal = [&](std::size_t t) {
+    const Eigen::Vector3d n = area_vector(t);
     return Eigen::Vector3d(n.norm() > 0.0 ? Eigen::Vector3d(n.normalized())
                                           : Eigen::Vector3d::Zero());
   };
@@ -297,15 +301,25 @@ void flatten_rim(const MeshPiece& piece, std::vector<Vertex>& positions) {
     const Vertex before = x;
     const double distance = (Eigen::Vector3d(x[0], x[1], x[2]) - centre).dot(normal);
     const double fold_before = sharpest(v);
+    std::vector<Eigen::Vector3d> area_before;
+    for (std::size_t t : incident[v]) {
+      area_before.push_back(area_vector(t));
+    }
     for (double fraction : {1.0, 0.5}) {
       for (std::size_t a = 0; a < 3; ++a) {
         x[a] = before[a] - fraction * distance * normal[static_cast<Eigen::Index>(a)];
       }
-      // A move must not sharpen a fold around the vertex (a rim vertex just off a ring, as an
-      // edge split leaves one, would lie flat in the ring's plane as a sliver folded by 157
-      // degrees against its neighbours) unless all stay within 30 degrees.
+      // A move must keep every triangle around the vertex turned by less than 90 degrees and
+      // above a tenth of its area, and must not sharpen a fold around it (a rim vertex just
+      // off a ring, as an edge split leaves one, would lie flat in the ring's plane as a sliver
+      // folded by 157 degrees against its neighbours) unless all stay within 30 degrees.
+      bool kept = true;
+      for (std::size_t k = 0; k < area_before.size() && kept; ++k) {
+        const Eigen::Vector3d now = area_vector(incident[v][k]);
+        kept = now.dot(area_before[k]) > 0.0 && now.norm() > 0.1 * area_before[k].norm();
+      }
       const double fold_after = sharpest(v);
-      if (fold_after >= fold_before || fold_after >= std::cos(std::numbers::pi / 6.0)) {
+      if (kept && (fold_after >= fold_before || fold_after >= std::cos(std::numbers::pi / 6.0))) {
         break;
       }
       x = before;
@@ -435,7 +449,8 @@ CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
                                    open_piece(cell, std::move(pieces[1]))};
   // The dome volume is linear in its height (its new vertices move along one direction, which
   // keeps the projected areas): give each cap its share of the missing volume. A dome stays
-  // between a quarter and one rim radius high. Where a long thin span was removed, more than
+  // between a quarter and one rim radius high (up to about two rim edges more where a collar
+  // would be shorter than an edge). Where a long thin span was removed, more than
   // a dome of one rim radius holds: the dome sits on a collar (mesh_surgery.hpp) whose length
   // gives the rest of the volume back exactly and whose taper (0.35 to 1 of the rim's size at
   // its top) the area as nearly as it can, as the thin span had more area per volume than a
@@ -493,9 +508,10 @@ CutResult cut_cell(const Cell& cell, const RadiusProfile& profile, int neck,
     constexpr double longest_collar = 10.0;
     const double untapered = rest / open[p].piece.rim_area;
     // A collar shorter than a rim edge would put its ring within the rim's own zigzag (a
-    // material rim lies up to a third of a rim radius off its plane): degenerate triangles
-    // that fold by 50-80 degrees, where the fit failed at once. The dome takes that rest: it
-    // rises less than an edge more than one rim radius.
+    // material rim lay up to 0.7 rim radii off its plane): degenerate triangles that folded by
+    // 50-80 degrees, where the fit failed at once. The dome takes that rest: it rises about
+    // twice the collar's length more (its volume per rise is about half the rim's area times
+    // the rise), at most about two edges above one rim radius.
     if (std::isfinite(untapered) && untapered < edge) {
       raise_cap(open[p], height - default_height);
       continue;

@@ -73,7 +73,8 @@ struct CutResult {
 /// Cuts `cell` at slice `neck` of `profile`, removing the slices `span` (neck_span(); by
 /// default the neck alone). The caps are chosen so that the fragments hold the parent's volume
 /// (the removed band's volume goes into them, in proportion to their rims' areas): a dome of
-/// 0.25 to 1 rim radius, or a dome on a tapered collar whose length restores the volume and
+/// 0.25 to 1 rim radius (a little more where a collar would be shorter than a rim edge), or a
+/// dome on a tapered collar whose length restores the volume and
 /// whose taper the area. The collar is allowed where its untapered length (the missing volume
 /// over the rim's projected area) is at most ten rim radii; tapered to 0.35 it is up to eight
 /// times longer. Beyond that (a rim seen nearly edge-on) the dome sits at its highest and the

@@ -15,7 +15,7 @@ the cut), ``volumes`` and ``diameters`` (equivalent-sphere, ``(6 V / pi)^(1/3)``
 fragments, ``neck_radius``, ``neck_position``, ``parent_volume`` and ``volume_error`` / ``area_error``
 (relative change of the total through the cut: the caps are raised until the volume is back;
 where a long thin span went, a dome sits on a tapered collar whose length gives the volume back
-and whose taper the area: in the main job 1e-15 and -0.08 %). ``removed``: dicts with ``step``, ``time``, ``cell``,
+and whose taper the area: in the main job 1e-15 and -0.56 %). ``removed``: dicts with ``step``, ``time``, ``cell``,
 ``volume``, ``diameter`` of the fragments taken out at an outlet. ``refused``: the necks that were
 not cut because a fragment would have held less than a sphere of radius ``minimum_neck_radius``
 (or a negative volume: an inside-out sliver at a tube's flattened end, whose material slices
@@ -97,6 +97,8 @@ class Fragmentation:
         self._record_refused(system, events)
         removed_before = len(self.removed)
         self._remove_at_outlets(system)
+        if len(self.removed) > removed_before:
+            self._last_check = None  # the removal renumbered the cells: no entry continues
         if events or len(self.removed) > removed_before:
             # The fragments lie where their parent was: not an overlap for the start checks.
             system.integrator._checked_cells = len(system.cells)
@@ -111,9 +113,11 @@ class Fragmentation:
         return events
 
     def _record_refused(self, system, events):
-        # Cuts change the cells' indices and material axes: a refusal continues an entry only
-        # if no cut came between.
-        open_entries = [] if events else [r for r in self.refused if r["last_step"] == self._last_check]
+        # A cut gives its parent cell a new mesh and material axis (the fragments are appended,
+        # the other cells keep theirs): a refusal continues the entry of the last check in the
+        # same cell, unless that cell was cut in between.
+        cut = {int(e["parent"]) for e in events}
+        open_entries = [r for r in self.refused if r["last_step"] == self._last_check and r["cell"] not in cut]
         for r in system._core._take_refused_cuts():
             same = [e for e in open_entries if e["cell"] == r["cell"] and abs(e["neck_s"] - r["neck_s"]) <= r["slice"]]
             if same:

@@ -366,11 +366,16 @@ def test_refused_cuts_are_recorded_once_per_neck_while_it_persists():
     # More than a slice away, or after a check without the refusal: a new entry.
     assert (moved["first_step"], moved["last_step"]) == (300, 300)
     assert (again["first_step"], again["checks"]) == (500, 1)
-    # A cut in the same check starts a new entry too (the cells' indices and axes change).
+    # A cut of another cell leaves the entry open (the fragments are appended); a cut of the
+    # cell itself (new mesh and material axis) starts a new one.
     Core.reports = [[report(600, 0, 12.0)]]
     system.step = 600
-    fragmentation._record_refused(system, events=[{"step": 600}])
-    assert len(fragmentation.refused) == 5
+    fragmentation._record_refused(system, events=[{"step": 600, "parent": 1}])
+    assert len(fragmentation.refused) == 4 and (again["last_step"], again["checks"]) == (600, 2)
+    Core.reports = [[report(700, 0, 12.0)]]
+    system.step = 700
+    fragmentation._record_refused(system, events=[{"step": 700, "parent": 0}])
+    assert len(fragmentation.refused) == 5 and fragmentation.refused[-1]["first_step"] == 700
 
 
 def test_a_periodic_tube_is_skipped_without_error():
@@ -564,6 +569,30 @@ def test_a_restart_after_a_fragment_left_at_the_outlet_goes_on_bit_for_bit(tmp_p
     assert len(whole.fragmentation.removed) == len(restarted.fragmentation.removed) == 1
     assert len(whole.cells) == len(restarted.cells) == 1
     assert np.array_equal(whole.cells[0].positions, restarted.cells[0].positions)
+
+
+def test_a_restart_keeps_the_refused_cuts_so_far(tmp_path):
+    # The refusals recorded before a checkpoint come back on restart, and an open entry goes on
+    # being extended (its last check is restored with it). The entry is given: a real refusal
+    # needs a folded piece (test_refused_cuts_are_recorded_once_per_neck_while_it_persists).
+    from cortexflow.scenes import checkpoint
+
+    def make():
+        system, _, _ = tube_system(squeeze=0.0)
+        system.fragmentation = cf.Fragmentation(minimum_neck_radius=1.0, check_every=10)
+        return system
+
+    whole = make()
+    whole.integrator.run(10)
+    entry = {"cell": 0, "neck_radius": 0.9, "neck_position": (8.0, 8.0, 20.0), "neck_s": -3.5,
+             "volumes": (-4.8, 900.0), "first_step": 10, "last_step": 10, "checks": 1}
+    whole.fragmentation.refused = [dict(entry)]
+    whole.fragmentation._last_check = 10
+    path = checkpoint.write(whole, tmp_path / "checkpoint.h5", "scene")
+    restarted = make()
+    assert checkpoint.restore(restarted, path, "scene") == 10
+    assert restarted.fragmentation.refused == [entry]
+    assert restarted.fragmentation._last_check == 10
 
 
 def test_a_checkpoint_whose_cuts_cannot_be_replayed_is_refused(tmp_path):

@@ -668,34 +668,40 @@ TEST(Fragmentation, ACutLeavingAPieceBelowTheSmallestVolumeIsRefused) {
 }
 
 /// The largest angle (degrees) between the normals of two triangles sharing an edge, over the
-/// edges with a node not among `old_positions` (the cap and the rim it closes).
+/// edges of the triangles with a node not among `old_positions` (the cap and the rim it closes,
+/// with the rim's edges against the body); a degenerate triangle counts as folded by 180.
 double worst_cap_fold(const Cell& fragment, const std::set<Vertex>& old_positions) {
   const auto x = positions_of(fragment);
   const auto& triangles = fragment.mesh().triangles();
-  std::map<std::pair<int, int>, std::vector<Vertex>> normals;
-  for (const auto& tri : triangles) {
-    const auto at = [&](int k) {
-      return x[static_cast<std::size_t>(tri[static_cast<std::size_t>(k)])];
-    };
+  std::map<std::pair<int, int>, std::vector<std::size_t>> sharing;
+  std::vector<Vertex> normals;
+  std::vector<char> on_cap;
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const auto& tri = triangles[t];
+    const auto at = [&](std::size_t k) { return x[static_cast<std::size_t>(tri[k])]; };
     Vertex n = cross(minus(at(1), at(0)), minus(at(2), at(0)));
     const double length = std::sqrt(dot(n, n));
     for (double& c : n) {
-      c /= length;
+      c = length > 0.0 ? c / length : 0.0;
     }
-    for (int k = 0; k < 3; ++k) {
-      const int a = tri[static_cast<std::size_t>(k)];
-      const int b = tri[static_cast<std::size_t>((k + 1) % 3)];
-      if (old_positions.count(x[static_cast<std::size_t>(a)]) == 0 ||
-          old_positions.count(x[static_cast<std::size_t>(b)]) == 0) {
-        normals[std::minmax(a, b)].push_back(n);
-      }
+    normals.push_back(n);
+    on_cap.push_back(static_cast<char>(old_positions.count(at(0)) == 0 ||
+                                       old_positions.count(at(1)) == 0 ||
+                                       old_positions.count(at(2)) == 0));
+    for (std::size_t k = 0; k < 3; ++k) {
+      sharing[std::minmax(tri[k], tri[(k + 1) % 3])].push_back(t);
     }
   }
   double worst = 0.0;
-  for (const auto& [edge, pair] : normals) {
-    if (pair.size() == 2) {
-      worst = std::max(worst, std::acos(std::clamp(dot(pair[0], pair[1]), -1.0, 1.0)) * 180.0 / pi);
+  for (const auto& [edge, pair] : sharing) {
+    if (pair.size() != 2 || (on_cap[pair[0]] == 0 && on_cap[pair[1]] == 0)) {
+      continue;
     }
+    const Vertex& m = normals[pair[0]];
+    const Vertex& n = normals[pair[1]];
+    const bool degenerate = dot(m, m) == 0.0 || dot(n, n) == 0.0;
+    worst = std::max(worst,
+                     degenerate ? 180.0 : std::acos(std::clamp(dot(m, n), -1.0, 1.0)) * 180.0 / pi);
   }
   return worst;
 }

@@ -180,10 +180,13 @@ class SwellingTracker:
         threshold = self._threshold(profiles) if profiles else None
         # A cut or a removal at an outlet changes the cells and their indices: nothing is
         # compared across one (a remeshing keeps the cell and its material).
+        # So does a feeding's removal at an outlet, or fewer cells for any other reason.
         fragmentation = getattr(system, "fragmentation", None)
-        cuts = (len(fragmentation.events), len(fragmentation.removed)) if fragmentation is not None else (0, 0)
-        cut = self._cuts_seen is not None and cuts != self._cuts_seen
-        self._cuts_seen = cuts
+        feeding = getattr(system, "feeding", None)
+        cuts = ((len(fragmentation.events), len(fragmentation.removed)) if fragmentation is not None else (0, 0)) \
+            + ((len(getattr(feeding, "removed", [])),) if feeding is not None else (0,))
+        cut = self._cuts_seen is not None and (cuts != self._cuts_seen[0] or len(system.cells) < self._cuts_seen[1])
+        self._cuts_seen = (cuts, len(system.cells))
         cells = []
         current = {}
         for index, (cell, profile) in enumerate(zip(system.cells, profiles)):
@@ -207,7 +210,7 @@ class SwellingTracker:
             old = []
             for o in (before if same_cell else []):
                 at = float(np.dot(o["material_point"] - origin, axis))
-                old.append(dict(o, index=int(np.argmin(np.abs(s_now - at)))))
+                old.append(dict(o, index=int(np.argmin(np.abs(s_now - at))), s=at))
             # Hysteresis on the necks: candidates at half the threshold; each swelling of the
             # last record vouches for the candidate nearest to its peak; a neck shallower than
             # the threshold stays only between two vouched-for candidates.

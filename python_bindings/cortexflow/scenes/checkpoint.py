@@ -144,6 +144,9 @@ def write(system, path, scene_text, failure=None):
         fragmentation = system.fragmentation
         cuts = len(fragmentation.events) if fragmentation is not None else 0
         f.set_attribute("/", "cuts", [int(cuts)])
+        if fragmentation is not None and fragmentation.refused:
+            f.set_attribute("/", "fragmentation_refused", json.dumps({"refused": fragmentation.refused,
+                                                                       "last_check": fragmentation._last_check}))
         if fragmentation is not None and fragmentation.history:
             checks = []
             for k, entry in enumerate(fragmentation.history):
@@ -279,6 +282,11 @@ def _replay_cell_changes(system, f, path):
     except (ValueError, RuntimeError) as error:
         raise OSError(f"checkpoint {path}: the cells cannot be remeshed, cut or fed again as they were: "
                       f"{error}") from None
+    if system.fragmentation is not None and f.has_attribute("/", "fragmentation_refused"):
+        # After the replay (which records no refusals of its own): the run's refusals so far.
+        stored = json.loads(f.string_attribute("/", "fragmentation_refused"))
+        system.fragmentation.refused = [_tuples(r) for r in stored["refused"]]
+        system.fragmentation._last_check = stored["last_check"]
     # The fragments lie where their parent was and the fed cells were placed clear of the
     # others: not an overlap for the start checks.
     system.integrator._checked_cells = len(system.cells)
