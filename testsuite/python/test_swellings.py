@@ -58,6 +58,10 @@ def test_bad_input_is_refused():
         find_swellings(S, two_bumps(10)[:-1], 0.1)
     with pytest.raises(ValueError, match="relative_prominence"):
         SwellingTracker(relative_prominence=1.5)
+    for kwargs in ({"fusion_share": 0.6}, {"fusion_share": -0.1}, {"fusion_records": 0}, {"fusion_records": 1.5},
+                   {"fusion_length": -1.0}, {"fusion_length": float("nan")}):
+        with pytest.raises(ValueError, match=next(iter(kwargs)) + " = .* is not allowed"):
+            SwellingTracker(**kwargs)
 
 
 class ProfileCell:
@@ -111,9 +115,75 @@ def test_two_swellings_moving_together_fuse_once():
 def test_a_neck_that_forms_is_no_fusion_and_a_cut_cell_is_not_compared():
     # Swellings separating (the reverse): no fusion.
     assert run_tracker([2, 3, 4, 6, 10]).fusions == []
-    # A cut between the calls: the cells are not compared, no fusion (without it: one).
-    assert run_tracker([10, 2], cut_before=[1]).fusions == []
-    assert len(run_tracker([10, 2]).fusions) == 1
+    # A cut between the calls: the cells are not compared, no fusion (without it: one; the two
+    # swellings were seen at three records, fusion_records).
+    assert run_tracker([10, 10, 10, 2], cut_before=[3]).fusions == []
+    assert len(run_tracker([10, 10, 10, 2]).fusions) == 1
+
+
+def bump_and_swelling(separation, bump=0.4):
+    """A tube of radius 1 with a wide swelling at s = 10 and a narrow bump `separation` beyond."""
+    r = np.ones_like(S) + 0.8 * np.exp(-((S - 10) / 4) ** 2) + bump * np.exp(-((S - 10 - separation) / 1.0) ** 2)
+    r[:2] = r[-2:] = 0.5
+    return r
+
+
+def track(profiles):
+    tracker = SwellingTracker(relative_prominence=0.1)
+    system = FakeSystem()
+    for k, radius in enumerate(profiles):
+        system.cells = [ProfileCell(radius)]
+        system.step = 100 * k
+        tracker(system)
+    return tracker
+
+
+def test_a_fusion_needs_two_lasting_swellings_of_comparable_volume():
+    # A narrow bump near the tube's end swallowed by a wide swelling: its extent holds 20-22 %
+    # of the two swellings' volume (31.8 + 110.1 at the last record before): two swellings
+    # become one, but no fusion (fusion_share 0.25).
+    swallowed = track([bump_and_swelling(d) for d in (15, 15, 15, 14, 2, 2)])
+    assert list(swallowed.counts()[2][:4]) == [2, 2, 2, 2] and swallowed.counts()[2][-1] == 1
+    assert swallowed.fusions == []
+    # The same with fusion_share 0: counted (the criterion, not the profile, decides).
+    tracker = SwellingTracker(relative_prominence=0.1, fusion_share=0.0)
+    system = FakeSystem()
+    for k, d in enumerate((15, 15, 15, 14, 2, 2)):
+        system.cells = [ProfileCell(bump_and_swelling(d))]
+        system.step = 100 * k
+        tracker(system)
+    assert len(tracker.fusions) == 1
+    # Two equal swellings, one of them seen at one record only before the two merge: no fusion;
+    # seen at three: one.
+    flicker = [two_bumps(30, height=0.0), two_bumps(30, height=0.0), two_bumps(10), two_bumps(2)]
+    assert track(flicker).fusions == []
+    assert len(track([two_bumps(10)] * 3 + [two_bumps(2)]).fusions) == 1
+
+
+def test_a_fusion_needs_swellings_longer_than_four_radii():
+    # Ripples of a remeshed tube: a train of bumps 1.5 radii apart (each spanning that between
+    # its necks), lasting and equal; two of them merge: no fusion (fusion_length 4 median
+    # radii); the same with fusion_length 1: one.
+    def ripples(peaks):
+        r = np.ones_like(S)
+        for p in peaks:
+            r += 0.3 * np.exp(-((S - p) / 0.35) ** 2)
+        r[:2] = r[-2:] = 0.5
+        return r
+
+    train = list(np.arange(3.0, 27.1, 1.5))
+    merged = [p for p in train if p not in (13.5, 15.0)] + [14.25]
+    profiles = [ripples(train)] * 3 + [ripples(merged)]
+    counts = track(profiles).counts()[2]
+    assert counts[-1] == counts[0] - 1
+    assert track(profiles).fusions == []
+    tracker = SwellingTracker(relative_prominence=0.1, fusion_length=1.0)
+    system = FakeSystem()
+    for k, radius in enumerate(profiles):
+        system.cells = [ProfileCell(radius)]
+        system.step = 100 * k
+        tracker(system)
+    assert len(tracker.fusions) == 1 and tracker.fusions[0]["merged_s"] == pytest.approx([13.5, 15.0])
 
 
 def test_a_remeshed_profile_is_compared_through_the_material_points():

@@ -15,14 +15,19 @@ radius profile along a cell's material axis (the long axis of its reference shap
   the higher of the necks (or ends) on its two sides; its extent runs between them; its volume
   is the sum of pi r^2 ds over the extent, the neck slices shared half and half. Fewer than 3
   slices: no swellings.
-- ``SwellingTracker(relative_prominence=0.1)``: an observer (``system.observers.add(t, every=N)``)
+- ``SwellingTracker(relative_prominence=0.1, fusion_share=0.25, fusion_records=3,
+  fusion_length=4)``: an observer (``system.observers.add(t, every=N)``)
   that records, at each call and for every cell, the number, positions, radii and volumes of
   the swellings and the radii of the necks between them (``records``), and detects
   **fusions** (``fusions``): two swellings of one cell at the previous call whose peaks both
   lie inside the extent of a single swelling now, no cell cut (nor removed at an outlet) in
   between; the old peaks are carried to the new profile through their material points (origin
   plus s times the axis of the reference shape), so that a remeshing, which changes the slices,
-  does not make or hide fusions. The prominence
+  does not make or hide fusions. A fusion needs each merged swelling to have held at least
+  ``fusion_share`` of their summed volume, to span at least ``fusion_length`` median radii of
+  the tube (between its necks) and to have been seen at ``fusion_records`` records in a row (a
+  swelling's age carries over to the swelling that holds its peak at the next record): bumps
+  that a remeshed profile makes and unmakes, or that a large swelling swallows, are no fusion. The prominence
   threshold is ``relative_prominence`` times the median radius of the tube at the first call.
   Hysteresis on the necks: each swelling of the last record vouches for the swelling nearest to
   its peak now, and a neck between two vouched-for swellings stays down to half the threshold
@@ -35,11 +40,22 @@ import numbers
 
 import numpy as np
 
-__all__ = ["RELATIVE_PROMINENCE", "SwellingTracker", "cell_swellings", "find_swellings"]
+__all__ = ["FUSION_LENGTH", "FUSION_RECORDS", "FUSION_SHARE", "RELATIVE_PROMINENCE", "SwellingTracker", "cell_swellings",
+           "find_swellings"]
 
 
 # A swelling rises at least this fraction of the tube's median radius above its necks.
 RELATIVE_PROMINENCE = 0.1
+# A fusion joins swellings that each held at least this share of their summed volume and were
+# seen at this many records in a row: on a remeshed tube the profile makes and unmakes bumps
+# (hundreds of "fusions" per 7 ms run, most a bump under a fifth of the merged volume joining a
+# swelling: doc/platelet_biogenesis.md).
+FUSION_SHARE = 0.25
+FUSION_RECORDS = 3
+# ... and that each spanned at least this many median radii of the tube along it: a
+# Rayleigh-Plateau swelling spans about its wavelength (9-12 R for the proplatelet), the ripples
+# of a remeshed tube's profile about 1.5 R (three of 2.08 um^3 merging, shear flow at 7 mm/s).
+FUSION_LENGTH = 4.0
 
 
 def find_swellings(s, radius, prominence):
@@ -153,12 +169,27 @@ class SwellingTracker:
 
     name = "swellings"
 
-    def __init__(self, relative_prominence=RELATIVE_PROMINENCE):
+    def __init__(self, relative_prominence=RELATIVE_PROMINENCE, fusion_share=FUSION_SHARE,
+                 fusion_records=FUSION_RECORDS, fusion_length=FUSION_LENGTH):
         if isinstance(relative_prominence, bool) or not isinstance(relative_prominence, (int, float)) \
                 or not math.isfinite(relative_prominence) or not 0 < relative_prominence < 1:
             raise ValueError(f"SwellingTracker: relative_prominence = {relative_prominence!r} is not allowed; "
                              "allowed: a number in (0, 1)")
+        if isinstance(fusion_share, bool) or not isinstance(fusion_share, numbers.Real) \
+                or not 0 <= fusion_share <= 0.5:
+            raise ValueError(f"SwellingTracker: fusion_share = {fusion_share!r} is not allowed; allowed: a number in "
+                             "[0, 0.5]")
+        if isinstance(fusion_records, bool) or not isinstance(fusion_records, numbers.Integral) or fusion_records < 1:
+            raise ValueError(f"SwellingTracker: fusion_records = {fusion_records!r} is not allowed; allowed: an "
+                             "integer >= 1")
+        if isinstance(fusion_length, bool) or not isinstance(fusion_length, numbers.Real) \
+                or not (math.isfinite(fusion_length) and fusion_length >= 0):
+            raise ValueError(f"SwellingTracker: fusion_length = {fusion_length!r} is not allowed; allowed: a finite "
+                             "number >= 0 (median radii)")
         self.relative_prominence = float(relative_prominence)
+        self.fusion_share = float(fusion_share)
+        self.fusion_records = int(fusion_records)
+        self.fusion_length = float(fusion_length)
         self.prominence = None
         self.records = []
         self.fusions = []
@@ -228,6 +259,13 @@ class SwellingTracker:
                 swelling["material_point"] = origin + swelling["s"] * axis
             for neck in necks:
                 neck["position"] = tuple(float(x) for x in profile["centre"][neck["index"]])
+            # Each swelling's age: one more than the oldest swelling of the last record whose
+            # peak lies in its extent (records in a row it has been seen).
+            for k, swelling in enumerate(swellings):
+                low = swelling["extent"][0] if k > 0 else -1
+                high = swelling["extent"][1] if k + 1 < len(swellings) else math.inf
+                ages = [o["age"] for o in old if low <= o["index"] < high]
+                swelling["age"] = 1 + max(ages, default=0)
             if same_cell:
                 self._detect_fusions(system, index, old, swellings)
             current[index] = swellings
@@ -242,7 +280,10 @@ class SwellingTracker:
             low = swelling["extent"][0] if k > 0 else -1
             high = swelling["extent"][1] if k + 1 < len(new) else math.inf
             inside = [o for o in old if low <= o["index"] < high]
-            if len(inside) >= 2:
+            total = sum(o["volume"] for o in inside)
+            shortest = self.fusion_length * self.prominence / self.relative_prominence  # median radii
+            if len(inside) >= 2 and all(o["age"] >= self.fusion_records and o["volume"] >= self.fusion_share * total
+                                        and o["length"] >= shortest for o in inside):
                 self.fusions.append({
                     "step": int(system.step), "time": float(system.time), "cell": index,
                     "s": swelling["s"], "position": swelling["position"],
@@ -278,7 +319,7 @@ def _regroup(s, radius, peaks):
         if bounds[k + 1] is not None:
             weights[-1] = 0.5
         volume = float(np.sum(weights * math.pi * radius[low:high + 1] ** 2) * ds)
-        swellings.append(dict(peak, extent=(int(low), int(high)), volume=volume))
+        swellings.append(dict(peak, extent=(int(low), int(high)), volume=volume, length=float((high - low) * ds)))
     return swellings, necks
 
 
