@@ -236,18 +236,9 @@ struct OpenPiece {
 /// folded by 50-80 degrees: the fit failed at once (resolution 24, uniform flow at 7 mm/s; the
 /// unit test's zigzag: 69-118 degrees, 46 flattened).
 void flatten_rim(const MeshPiece& piece, std::vector<Vertex>& positions) {
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (int v : piece.rim) {
-    const Vertex& x = positions[static_cast<std::size_t>(v)];
-    centre += Eigen::Vector3d(x[0], x[1], x[2]) / static_cast<double>(piece.rim.size());
-  }
-  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-  for (std::size_t j = 0; j < piece.rim.size(); ++j) {
-    const Vertex& p = positions[static_cast<std::size_t>(piece.rim[j])];
-    const Vertex& q = positions[static_cast<std::size_t>(piece.rim[(j + 1) % piece.rim.size()])];
-    normal += (Eigen::Vector3d(p[0], p[1], p[2]) - centre)
-                  .cross(Eigen::Vector3d(q[0], q[1], q[2]) - centre);
-  }
+  const auto [rim_centre, rim_area] = loop_centre_and_area(piece.rim, positions);
+  const Eigen::Vector3d centre(rim_centre[0], rim_centre[1], rim_centre[2]);
+  Eigen::Vector3d normal(rim_area[0], rim_area[1], rim_area[2]);
   if (!(normal.norm() > 0.0)) {
     return;
   }

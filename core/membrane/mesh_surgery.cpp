@@ -171,6 +171,27 @@ double surface_area(const std::vector<Triangle>& triangles, const std::vector<Ve
   return area;
 }
 
+std::pair<Vertex, Vertex> loop_centre_and_area(const std::vector<int>& loop,
+                                               const std::vector<Vertex>& positions) {
+  Vertex centre{};
+  for (int v : loop) {
+    for (std::size_t a = 0; a < 3; ++a) {
+      centre[a] += positions[static_cast<std::size_t>(v)][a] / static_cast<double>(loop.size());
+    }
+  }
+  Vertex area{};
+  for (std::size_t j = 0; j < loop.size(); ++j) {
+    const Vertex& p = positions[static_cast<std::size_t>(loop[j])];
+    const Vertex& q = positions[static_cast<std::size_t>(loop[(j + 1) % loop.size()])];
+    const Vertex a = {p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]};
+    const Vertex b = {q[0] - centre[0], q[1] - centre[1], q[2] - centre[2]};
+    area[0] += 0.5 * (a[1] * b[2] - a[2] * b[1]);
+    area[1] += 0.5 * (a[2] * b[0] - a[0] * b[2]);
+    area[2] += 0.5 * (a[0] * b[1] - a[1] * b[0]);
+  }
+  return {centre, area};
+}
+
 void close_piece(MeshPiece& piece, std::vector<Vertex>& positions, double relative_height,
                  int collar_rings, double collar_length, double collar_taper) {
   if (collar_rings < 0 || !(collar_length >= 0.0) ||
@@ -189,32 +210,13 @@ void close_piece(MeshPiece& piece, std::vector<Vertex>& positions, double relati
     piece.new_vertex.push_back(1);
     return static_cast<int>(positions.size()) - 1;
   };
-  auto vector_area = [&](const std::vector<int>& loop, const Vertex& centre) {
-    Vertex area{};
-    for (std::size_t j = 0; j < loop.size(); ++j) {
-      const Vertex& p = positions[static_cast<std::size_t>(loop[j])];
-      const Vertex& q = positions[static_cast<std::size_t>(loop[(j + 1) % loop.size()])];
-      const Vertex a = {p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]};
-      const Vertex b = {q[0] - centre[0], q[1] - centre[1], q[2] - centre[2]};
-      area[0] += 0.5 * (a[1] * b[2] - a[2] * b[1]);
-      area[1] += 0.5 * (a[2] * b[0] - a[0] * b[2]);
-      area[2] += 0.5 * (a[0] * b[1] - a[1] * b[0]);
-    }
-    return area;
-  };
   if (collar_rings > 0) {
     // A collar: copies of the rim moved outwards along the opening's normal and drawn in
     // towards its centre (ring l of c by the factor 1 - (1 - taper) l / c), the dome on the
     // last one. The volume is linear in the length: the new vertices move along one direction
     // with it, which keeps the projected areas (untapered: a prism, exactly (projected rim
     // area) x collar_length).
-    Vertex rim_centre{};
-    for (int v : rim) {
-      for (std::size_t a = 0; a < 3; ++a) {
-        rim_centre[a] += positions[static_cast<std::size_t>(v)][a] / static_cast<double>(m);
-      }
-    }
-    const Vertex area = vector_area(rim, rim_centre);
+    const auto [rim_centre, area] = loop_centre_and_area(rim, positions);
     const double norm = std::sqrt(area[0] * area[0] + area[1] * area[1] + area[2] * area[2]);
     if (!(norm > 0.0)) {
       throw SimulationError("mesh surgery: the opening has no area (its rim is degenerate)");
@@ -246,16 +248,10 @@ void close_piece(MeshPiece& piece, std::vector<Vertex>& positions, double relati
       rim = std::move(next);
     }
   }
-  Vertex centre{};
-  for (int v : rim) {
-    for (std::size_t a = 0; a < 3; ++a) {
-      centre[a] += positions[static_cast<std::size_t>(v)][a] / static_cast<double>(m);
-    }
-  }
   // The rim runs as the piece's triangles traverse it; its vector area points into the
   // piece (a cylinder's lower rim runs counter-clockwise seen from above), so the cap's
   // outward direction is minus it.
-  const Vertex area = vector_area(rim, centre);
+  const auto [centre, area] = loop_centre_and_area(rim, positions);
   double radius = 0.0;
   for (int v : rim) {
     const Vertex& p = positions[static_cast<std::size_t>(v)];

@@ -43,6 +43,12 @@ struct MeshPiece {
 /// triangle or its boundary is not one simple loop.
 std::array<MeshPiece, 2> cut_mesh(const Mesh& mesh, const std::vector<char>& side);
 
+/// The centroid of the vertices `loop` and the vector area of the loop about it (half the sum
+/// of the cross products of consecutive vertices, relative to the centroid; it points along the
+/// right-hand normal of the loop's direction).
+[[nodiscard]] std::pair<Vertex, Vertex> loop_centre_and_area(const std::vector<int>& loop,
+                                                             const std::vector<Vertex>& positions);
+
 /// Closes the rim of `piece` with a dome of height `relative_height` rim radii (see above) and
 /// appends the new vertices' positions to `positions` (the piece's current positions on entry,
 /// one per old vertex). With `collar_rings` > 0 the dome sits on a collar: that many copies of
