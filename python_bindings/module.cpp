@@ -55,6 +55,8 @@ PYBIND11_MODULE(_core, module) {
         out["halo_messages"] = t.halo_messages;
         out["exchange_bytes"] = t.exchange_bytes;
         out["exchange_calls"] = t.exchange_calls;
+        out["neighbour_bytes"] = t.neighbour_bytes;
+        out["neighbour_messages"] = t.neighbour_messages;
         out["reduce_bytes"] = t.reduce_bytes;
         out["reduce_calls"] = t.reduce_calls;
         out["broadcast_bytes"] = t.broadcast_bytes;
@@ -65,7 +67,8 @@ PYBIND11_MODULE(_core, module) {
       },
       py::arg("reset") = false,
       "What this rank has sent to the other ranks since the start or the last reset: bytes and "
-      "calls of the LB halo, the all-to-all exchanges, the reductions, broadcasts and "
+      "calls of the LB halo, the all-to-all exchanges, the messages to neighbour blocks, the "
+      "reductions, broadcasts and "
       "all-gathers (core/parallel/traffic.hpp says how each is counted); reset=True starts "
       "the count again after reading it.");
   // The largest value over the ranks (e.g. whether a signal reached any, the slowest time per

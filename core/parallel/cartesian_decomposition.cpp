@@ -2,8 +2,10 @@
 
 #include "utils/errors.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 namespace cortexflow::parallel {
 
@@ -48,6 +50,37 @@ int CartesianDecomposition::block_coordinate(int axis, int node) const {
     return node / large;
   }
   return remainder + (node - remainder * large) / (n / parts);
+}
+
+std::vector<int> neighbour_ranks(const CartesianDecomposition& decomposition,
+                                 const std::array<bool, 3>& periodic) {
+  std::vector<int> ranks;
+  const int own = decomposition.rank_at(decomposition.coords);
+  for (int dx = -1; dx <= 1; ++dx) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      std::array<int, 3> block = decomposition.coords;
+      bool inside = true;
+      for (const auto& [axis, step] : {std::pair<std::size_t, int>{0, dx}, {1, dy}}) {
+        const int n = decomposition.grid[axis];
+        int coordinate = block[axis] + step;
+        if (coordinate < 0 || coordinate >= n) {
+          if (!periodic[axis]) {
+            inside = false;
+            break;
+          }
+          coordinate = (coordinate + n) % n;
+        }
+        block[axis] = coordinate;
+      }
+      const int rank = inside ? decomposition.rank_at(block) : own;
+      if (rank != own) {
+        ranks.push_back(rank);
+      }
+    }
+  }
+  std::sort(ranks.begin(), ranks.end());
+  ranks.erase(std::unique(ranks.begin(), ranks.end()), ranks.end());
+  return ranks;
 }
 
 CartesianDecomposition decompose(const std::array<int, 3>& global_shape,

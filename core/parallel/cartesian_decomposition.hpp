@@ -5,6 +5,7 @@
 // arithmetic: it needs no MPI, so one rank and every rank count can be tested alone.
 
 #include <array>
+#include <vector>
 
 namespace cortexflow::parallel {
 
@@ -39,6 +40,12 @@ struct CartesianDecomposition {
     return block_coords[0] * grid[1] + block_coords[1];
   }
 };
+
+/// The ranks of the blocks next to this one (also across an edge or a corner; across the box's
+/// faces where the axis is periodic), each once, ascending, without this rank. The relation
+/// is symmetric. A cell whose centroid moves by less than a block lands in one of them.
+[[nodiscard]] std::vector<int> neighbour_ranks(const CartesianDecomposition& decomposition,
+                                               const std::array<bool, 3>& periodic);
 
 /// Splits `global_shape` over `ranks` blocks and returns the block of `rank`. Among the grids
 /// px * py = ranks with px <= nx and py <= ny it takes the one with the smallest halo per

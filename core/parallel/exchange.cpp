@@ -54,6 +54,57 @@ std::vector<std::vector<double>> exchange(const std::vector<std::vector<double>>
   return received;
 }
 
+std::vector<std::vector<double>> exchange_with(const std::vector<int>& partners,
+                                               const std::vector<std::vector<double>>& send) {
+  if (send.size() != partners.size()) {
+    throw std::logic_error("parallel::exchange_with: one send buffer per partner expected");
+  }
+  std::vector<std::vector<double>> received(partners.size());
+  if (partners.empty()) {
+    return received;
+  }
+  // The counts first (their own tag), then the values, each with non-blocking sends and
+  // receives so that no order of the partners can deadlock.
+  constexpr int count_tag = 7301;
+  constexpr int values_tag = 7302;
+  const auto n = partners.size();
+  std::vector<std::int64_t> send_counts(n);
+  std::vector<std::int64_t> receive_counts(n);
+  std::vector<MPI_Request> requests;
+  requests.reserve(2 * n);
+  auto& sent = traffic();
+  for (std::size_t k = 0; k < n; ++k) {
+    send_counts[k] = static_cast<std::int64_t>(send[k].size());
+    requests.emplace_back();
+    MPI_Irecv(&receive_counts[k], 1, MPI_INT64_T, partners[k], count_tag, MPI_COMM_WORLD,
+              &requests.back());
+    requests.emplace_back();
+    MPI_Isend(&send_counts[k], 1, MPI_INT64_T, partners[k], count_tag, MPI_COMM_WORLD,
+              &requests.back());
+    ++sent.neighbour_messages;
+    sent.neighbour_bytes += static_cast<std::int64_t>(sizeof(std::int64_t));
+  }
+  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+  requests.clear();
+  for (std::size_t k = 0; k < n; ++k) {
+    received[k].resize(static_cast<std::size_t>(receive_counts[k]));
+    if (receive_counts[k] > 0) {
+      requests.emplace_back();
+      MPI_Irecv(received[k].data(), static_cast<int>(receive_counts[k]), MPI_DOUBLE, partners[k],
+                values_tag, MPI_COMM_WORLD, &requests.back());
+    }
+    if (send_counts[k] > 0) {
+      requests.emplace_back();
+      MPI_Isend(send[k].data(), static_cast<int>(send_counts[k]), MPI_DOUBLE, partners[k],
+                values_tag, MPI_COMM_WORLD, &requests.back());
+      ++sent.neighbour_messages;
+      sent.neighbour_bytes += send_counts[k] * static_cast<std::int64_t>(sizeof(double));
+    }
+  }
+  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+  return received;
+}
+
 void broadcast_from(std::vector<double>& values, int root) {
   if (world_size() == 1) {
     return;

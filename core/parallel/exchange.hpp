@@ -13,6 +13,13 @@ namespace cortexflow::parallel {
 /// this one: received[r] came from rank r.
 [[nodiscard]] std::vector<std::vector<double>>
 exchange(const std::vector<std::vector<double>>& send);
+/// Sends send[k] to rank partners[k] and returns what each partner sent to this one
+/// (received[k] from partners[k]): point-to-point, a count and the values, between neighbour
+/// blocks only. Collective over the partners: each must list this rank as its partner too
+/// (the relation is symmetric, as neighbour_ranks' is). What a rank sends stays bounded when
+/// the rank count grows, where exchange's all-to-all has one count per rank.
+[[nodiscard]] std::vector<std::vector<double>>
+exchange_with(const std::vector<int>& partners, const std::vector<std::vector<double>>& send);
 /// `values` of rank `root` on every rank (resized to the root's size).
 void broadcast_from(std::vector<double>& values, int root);
 /// Element-wise maximum over the ranks, in place.

@@ -11,6 +11,7 @@
 #include <exception>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 namespace cortexflow::system {
 
@@ -255,31 +256,45 @@ void System::share_cell_state(const std::vector<int>& owners, const std::vector<
   }
 }
 
-void System::deliver_cell_state(const std::vector<std::pair<std::size_t, int>>& deliveries,
-                                membrane::Cell::StatePart part) {
-  if (parallel::world_size() == 1 || deliveries.empty()) {
+void System::deliver_cell_state(const std::vector<Delivery>& deliveries,
+                                membrane::Cell::StatePart part, bool between_neighbours) {
+  if (parallel::world_size() == 1) {
     return;
   }
   // The owner appends the cell's state to the buffer of each rank it goes to, in the order of
   // the list; a receiver reads its cells in the same order, each from its owner's buffer. The
   // values are copied, so every receiver holds the owner's state bit for bit.
   const int rank = parallel::world_rank();
-  std::vector<std::vector<double>> send(static_cast<std::size_t>(parallel::world_size()));
-  for (const auto& [c, to] : deliveries) {
-    if (owners_[c] == rank && to != rank) {
-      auto& buffer = send[static_cast<std::size_t>(to)];
+  const std::vector<int> partners = between_neighbours ? neighbour_ranks() : std::vector<int>{};
+  const auto slot = [&](int other) {
+    if (!between_neighbours) {
+      return static_cast<std::size_t>(other);
+    }
+    const auto at = std::lower_bound(partners.begin(), partners.end(), other);
+    if (at == partners.end() || *at != other) {
+      throw std::logic_error("System::deliver_cell_state: a delivery to a rank that is no "
+                             "neighbour");
+    }
+    return static_cast<std::size_t>(at - partners.begin());
+  };
+  std::vector<std::vector<double>> send(
+      between_neighbours ? partners.size() : static_cast<std::size_t>(parallel::world_size()));
+  for (const auto& delivery : deliveries) {
+    if (delivery.from == rank && delivery.to != rank) {
+      auto& buffer = send[slot(delivery.to)];
       const std::size_t at = buffer.size();
-      buffer.resize(at + cells_[c]->state_size(part));
-      cells_[c]->write_state(buffer.data() + at, part);
+      buffer.resize(at + cells_[delivery.cell]->state_size(part));
+      cells_[delivery.cell]->write_state(buffer.data() + at, part);
     }
   }
-  const auto received = parallel::exchange(send);
+  const auto received =
+      between_neighbours ? parallel::exchange_with(partners, send) : parallel::exchange(send);
   std::vector<std::size_t> read(received.size(), 0);
-  for (const auto& [c, to] : deliveries) {
-    if (to == rank && owners_[c] != rank) {
-      const auto from = static_cast<std::size_t>(owners_[c]);
-      cells_[c]->read_state(received[from].data() + read[from], part);
-      read[from] += cells_[c]->state_size(part);
+  for (const auto& delivery : deliveries) {
+    if (delivery.to == rank && delivery.from != rank) {
+      const std::size_t from = slot(delivery.from);
+      cells_[delivery.cell]->read_state(received[from].data() + read[from], part);
+      read[from] += cells_[delivery.cell]->state_size(part);
     }
   }
 }
@@ -340,7 +355,8 @@ void System::routed_forces() {
     // repulsion of its own cells with their neighbours; the owner keeps its cells' part.
     const auto start = AccumulatingTimer::Clock::now();
     const auto near = repulsion_neighbourhood(repulsion_->cutoff());
-    deliver_cell_state(near.deliveries, membrane::Cell::StatePart::positions);
+    deliver_cell_state(near.deliveries, membrane::Cell::StatePart::positions,
+                       near.between_neighbours);
     std::vector<std::shared_ptr<membrane::Cell>> local;
     for (const std::size_t c : near.local) {
       local.push_back(cells_[c]);
@@ -350,13 +366,39 @@ void System::routed_forces() {
   }
 }
 
+std::vector<int> System::neighbour_ranks() const {
+  return parallel::neighbour_ranks(lb_->decomposition(),
+                                   {box_.is_periodic(0), box_.is_periodic(1), box_.is_periodic(2)});
+}
+
+std::array<double, 3> System::smallest_block_width() const {
+  const auto& decomposition = lb_->decomposition();
+  const double a = lb_->units().parameters().agrid;
+  std::array<double, 3> width{0.0, 0.0, 0.0};
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    if (!decomposition.split(static_cast<int>(axis))) {
+      continue;
+    }
+    // The first blocks get the remainder's extra node: the last block is the narrowest.
+    std::array<int, 3> last{0, 0, 0};
+    last[axis] = decomposition.grid[axis] - 1;
+    width[axis] = a * decomposition.extent_of(last)[axis];
+  }
+  return width;
+}
+
 System::Neighbourhood System::repulsion_neighbourhood(double cutoff) const {
-  // Bounding boxes of the owned cells, summed over the ranks (exact: the others add zeros),
-  // so that every rank knows every box; then one test per pair of cells (cheap next to the
-  // nodes: 6 values per cell).
+  // Bounding boxes of the owned cells. Where every cell's extent plus the cutoff is at most
+  // half the narrowest block along each split axis, two cells within the cutoff of each other
+  // have their centroids (and so their owners) in the same or in neighbouring blocks: the
+  // boxes go to the neighbour blocks' ranks only, and what a rank sends stays bounded when
+  // the rank count grows (doc/parallel.md). Otherwise (cells as large as the blocks) every
+  // box is summed over all ranks, with its owner (exact: the others add zeros).
   const int rank = parallel::world_rank();
   const std::size_t n = cells_.size();
+  const auto width = smallest_block_width();
   std::vector<double> boxes(6 * n, 0.0);
+  double reach = 0.0; // the largest (extent + cutoff) / (width / 2) over split axes
   for (std::size_t c = 0; c < n; ++c) {
     if (owners_[c] != rank) {
       continue;
@@ -367,26 +409,76 @@ System::Neighbourhood System::repulsion_neighbourhood(double cutoff) const {
       const auto [low, high] = std::minmax_element(axes[axis]->begin(), axes[axis]->end());
       boxes[6 * c + 2 * axis] = *low;
       boxes[6 * c + 2 * axis + 1] = *high;
+      if (width[axis] > 0.0) {
+        reach = std::max(reach, (*high - *low + cutoff) / (0.5 * width[axis]));
+      }
     }
   }
-  parallel::sum_over_ranks_in_place(boxes);
+  Neighbourhood result;
+  result.between_neighbours = parallel::max_over_ranks(reach) <= 1.0;
+  std::vector<int> owner(n, -1);
+  std::vector<std::size_t> known; // the cells whose boxes this rank has, ascending
+  if (result.between_neighbours) {
+    const auto partners = neighbour_ranks();
+    std::vector<double> own;
+    for (std::size_t c = 0; c < n; ++c) {
+      if (owners_[c] == rank) {
+        own.push_back(static_cast<double>(c));
+        own.insert(own.end(), boxes.begin() + static_cast<std::ptrdiff_t>(6 * c),
+                   boxes.begin() + static_cast<std::ptrdiff_t>(6 * c + 6));
+        owner[c] = rank;
+      }
+    }
+    const auto received =
+        parallel::exchange_with(partners, std::vector<std::vector<double>>(partners.size(), own));
+    for (std::size_t k = 0; k < partners.size(); ++k) {
+      for (std::size_t at = 0; at + 7 <= received[k].size(); at += 7) {
+        const auto c = static_cast<std::size_t>(received[k][at]);
+        std::copy_n(received[k].begin() + static_cast<std::ptrdiff_t>(at + 1), 6,
+                    boxes.begin() + static_cast<std::ptrdiff_t>(6 * c));
+        owner[c] = partners[k];
+      }
+    }
+  } else {
+    std::vector<double> owned(n, 0.0);
+    for (std::size_t c = 0; c < n; ++c) {
+      owned[c] = owners_[c] == rank ? static_cast<double>(rank + 1) : 0.0;
+    }
+    boxes.insert(boxes.end(), owned.begin(), owned.end());
+    parallel::sum_over_ranks_in_place(boxes);
+    for (std::size_t c = 0; c < n; ++c) {
+      owner[c] = static_cast<int>(boxes[6 * n + c]) - 1;
+    }
+    boxes.resize(6 * n);
+  }
+  for (std::size_t c = 0; c < n; ++c) {
+    if (owner[c] >= 0) {
+      known.push_back(c);
+    }
+  }
+  std::vector<double> known_boxes(6 * known.size());
+  for (std::size_t k = 0; k < known.size(); ++k) {
+    std::copy_n(boxes.begin() + static_cast<std::ptrdiff_t>(6 * known[k]), 6,
+                known_boxes.begin() + static_cast<std::ptrdiff_t>(6 * k));
+  }
   // The pairs of cells whose boxes come within the cutoff (geometry/near_boxes.hpp: binned, so
   // linear in the cell count; the test is the one of a loop over all pairs).
   std::vector<std::uint8_t> local(n, 0);
   for (std::size_t c = 0; c < n; ++c) {
-    local[c] = static_cast<std::uint8_t>(local[c] | (owners_[c] == rank ? 1 : 0));
+    local[c] = static_cast<std::uint8_t>(owners_[c] == rank ? 1 : 0);
   }
-  Neighbourhood result;
-  for (const auto& [c, d] : geometry::near_box_pairs(boxes, box_, cutoff)) {
-    if (owners_[c] == owners_[d]) {
+  for (const auto& [i, j] : geometry::near_box_pairs(known_boxes, box_, cutoff)) {
+    const std::size_t c = known[i];
+    const std::size_t d = known[j];
+    if (owner[c] == owner[d]) {
       continue;
     }
-    result.deliveries.emplace_back(c, owners_[d]);
-    result.deliveries.emplace_back(d, owners_[c]);
-    if (owners_[c] == rank) {
+    result.deliveries.push_back({c, owner[c], owner[d]});
+    result.deliveries.push_back({d, owner[d], owner[c]});
+    if (owner[c] == rank) {
       local[d] = 1;
     }
-    if (owners_[d] == rank) {
+    if (owner[d] == rank) {
       local[c] = 1;
     }
   }
@@ -403,31 +495,61 @@ System::Neighbourhood System::repulsion_neighbourhood(double cutoff) const {
 }
 
 void System::migrate_cells() {
-  // Each owner proposes the owner of its cells at their new centroids; the cells whose owner
-  // changes go from the old owner to everybody (and so to the new one).
+  // Each owner finds the owner of its cells at their new centroids and sends the cells that
+  // change owner to it, with their index: a neighbour block's rank, since a centroid moves by
+  // less than half a lattice spacing per step (the IBM's check). The other ranks' copies of a
+  // cell they do not own are not read in a run (the run's end shares every cell with every
+  // rank and reconciles the owners).
   const int rank = parallel::world_rank();
-  std::vector<std::int64_t> proposal(cells_.size(), -1);
+  const auto partners = neighbour_ranks();
+  std::vector<std::vector<double>> send(partners.size());
+  for (std::size_t c = 0; c < cells_.size(); ++c) {
+    if (owners_[c] != rank) {
+      continue;
+    }
+    const int to = owner_of(*cells_[c]);
+    if (to == rank) {
+      continue;
+    }
+    const auto at = std::lower_bound(partners.begin(), partners.end(), to);
+    if (at == partners.end() || *at != to) {
+      throw SimulationError("cell " + std::to_string(c) + " at step " + std::to_string(step_) +
+                            ": its centroid jumped past the neighbour blocks (to rank " +
+                            std::to_string(to) + " from rank " + std::to_string(rank) + ")");
+    }
+    auto& buffer = send[static_cast<std::size_t>(at - partners.begin())];
+    const std::size_t offset = buffer.size();
+    buffer.resize(offset + 1 + cells_[c]->state_size(membrane::Cell::StatePart::all));
+    buffer[offset] = static_cast<double>(c);
+    cells_[c]->write_state(buffer.data() + offset + 1, membrane::Cell::StatePart::all);
+    owners_[c] = to;
+    ++run_migrations_;
+  }
+  const auto received = parallel::exchange_with(partners, send);
+  for (const auto& values : received) {
+    for (std::size_t at = 0; at < values.size();) {
+      const auto c = static_cast<std::size_t>(values[at]);
+      cells_[c]->read_state(values.data() + at + 1, membrane::Cell::StatePart::all);
+      owners_[c] = rank;
+      at += 1 + cells_[c]->state_size(membrane::Cell::StatePart::all);
+    }
+  }
+}
+
+void System::reconcile_owners() {
+  const int rank = parallel::world_rank();
+  std::vector<std::int64_t> owned(cells_.size(), -1);
   for (std::size_t c = 0; c < cells_.size(); ++c) {
     if (owners_[c] == rank) {
-      proposal[c] = owner_of(*cells_[c]);
+      owned[c] = rank;
     }
   }
-  parallel::max_over_ranks_in_place(proposal);
-  // The state goes to the new owner only; the other ranks' copies of a cell they do not own
-  // are not read in a run (the run's end shares every cell with every rank).
-  std::vector<std::size_t> moving;
-  std::vector<std::pair<std::size_t, int>> deliveries;
+  parallel::max_over_ranks_in_place(owned);
   for (std::size_t c = 0; c < cells_.size(); ++c) {
-    if (proposal[c] != owners_[c]) {
-      moving.push_back(c);
-      deliveries.emplace_back(c, static_cast<int>(proposal[c]));
-    }
+    owners_[c] = static_cast<int>(owned[c]);
   }
-  deliver_cell_state(deliveries);
-  for (const std::size_t c : moving) {
-    owners_[c] = static_cast<int>(proposal[c]);
-  }
-  migrations_ += static_cast<std::int64_t>(moving.size());
+  migrations_ += parallel::sum_over_ranks(run_migrations_);
+  run_migrations_ = 0;
 }
 
 double System::repulsion_energy() const {
@@ -727,6 +849,7 @@ void System::integrate(std::int64_t steps) {
     for (std::size_t c = 0; c < cells_.size(); ++c) {
       owners_[c] = owner_of(*cells_[c]);
     }
+    run_migrations_ = 0;
   }
   std::size_t running = 0; // the effect being applied
   try {
@@ -754,11 +877,13 @@ void System::integrate(std::int64_t steps) {
     }
     update_sheared_images(step_);
     if (routed) {
+      reconcile_owners();
       share_cell_state(owners_, all_cells());
     }
     throw;
   }
   if (routed) {
+    reconcile_owners();
     share_cell_state(owners_, all_cells());
   }
 }

@@ -12,6 +12,8 @@
 #include "system/effect.hpp"
 #include "utils/timer.hpp"
 
+#include <array>
+#include <compare>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -183,12 +185,21 @@ private:
   /// Copies the state of the cells listed in `which` from their owners to every rank.
   void share_cell_state(const std::vector<int>& owners, const std::vector<std::size_t>& which,
                         membrane::Cell::StatePart part = membrane::Cell::StatePart::all);
-  /// Sends the state of cell `first` from its owner (owners_) to rank `second`, for every
-  /// pair of `deliveries` (the same list on every rank, in the same order; collective). Only
-  /// the ranks that need a cell get it: what a rank sends stays bounded when the rank count
-  /// grows (doc/parallel.md), where share_cell_state sums every cell over every rank.
-  void deliver_cell_state(const std::vector<std::pair<std::size_t, int>>& deliveries,
-                          membrane::Cell::StatePart part = membrane::Cell::StatePart::all);
+  /// A cell's state to go from its owner `from` to rank `to`.
+  struct Delivery {
+    std::size_t cell = 0;
+    int from = 0;
+    int to = 0;
+    auto operator<=>(const Delivery&) const = default;
+  };
+  /// Sends the state of each delivery's cell from its owner to its rank (collective). Sender
+  /// and receiver list the deliveries between them alike, in the same order; other ranks'
+  /// lists may differ. Only the ranks that need a cell get it: what a rank sends stays bounded
+  /// when the rank count grows (doc/parallel.md), where share_cell_state sums every cell over
+  /// every rank. `between_neighbours`: every delivery goes to a neighbour block's rank
+  /// (point-to-point), else through the all-to-all.
+  void deliver_cell_state(const std::vector<Delivery>& deliveries, membrane::Cell::StatePart part,
+                          bool between_neighbours);
   [[nodiscard]] std::vector<std::size_t> all_cells() const;
   void add_repulsion_forces();
   /// The owned cells' forces under the routed coupling (and the repulsion, if on).
@@ -198,14 +209,27 @@ private:
   /// positions of the cells near another rank's go.
   struct Neighbourhood {
     std::vector<std::size_t> local;
-    /// (cell, rank): the rank evaluates a cell of its own next to this one of another rank.
-    std::vector<std::pair<std::size_t, int>> deliveries;
+    /// The rank `to` evaluates a cell of its own next to `cell` of rank `from`.
+    std::vector<Delivery> deliveries;
+    /// Whether the boxes went to the neighbour blocks only (every cell small enough next to
+    /// the blocks), so that every delivery goes to a neighbour.
+    bool between_neighbours = false;
   };
   [[nodiscard]] Neighbourhood repulsion_neighbourhood(double cutoff) const;
   /// The rank whose lattice block holds the centroid of `cell`.
   [[nodiscard]] int owner_of(const membrane::Cell& cell) const;
-  /// Hands cells whose centroid crossed into another block to that block's rank.
+  /// Hands cells whose centroid crossed into another block to that block's rank (a neighbour:
+  /// a centroid moves by less than half a lattice spacing per step). Only the two ranks learn
+  /// of it; owners_ of the other ranks' cells is current again at the end of a run
+  /// (reconcile_owners).
   void migrate_cells();
+  /// Every rank's owners_ from the ranks that own the cells, and the run's migrations summed
+  /// (collective, at the end of a run).
+  void reconcile_owners();
+  /// The ranks of the blocks next to this rank's (parallel::neighbour_ranks), and the smallest
+  /// block width along each split axis (0 along an axis that is not split).
+  [[nodiscard]] std::vector<int> neighbour_ranks() const;
+  [[nodiscard]] std::array<double, 3> smallest_block_width() const;
   /// The fold failure message of the first cell (of those `owners` gives this rank, if not
   /// null) that folds by more than 150 degrees; empty if none.
   [[nodiscard]] std::string membrane_fold_failure(std::int64_t step,
@@ -228,6 +252,7 @@ private:
   std::int64_t built_for_lees_edwards_version_ = 0;
   std::vector<int> owners_;
   std::int64_t migrations_ = 0;
+  std::int64_t run_migrations_ = 0; ///< sent by this rank in the current run
   std::size_t built_for_cells_ = 0;
   std::vector<Effect> pipeline_;
   std::map<std::string, AccumulatingTimer> timers_;

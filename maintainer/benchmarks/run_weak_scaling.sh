@@ -26,9 +26,10 @@ done
 import json, pathlib, sys
 import numpy as np
 out = pathlib.Path(sys.argv[1])
-print("| ranks | halo (kB, messages) | all-to-all (kB, calls) | reductions (kB, calls) | broadcasts (kB) | "
-      "all-gathers (kB) | total (kB) | end of a run (kB) | migrations | s per step | one rank's run: max position difference |")
-print("|---|---|---|---|---|---|---|---|---|---|---|")
+print("| ranks | halo (kB, messages) | all-to-all (kB, calls) | neighbours (kB, messages) | reductions (kB, calls) | "
+      "broadcasts (kB) | all-gathers (kB) | total (kB) | end of a run (kB) | migrations | s per step | "
+      "one rank's run: max position difference |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|")
 for ranks in (1, 2, 4, 8):
     many = json.loads((out / f"many_{ranks}.json").read_text())
     one = json.loads((out / f"one_{ranks}.json").read_text())
@@ -36,7 +37,8 @@ for ranks in (1, 2, 4, 8):
     total = sum(p[k] for k in p if k.endswith("bytes")) / 1e3
     diff = np.abs(np.load(out / f"many_{ranks}.npy") - np.load(out / f"one_{ranks}.npy")).max()
     print(f"| {ranks} | {p['halo_bytes'] / 1e3:.1f}, {p['halo_messages']:.0f} | {p['exchange_bytes'] / 1e3:.1f}, "
-          f"{p['exchange_calls']:.1f} | {p['reduce_bytes'] / 1e3:.2f}, {p['reduce_calls']:.1f} | "
+          f"{p['exchange_calls']:.1f} | {p['neighbour_bytes'] / 1e3:.2f}, {p['neighbour_messages']:.1f} | "
+          f"{p['reduce_bytes'] / 1e3:.3f}, {p['reduce_calls']:.1f} | "
           f"{p['broadcast_bytes'] / 1e3:.2f} | {p['gather_bytes'] / 1e3:.2f} | {total:.1f} | "
           f"{many['end_of_run_bytes'] / 1e3:.0f} | {many['migrations']} | "
           f"{many['seconds_per_step']:.4f} (one rank: {one['seconds_per_step']:.4f}) | {diff:.1e} |")

@@ -52,9 +52,13 @@ def main():
     system._core.integrate(STEPS - WARM_UP)
     seconds = (time.perf_counter() - started) / (STEPS - WARM_UP)
     sent = cf.mpi_traffic(reset=True)
+    # One more step in its own call: its traffic is one step's and the end of a run's. The
+    # long call's minus it is that of STEPS - WARM_UP - 1 steps alone.
     system._core.integrate(1)
-    end_of_run = cf._core._mpi_max(float(sum(v for k, v in cf.mpi_traffic().items() if k.endswith("bytes"))))
-    per_step = {key: cf._core._mpi_max(float(value)) / (STEPS - WARM_UP) for key, value in sent.items()}
+    one = cf.mpi_traffic(reset=True)
+    end_of_run = cf._core._mpi_max(float(sum(v for k, v in one.items() if k.endswith("bytes"))))
+    per_step = {key: cf._core._mpi_max(float(value - one[key])) / (STEPS - WARM_UP - 1)
+                for key, value in sent.items()}
     positions = np.concatenate([cell.positions for cell in system.cells])
     result = {"ranks": cf.mpi_size(), "blocks": blocks, "seconds_per_step": cf._core._mpi_max(seconds),
               "per_step": per_step, "end_of_run_bytes": end_of_run, "migrations": int(system.cell_migrations)}

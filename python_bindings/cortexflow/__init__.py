@@ -59,8 +59,9 @@ def mpi_size():
 
 def mpi_traffic(reset=False):
     """What this rank has sent to the other ranks since the start (or the last reset): a dict
-    of bytes and calls of the LB halo, the all-to-all exchanges, the reductions, broadcasts and
-    all-gathers (core/parallel/traffic.hpp; doc/parallel.md uses it for the weak-scaling model).
+    of bytes and calls of the LB halo, the all-to-all exchanges, the messages to neighbour blocks
+    (``neighbour_bytes``, ``neighbour_messages``), the reductions, broadcasts and all-gathers
+    (core/parallel/traffic.hpp; doc/parallel.md uses it for the weak-scaling model).
     ``reset=True`` starts the count again after reading it. Zero on one rank."""
     if not isinstance(reset, bool):
         raise ValueError(f"mpi_traffic: reset = {reset!r} is not allowed; allowed: True or False")

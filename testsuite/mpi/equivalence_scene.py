@@ -113,20 +113,25 @@ def build(case):
             p = cell.positions
             p[cell.mesh.one_ring(7)] = p[7]
             cell.positions = p
-    elif case in ("repelling", "repelling-periodic"):
+    elif case in ("repelling", "repelling-periodic", "repelling-wide"):
         # Two capsules pushed against each other by opposite flows across the block boundary
         # x = 8 (2 ranks), or across the periodic face x = 0, keep apart by SoftRepulsion: the
-        # routed step shares the positions of the cells near another rank's cells for it.
-        system = cf.System(box_l=[16, 12, 12], time_step=1.0)
+        # routed step shares the positions of the cells near another rank's cells for it. In
+        # 16 nodes the capsules (4.4 across, cutoff 1.5) are wider than half a block of 8: the
+        # boxes are summed over all ranks. "repelling-wide" (32 nodes, blocks of 16, the
+        # boundary at x = 16) sends them to the neighbour block only.
+        length = 32 if case == "repelling-wide" else 16
+        system = cf.System(box_l=[length, 12, 12], time_step=1.0)
         lb = cf.LBFluid(kinematic_viscosity=1 / 6)
         system.lb = lb
         system.repulsion = cf.interactions.SoftRepulsion(strength=1e-3, cutoff=1.5)
-        velocity = np.zeros((16, 12, 12, 3))
-        sign = 1.0 if case == "repelling" else -1.0
-        velocity[:8, ..., 0] = 0.01 * sign
-        velocity[8:, ..., 0] = -0.01 * sign
+        velocity = np.zeros((length, 12, 12, 3))
+        sign = 1.0 if case != "repelling-periodic" else -1.0
+        velocity[:length // 2, ..., 0] = 0.01 * sign
+        velocity[length // 2:, ..., 0] = -0.01 * sign
         lb.velocity = velocity
-        for x in (5.3, 10.9) if case == "repelling" else (2.7, 13.3):
+        places = {"repelling": (5.3, 10.9), "repelling-periodic": (2.7, 13.3), "repelling-wide": (13.3, 18.9)}
+        for x in places[case]:
             cell = system.cells.add(cf.meshes.icosphere(2.2, 2), position=(x, 6.1, 5.9))
             cell.add(cf.interactions.Skalak(shear_modulus=2e-3, area_dilation=1.0))
     elif case == "relaxing":
@@ -187,15 +192,25 @@ def main():
     system.integrator.run(steps, progress=False)
     density, velocity, mask = lb.density, lb.velocity, lb.boundary_mask
     mass, momentum = lb.total_mass(), np.asarray(lb.total_momentum())
+    cells = np.array([c.positions for c in system.cells]) if len(system.cells) else np.zeros(0)
+    energies = np.array([[v for v in c.energies().values()] for c in system.cells])
+    random_numbers, migrations, owners = lb.random_numbers_drawn, system.cell_migrations, np.asarray(system.cell_owners)
+    # What a rank sends per step, without the end of a run (which shares every cell): a call of
+    # 11 steps minus one of 1 step, over 10 (after the state above was taken).
+    cf.mpi_traffic(reset=True)
+    system._core.integrate(1)
+    one = cf.mpi_traffic(reset=True)
+    system._core.integrate(11)
+    eleven = cf.mpi_traffic(reset=True)
+    per_step = {key: cf._core._mpi_max(float(eleven[key] - one[key])) / 10 for key in one}
     if cf.mpi_rank() == 0:
-        cells = np.array([c.positions for c in system.cells]) if len(system.cells) else np.zeros(0)
-        energies = np.array([[v for v in c.energies().values()] for c in system.cells])
         np.savez(out, density=density, velocity=velocity, mask=mask, mass=mass, cells=cells,
                  cells_start=start, energies=energies,
                  momentum=momentum, grid=np.asarray(lb.decomposition["grid"]),
-                 fluid_nodes=lb.fluid_node_count, random_numbers=lb.random_numbers_drawn,
-                 migrations=system.cell_migrations, owners=np.asarray(system.cell_owners),
-                 effects=np.asarray(system.effects()))
+                 fluid_nodes=lb.fluid_node_count, random_numbers=random_numbers,
+                 migrations=migrations, owners=owners,
+                 effects=np.asarray(system.effects()), neighbour_bytes=per_step["neighbour_bytes"],
+                 reduce_bytes=per_step["reduce_bytes"])
 
 
 if __name__ == "__main__":

@@ -143,19 +143,19 @@ def test_cells_that_cross_block_boundaries_migrate_and_move_as_on_one_rank(singl
     np.testing.assert_array_equal(parallel["owners"], expected)
 
 
-@pytest.mark.parametrize("case", ["repelling", "repelling-periodic"])
+@pytest.mark.parametrize("case", ["repelling", "repelling-periodic", "repelling-wide"])
 def test_repulsion_between_cells_on_two_ranks_moves_them_as_on_one_rank(single_rank, tmp_path,
                                                                         case):
     # The cells near a cell of another rank share their positions for the repulsion (across
-    # the block boundary x = 8, or the periodic face); the owner keeps its cell's part. Same
-    # tolerance argument as above (interpolation sum order).
+    # the block boundary x = 8 or 16, or the periodic face); the owner keeps its cell's part.
+    # Same tolerance argument as above (interpolation sum order).
     reference = single_rank(case)
     out = tmp_path / "parallel.npz"
     run_scene(case, 2, out)
     parallel = np.load(out)
 
     def gap(cells):
-        if case == "repelling":
+        if case != "repelling-periodic":
             return cells[1][:, 0].min() - cells[0][:, 0].max()
         return cells[0][:, 0].min() + 16.0 - cells[1][:, 0].max()  # through x = 0
 
@@ -165,6 +165,14 @@ def test_repulsion_between_cells_on_two_ranks_moves_them_as_on_one_rank(single_r
     assert gap > start_gap
     moved = np.abs(reference["cells"] - reference["cells_start"]).max()
     assert np.abs(reference["cells"] - parallel["cells"]).max() < 1e-12 * max(1.0, moved)
+    # Per step: where the cells are small next to the blocks their boxes go to the neighbour
+    # block only, and the reductions are a few scalars (measured 32 bytes: 4 of 8 bytes);
+    # otherwise the boxes and owners of both cells are summed (7 values each, 112 bytes more).
+    if case == "repelling-wide":
+        assert parallel["neighbour_bytes"] > 0
+        assert parallel["reduce_bytes"] <= 8 * 8
+    else:
+        assert parallel["reduce_bytes"] >= 2 * 7 * 8
 
 
 @pytest.mark.parametrize("ranks", [2, 3])

@@ -1,9 +1,9 @@
 """What a rank sends (cf.mpi_traffic) under weak scaling (issue 16, item 5): the box of
 maintainer/benchmarks/weak_scaling_benchmark.py, one 32^3 block and 8 capsules per rank, with
 the cells crossing the ranks' boundaries: the same cells as one rank's run, and per rank and
-step a halo of exactly the populations that cross a face and an all-to-all exchange that does
-not grow with the rank count. (The reductions still do: the cells' boxes and states are summed
-over all ranks, the term doc/parallel.md's model names.)"""
+step (the end of a run left out) a halo of exactly the populations that cross a face, an
+all-to-all exchange and neighbour messages that do not grow with the rank count, and
+reductions of a few scalars (doc/parallel.md's model)."""
 
 import json
 import pathlib
@@ -45,3 +45,10 @@ def test_weak_scaling_traffic_and_equality_with_one_rank(tmp_path):
     # on 2 and 4 ranks). The reductions still grow with the total cell count (1.5 and 3.1 kB):
     # doc/parallel.md.
     assert four["per_step"]["exchange_bytes"] == pytest.approx(two["per_step"]["exchange_bytes"], rel=0.2)
+    # The cells' boxes and migrations go to the neighbour blocks only: one neighbour on 2 ranks
+    # (the same block on both sides of the periodic x), two on 4 (measured 0.63 and 1.10 kB).
+    assert 0 < four["per_step"]["neighbour_bytes"] <= 2 * 1.2 * two["per_step"]["neighbour_bytes"]
+    # The reductions are four scalars per step (measured 32 bytes on 2 and 4 ranks), not a
+    # box and an owner per cell (16 and 32 cells: 0.9 and 1.8 kB before).
+    for run_ in (two, four):
+        assert run_["per_step"]["reduce_bytes"] <= 8 * 8

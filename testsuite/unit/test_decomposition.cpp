@@ -8,7 +8,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-
 #include <string>
 #include <vector>
 
@@ -113,6 +112,37 @@ TEST(Decomposition, TheBlocksTileTheLatticeExactly) {
       ASSERT_GE(o, 0) << "node owned by no rank with " << ranks << " ranks";
     }
   }
+}
+
+TEST(Decomposition, NeighbourRanksAreTheBlocksAroundEachOnceAndSymmetric) {
+  // 3 x 3 blocks, periodic along x only: the middle block has all 8 others; a block on the
+  // closed y face has 5 (its row and the row next to it, x wrapping).
+  const std::array<int, 3> n = {9, 9, 4};
+  const std::array<bool, 3> periodic = {true, false, true};
+  const auto middle = decompose(n, periodic, 9, 4);
+  ASSERT_EQ(middle.grid[0], 3);
+  ASSERT_EQ(middle.grid[1], 3);
+  EXPECT_EQ(neighbour_ranks(middle, periodic), (std::vector<int>{0, 1, 2, 3, 5, 6, 7, 8}));
+  const auto face = decompose(n, periodic, 9, 0); // coords (0, 0): y = 0 is a closed face
+  EXPECT_EQ(neighbour_ranks(face, periodic), (std::vector<int>{1, 3, 4, 6, 7}));
+  for (int ranks : {1, 2, 3, 4, 6, 8, 9, 12}) {
+    for (int rank = 0; rank < ranks; ++rank) {
+      const auto d = decompose({12, 12, 4}, periodic, ranks, rank);
+      const auto mine = neighbour_ranks(d, periodic);
+      EXPECT_TRUE(std::is_sorted(mine.begin(), mine.end()));
+      EXPECT_EQ(std::adjacent_find(mine.begin(), mine.end()), mine.end());
+      for (const int other : mine) {
+        EXPECT_NE(other, rank);
+        const auto theirs =
+            neighbour_ranks(decompose({12, 12, 4}, periodic, ranks, other), periodic);
+        EXPECT_TRUE(std::binary_search(theirs.begin(), theirs.end(), rank))
+            << rank << " lists " << other << " but not the other way round (" << ranks << " ranks)";
+      }
+    }
+  }
+  // Two blocks along a periodic axis are neighbours on both sides: listed once.
+  const auto two = decompose({8, 1, 4}, {true, true, true}, 2, 0);
+  EXPECT_EQ(neighbour_ranks(two, {true, true, true}), (std::vector<int>{1}));
 }
 
 TEST(Decomposition, TooManyRanksForTheLatticeIsAParameterError) {
