@@ -256,6 +256,19 @@ def test_a_satellite_of_a_piece_cut_again_in_the_same_check_is_credited_to_that_
     assert record["volume"] < 4 / 3 * math.pi * 2.8 ** 3
 
 
+def test_a_restart_after_a_satellite_removal_goes_on_bit_for_bit(tmp_path):
+    def make():
+        system = tip_necked_system()
+        system.fragmentation = cf.Fragmentation(minimum_neck_radius=1.0, check_every=5, satellite_radius=3.0)
+        return system
+
+    whole, restarted = restarted_after_cuts(make, 5, 20, tmp_path)
+    assert [r["reason"] for r in restarted.fragmentation.removed] == ["satellite"]
+    assert restarted.fragmentation.removed == whole.fragmentation.removed
+    assert len(whole.cells) == len(restarted.cells) == 1
+    assert np.array_equal(whole.cells[0].positions, restarted.cells[0].positions)  # bit for bit
+
+
 def tethered(cell):
     return [d for d in cell.interactions if d.startswith("Tether(")]
 
