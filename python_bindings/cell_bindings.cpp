@@ -196,6 +196,9 @@ void bind_cells(py::module_& module) {
             cell.set_reference(node_arrays_from_numpy(value, "Cell", "reference"));
           },
           py::arg("reference"))
+      .def("_scale_reference", &Cell::scale_reference, py::arg("factor"),
+           "Scales the stress-free reference about its centroid and the volume and area targets "
+           "with it (the positions stay).")
       .def(
           "triangle_qualities",
           [](const Cell& cell) {

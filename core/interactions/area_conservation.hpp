@@ -30,6 +30,11 @@ public:
                const FragmentOrigin& origin) const override;
   /// The triangles' targets come from the new reference; the total-area target stays.
   void rebase(const membrane::Mesh& mesh, const NodeArrays& reference) override;
+  /// The triangles' targets from the scaled reference, the total-area target by factor^2.
+  void rescale(const membrane::Mesh& mesh, const NodeArrays& reference, double factor) override {
+    rebase(mesh, reference);
+    area0_ *= factor * factor;
+  }
 
 private:
   template <bool with_forces>

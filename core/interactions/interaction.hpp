@@ -69,6 +69,12 @@ public:
   virtual void rebase(const membrane::Mesh& mesh, const NodeArrays& reference) {
     prepare(mesh, reference);
   }
+  /// The cell's stress-free `reference` was scaled by `factor` about its centroid (a cell that
+  /// entered shrunk and grows back, suspensions/feeding.py): as rebase, and global targets of
+  /// a size scale with it (a volume by factor^3, an area by factor^2). By default rebase().
+  virtual void rescale(const membrane::Mesh& mesh, const NodeArrays& reference, double /*factor*/) {
+    rebase(mesh, reference);
+  }
   /// Marks (pinned[i] = 1) the nodes whose material this interaction acts on by index, which a
   /// redistribution must not move (a tether's nodes, the tip forces' nodes).
   virtual void mark_pinned_nodes(std::vector<char>& /*pinned*/) const {}

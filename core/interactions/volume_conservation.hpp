@@ -30,6 +30,11 @@ public:
                const FragmentOrigin& origin) const override;
   /// The target volume stays (a redistribution moves no material).
   void rebase(const membrane::Mesh& /*mesh*/, const NodeArrays& /*reference*/) override {}
+  /// The target volume scales with the reference, by factor^3.
+  void rescale(const membrane::Mesh& /*mesh*/, const NodeArrays& /*reference*/,
+               double factor) override {
+    volume0_ *= factor * factor * factor;
+  }
   [[nodiscard]] double reference_volume() const { return volume0_; }
 
 private:

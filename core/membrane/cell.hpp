@@ -37,6 +37,10 @@ public:
   /// ParameterError) and rebases the interactions on it (Interaction::rebase: their volume and
   /// area targets and per-node parameters stay).
   void set_reference(NodeArrays reference);
+  /// Scales the reference shape about its centroid by `factor` (0 < factor, finite; else
+  /// ParameterError) and the interactions' size targets with it (Interaction::rescale): the
+  /// cell's stress-free size changes, its positions do not.
+  void scale_reference(double factor);
   /// The nodes a redistribution must not move (pinned[i] = 1): those the interactions act on
   /// by index (tethers, tip forces) and those with external forces.
   [[nodiscard]] std::vector<char> pinned_nodes() const;

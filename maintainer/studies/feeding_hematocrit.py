@@ -6,6 +6,7 @@ standard deviation, the cells inserted (from the reservoir / placed at random), 
 removed.
 
     build/pycortexflow maintainer/studies/feeding_hematocrit.py [--steps 12000] [--targets 0.1 0.2 0.25]
+        [--smallest-scale 1.0]
 
 With ``--rbc``: red blood cells (15.64 lattice units across, 642 nodes; the membrane of
 samples/suspension_tube.py) in a tube of radius 20 and length 176 (20 um across at agrid
@@ -26,9 +27,10 @@ from test_feeding import capsule_species, open_pipe  # noqa: E402
 from cortexflow import suspensions  # noqa: E402
 
 
-def run(target, steps, seed):
+def run(target, steps, seed, smallest_scale=1.0):
     system = open_pipe()
-    feeding = suspensions.Feeding(capsule_species(), hematocrit=target, check_every=20, seed=seed)
+    feeding = suspensions.Feeding(capsule_species(), hematocrit=target, check_every=20, seed=seed,
+                                  smallest_scale=smallest_scale)
     system.feeding = feeding
     started = time.perf_counter()
     system.integrator.run(steps, progress=False)
@@ -36,12 +38,13 @@ def run(target, steps, seed):
     step = np.array([s["step"] for s in feeding.samples])
     zone = np.array([s["hematocrit"][0] for s in feeding.samples])[step > 3200]
     random = sum(1 for r in feeding.inserted if r["placed"] == "random")
+    shrunk = sum(1 for r in feeding.inserted if r.get("scale", 1.0) < 1.0)
     error = 100 * (zone.mean() / target - 1)
     return (f"| {target:.2f} | {zone.mean():.4f} | {error:+.1f} % | {zone.std():.3f} | {len(feeding.inserted)} "
-            f"({random} random) | {feeding.skipped} | {len(feeding.removed)} | {seconds:.0f} s |")
+            f"({random} random, {shrunk} shrunk) | {feeding.skipped} | {len(feeding.removed)} | {seconds:.0f} s |")
 
 
-def run_rbc(target, steps, seed):
+def run_rbc(target, steps, seed, smallest_scale=1.0):
     import cortexflow as cf
     from cortexflow.analysis.poiseuille import pipe_inlet_profile
 
@@ -58,16 +61,18 @@ def run_rbc(target, steps, seed):
                 cf.interactions.VolumeConservation(modulus=0.05)]
     species = [suspensions.Species(cf.meshes.red_blood_cell(diameter=15.64, subdivisions=2), membrane, fraction=1.0)]
     suspensions.fill(system, None, species, hematocrit=target, seed=seed)
-    feeding = suspensions.Feeding(species, hematocrit=target, seed=seed + 1, check_every=50)
+    feeding = suspensions.Feeding(species, hematocrit=target, seed=seed + 1, check_every=50,
+                                  smallest_scale=smallest_scale)
     system.feeding = feeding
     started = time.perf_counter()
     system.integrator.run(steps, progress=False)
     seconds = time.perf_counter() - started
     zone = np.array([s["hematocrit"][0] for s in feeding.samples])
     random = sum(1 for r in feeding.inserted if r["placed"] == "random")
+    shrunk = sum(1 for r in feeding.inserted if r.get("scale", 1.0) < 1.0)
     error = 100 * (zone.mean() / target - 1)
     return (f"| RBC {target:.2f} | {zone.mean():.4f} | {error:+.1f} % | {zone.std():.3f} | {len(feeding.inserted)} "
-            f"({random} random) | {feeding.skipped} | {len(feeding.removed)} | {seconds:.0f} s |")
+            f"({random} random, {shrunk} shrunk) | {feeding.skipped} | {len(feeding.removed)} | {seconds:.0f} s |")
 
 
 def main():
@@ -76,15 +81,18 @@ def main():
     parser.add_argument("--targets", type=float, nargs="+", default=[0.1, 0.2, 0.25])
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--rbc", action="store_true", help="red blood cells in a 20 um tube instead of capsules")
+    parser.add_argument("--smallest-scale", type=float, default=1.0,
+                        help="Feeding's smallest_scale: cells whose place is taken enter shrunk down to this")
     args = parser.parse_args()
     print("| target | zone mean | error | zone std | inserted | skipped | removed | wall |")
     print("|---|---|---|---|---|---|---|---|")
     for target in args.targets:
         try:
             if args.rbc:
-                print(run_rbc(target, args.steps if args.steps != 12000 else 30000, args.seed), flush=True)
+                print(run_rbc(target, args.steps if args.steps != 12000 else 30000, args.seed, args.smallest_scale),
+                      flush=True)
             else:
-                print(run(target, args.steps, args.seed), flush=True)
+                print(run(target, args.steps, args.seed, args.smallest_scale), flush=True)
         except (ValueError, RuntimeError) as error:
             print(f"| {target:.2f} | failed: {error} |", flush=True)
 

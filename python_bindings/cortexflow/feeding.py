@@ -1,7 +1,8 @@
 """Feeding open vessels with cells, ``system.feeding = cf.suspensions.Feeding(...)``.
 
 ``Feeding(species, hematocrit, inlets=None, outlets=None, seed=0, gap=None, check_every=20,
-reservoir_length=None, insertion_depth=None, outlet_margin=None, region=None)``: every
+reservoir_length=None, insertion_depth=None, outlet_margin=None, region=None,
+smallest_scale=1.0, growth_steps=1000)``: every
 ``check_every`` steps of ``system.integrator.run``
 
 1. the cells that reach an outlet face (a node within ``outlet_margin`` of it, default three
@@ -25,9 +26,16 @@ the cells that enter late (doc/suspensions.md). A reservoir cell is copied into 
 same rigid, stress-free cell with the species' interactions, once its trailing end is
 ``insertion_depth`` inside (default two lattice spacings, the widest IBM kernel's reach, plus
 ``gap``: no kernel reaches past the inlet face) and it is at least ``gap`` from the walls and
-from every cell there. Where its place is taken, it is placed at random in the zone's first part
-instead (random sequential addition); a cell that finds no room before it has crossed the zone
-is dropped and counted in ``skipped``. This is
+from every cell there. Where its place is taken, it may enter shrunk there: drawn towards its
+centre by a linear scale down to ``smallest_scale`` (1, the default: never), as a stress-free
+smaller cell (its reference shape and its volume and area targets scaled alike). It then grows
+back to full size over ``growth_steps`` steps: at every check its reference and targets are
+scaled up a little and its own elasticity follows, pushing the cells around aside through the
+fluid and the repulsion (as ``fill``'s shrunk cells grow). Entering at full size with a full
+reference instead (compressed) made stiff capsules spring open in a few steps and stopped the
+run (a node moving 0.52 lattice spacings in a step). Where no scale fits, it is placed
+at random in the zone's first part (random sequential addition, also shrunk); a cell that finds
+no room before it has crossed the zone is dropped and counted in ``skipped``. This is
 HemoCell's periodic pre-inlet (Zavodszky et al., Front. Physiol. 8, 563 (2017)) without its
 fluid: the reservoir's cells move as the inlet zone's cells do instead of in a second simulated
 flow, which costs one packing per reservoir length instead of a second lattice.
@@ -40,7 +48,8 @@ LB's inlets and outlets (``lb.add_inlet``, ``lb.add_outlet``), default all of th
 as ``fill``'s, the vessel the walls' distance is measured in (None: the LB's fluid nodes).
 
 Records: ``inserted`` and ``removed`` (dicts with ``step``, ``time``, ``cell``, ``inlet`` or
-``outlet``, ``volume``), ``skipped``, ``samples`` (per check: ``step`` and the inlet zones'
+``outlet``, ``volume``, and for an inserted cell ``placed``: "reservoir", "shrunk" or
+"random", and its ``scale``), ``skipped``, ``samples`` (per check: ``step`` and the inlet zones'
 ``hematocrit`` at that step, for time averages); ``inlet_hematocrit(system)`` measures the zones
 now. Periodic straight vessels need no feeding: their cells stay in the periodic box.
 """
@@ -248,7 +257,8 @@ class Feeding:
     name = "feeding"
 
     def __init__(self, species, hematocrit, inlets=None, outlets=None, seed=0, gap=None, check_every=20,
-                 reservoir_length=None, insertion_depth=None, outlet_margin=None, region=None):
+                 reservoir_length=None, insertion_depth=None, outlet_margin=None, region=None,
+                 smallest_scale=1.0, growth_steps=1000):
         from ._core.shapes import Shape
 
         self.species = suspensions._checked_species(species, "Feeding")
@@ -274,6 +284,19 @@ class Feeding:
                                           or self.outlet_margin < 0):
             raise ValueError(f"Feeding: outlet_margin = {outlet_margin!r} is not allowed; allowed: None or a finite "
                              "length >= 0")
+        if isinstance(smallest_scale, bool) or not isinstance(smallest_scale, numbers.Real) \
+                or not 0.3 <= smallest_scale <= 1:
+            raise ValueError(f"Feeding: smallest_scale = {smallest_scale!r} is not allowed; allowed: 0.3 <= "
+                             "smallest_scale <= 1 (the linear scale a cell whose place is taken may enter at; 1: "
+                             "never shrunk)")
+        self.smallest_scale = float(smallest_scale)
+        if isinstance(growth_steps, bool) or not isinstance(growth_steps, numbers.Integral) or growth_steps < 1:
+            raise ValueError(f"Feeding: growth_steps = {growth_steps!r} is not allowed; allowed: an integer >= 1 "
+                             "(steps in which a cell that entered shrunk grows back to full size)")
+        self.growth_steps = int(growth_steps)
+        # [cell, scale, factors] of the cells that entered shrunk and grow: the factors their
+        # reference was scaled by so far, in order (a restart applies the same ones: bit for bit).
+        self._growing = []
         self.region = region
         self.inserted, self.removed, self.samples, self.history = [], [], [], []
         self.skipped = 0
@@ -350,6 +373,7 @@ class Feeding:
                                  "outlet": _face_name(face), "volume": float(system.cells[index].volume())})
         if leaving:
             system._core._remove_cells([index for index, _ in leaving])
+        self._grow(system)
         self._added = []
         cells = list(system.cells)
         present = _Present(cells)
@@ -376,7 +400,8 @@ class Feeding:
                 inward = 1.0 if reservoir.face[1] == 0 else -1.0
                 velocity = np.mean([np.asarray(cells[i].velocities)[:, reservoir.face[0]].mean() for i in in_zone])
                 speed = max(0.0, inward * float(velocity))
-                hematocrit = sum(float(cells[i].volume()) for i in in_zone) / reservoir.zone_volume
+                volumes = self._grown_volumes(cells)
+                hematocrit = float(volumes[in_zone].sum()) / reservoir.zone_volume
         # The correction starts once the zone is full: the first reservoir cells have crossed
         # it, or it already holds the target (a vessel filled before feeding). Earlier, an empty
         # zone's error would only wind the integral up.
@@ -413,32 +438,103 @@ class Feeding:
                 continue
             kind = entry[1]
             rotation = entry[3]
-            placed = "reservoir"
+            placed, scale = "reservoir", 1.0
             if not self._clear(nodes, self._triangles[kind], present, box, periodic):
-                # Where the reservoir put it another cell has moved to: random sequential
-                # addition into the holes of the zone's first part (another orientation and place).
-                nodes, rotation = self._elsewhere(reservoir, kind, rng, present, box, periodic)
-                if nodes is None:
-                    continue
-                placed = "random"
+                # Where the reservoir put it another cell has moved to: the cell shrunk at its
+                # place, or random sequential addition into the holes of the zone's first part
+                # (another orientation and place, also shrunk).
+                scale = self._fitting_scale(nodes, kind, present, box, periodic)
+                placed = "shrunk"
+                if scale is None:
+                    nodes, rotation, scale = self._elsewhere(reservoir, kind, rng, present, box, periodic)
+                    if nodes is None:
+                        continue
+                    placed = "random"
             gone.add(key)
             s = self.species[kind]
-            position = nodes.mean(axis=0) - rotation @ s.centroid
+            centre = nodes.mean(axis=0)
+            position = centre - rotation @ s.centroid
             cell = system.cells.add(s.mesh, position=position, rotation=rotation)
             self._added.append([int(kind)] + [float(v) for v in position] + [float(v) for v in rotation.ravel()])
             for interaction in s.interactions:
                 cell.add(interaction)
+            if scale < 1.0:
+                # A stress-free smaller cell (reference and targets scaled with the nodes),
+                # grown back by _grow.
+                cell.positions = centre + scale * (np.asarray(cell.positions, dtype=float) - centre)
+                cell._scale_reference(scale)
+                self._growing.append([cell, scale, [scale]])
             present.add(np.asarray(cell.positions, dtype=float), self._triangles[kind])
             self.inserted.append({"step": system.step, "time": system.time, "cell": len(system.cells) - 1,
                                   "inlet": _face_name(reservoir.face), "volume": float(cell.volume()),
-                                  "placed": placed})
+                                  "placed": placed, "scale": float(scale)})
         reservoir.pending = [entry for entry in reservoir.pending if id(entry) not in gone]
+
+    def _grow(self, system):
+        """Scales the reference (and the size targets) of every cell that entered shrunk up by
+        its growth since the last check, to at most full size, where its nodes drawn out alike
+        keep the gap from the walls and the other cells (else it waits: a cell that grew into
+        its neighbours regardless would squeeze them against the walls); cells no longer in the
+        system (left through an outlet) are dropped."""
+        if not self._growing:
+            return
+        cells = list(system.cells)
+        index = {id(cell): k for k, cell in enumerate(cells)}
+        box, periodic = np.asarray(system.box_l, dtype=float), system.periodic
+        growing = []
+        for cell, scale, factors in self._growing:
+            if id(cell) not in index:
+                continue
+            grown = min(1.0, scale + (1.0 - self.smallest_scale) * self.check_every / self.growth_steps)
+            nodes = np.asarray(cell.positions, dtype=float)
+            centre = nodes.mean(axis=0)
+            others = _Present([c for c in cells if c is not cell])
+            if self._clear(centre + grown / scale * (nodes - centre), np.asarray(cell.mesh.triangles), others,
+                           box, periodic):
+                cell._scale_reference(grown / scale)
+                factors.append(grown / scale)
+                scale = grown
+            if scale < 1.0:
+                growing.append([cell, scale, factors])
+        self._growing = growing
+
+    def _grown_volumes(self, cells):
+        """The cells' volumes, a growing cell's over its scale cubed (the volume it grows to)."""
+        scales = {id(cell): scale for cell, scale, _ in self._growing}
+        return np.array([float(c.volume()) / scales.get(id(c), 1.0) ** 3 for c in cells])
+
+    def growing(self, system):
+        """(cell index, scale) of the cells that entered shrunk and still grow."""
+        index = {id(cell): k for k, cell in enumerate(system.cells)}
+        return [(index[id(cell)], scale) for cell, scale, _ in self._growing if id(cell) in index]
+
+    def _scales(self):
+        """The linear scales a cell whose place is taken tries, largest first: 0.85, 0.7, ...
+        down to smallest_scale (none below 1 when it is 1)."""
+        scales = []
+        scale = 0.85
+        while scale > self.smallest_scale + 1e-9:
+            scales.append(scale)
+            scale -= 0.15
+        if self.smallest_scale < 1.0:
+            scales.append(self.smallest_scale)
+        return scales
+
+    def _fitting_scale(self, nodes, kind, present, box, periodic):
+        """The largest of _scales at which ``nodes`` drawn towards their centre are clear, or
+        None."""
+        centre = nodes.mean(axis=0)
+        for scale in self._scales():
+            if self._clear(centre + scale * (nodes - centre), self._triangles[kind], present, box, periodic):
+                return scale
+        return None
 
     def _elsewhere(self, reservoir, kind, rng, present, box, periodic, attempts=24):
         """A random orientation and place for a cell of ``kind`` in the inlet zone's first part
         (its trailing end between the insertion depth and a cell's length before the zone's
         end, anywhere in the inlet's section where the walls leave it room), clear of the walls
-        and the cells: (nodes, rotation), or (None, None)."""
+        and the cells, at full size or else at the largest scale of _scales that fits: (nodes,
+        rotation, scale), or (None, None, None). ``nodes`` are those of the full cell."""
         axis = reservoir.face[0]
         lateral = [a for a in range(3) if a != axis]
         body = self.species[kind].shape.body
@@ -456,8 +552,11 @@ class Feeding:
             trial[:, lateral] += point[0, lateral]
             trial[:, axis] += inward * (depth - float(reservoir.depth_of(trial).min()))
             if self._clear(trial, self._triangles[kind], present, box, periodic):
-                return trial, rotation
-        return None, None
+                return trial, rotation, 1.0
+            scale = self._fitting_scale(trial, kind, present, box, periodic)
+            if scale is not None:
+                return trial, rotation, scale
+        return None, None, None
 
     def _clear(self, nodes, triangles, present, box, periodic):
         """Whether a new cell's ``nodes`` (its mesh's ``triangles``) keep ``gap`` from the walls
@@ -488,7 +587,11 @@ class Feeding:
         """Everything a restart needs beyond the cells' states (scenes/checkpoint.py), as plain
         JSON data: the cell changes per check (``history``: cells removed, cells added with their
         species, position and rotation), the records and each reservoir's conveyor."""
-        return {"history": self.history, "inserted": self.inserted, "removed": self.removed,
+        system = self._system
+        index = {id(cell): k for k, cell in enumerate(system.cells)} if system is not None else {}
+        growing = [[index[id(cell)], float(scale), [float(f) for f in factors]]
+                   for cell, scale, factors in self._growing if id(cell) in index]
+        return {"history": self.history, "inserted": self.inserted, "removed": self.removed, "growing": growing,
                 "samples": self.samples, "skipped": self.skipped, "last_step": int(self._last_step),
                 "reservoirs": [{"offset": r.offset, "integral": r.integral, "controlling": r.controlling,
                                 "copies": r.copies,
@@ -524,11 +627,21 @@ class Feeding:
             reservoir.copies = int(stored["copies"])
             reservoir.pending = [[int(p[0]), int(p[1]), np.array(p[2:5], dtype=float),
                                   np.array(p[5:14], dtype=float).reshape(3, 3)] for p in stored["pending"]]
+        # The cells that entered shrunk were replayed at full size: their reference and targets
+        # as they had grown by then.
+        self._growing = []
+        for index, scale, factors in state.get("growing", []):
+            cell = self._system.cells[int(index)]
+            for factor in factors:
+                cell._scale_reference(float(factor))
+            self._growing.append([cell, float(scale), [float(f) for f in factors]])
 
     # -- measuring -----------------------------------------------------------------------------
     def inlet_hematocrit(self, system):
-        """Per inlet, the volume fraction of the cells whose centroid lies in its zone now."""
+        """Per inlet, the volume fraction of the cells whose centroid lies in its zone now; a cell
+        that entered shrunk and grows counts with the volume it grows to (its volume over its
+        scale cubed): what the zone holds once it has grown, as the hematocrit's control needs."""
         cells = list(system.cells)
         centres = np.array([np.asarray(c.positions, dtype=float).mean(axis=0) for c in cells]).reshape(-1, 3)
-        volumes = np.array([float(c.volume()) for c in cells])
+        volumes = self._grown_volumes(cells)
         return [float(volumes[_in_zone(r, centres)].sum()) / r.zone_volume for r in self.reservoirs]

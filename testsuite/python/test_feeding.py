@@ -255,6 +255,28 @@ def test_a_fed_scene_restarts_bit_for_bit(tmp_path):
     assert result.returncode != 0 and "feeding" in result.stderr
 
 
+def test_a_fed_scene_restarts_bit_for_bit_while_cells_grow(tmp_path):
+    # Cells that entered shrunk and still grow at the checkpoint: replayed at full size, their
+    # reference and targets are scaled back to where they had grown, and the run goes on bit
+    # for bit.
+    import json
+
+    from cortexflow.scenes import checkpoint
+    from test_scenes import read_checkpoint, run_whole_and_restarted
+
+    scene = tmp_path / "fed.toml"
+    scene.write_text(FED_SCENE.replace("hematocrit = 0.15", "hematocrit = 0.25\nsmallest_scale = 0.55\n"
+                                                           "growth_steps = 5000"))
+    half, whole, rest = run_whole_and_restarted(scene, tmp_path, 2000)
+    state = json.loads(checkpoint._unpack_text(feeding_state(half)))
+    assert state["growing"], "no cell grew at the checkpoint"
+    whole_feeding, rest_feeding = (feeding_state(path) for path in (whole, rest))
+    whole, rest = read_checkpoint(whole), read_checkpoint(rest)
+    assert np.array_equal(whole[0], rest[0])  # populations
+    assert len(whole[1]) == len(rest[1]) and all(np.array_equal(a, b) for a, b in zip(whole[1], rest[1]))
+    assert np.array_equal(whole_feeding, rest_feeding)
+
+
 def feeding_state(path):
     f = cf._core.Hdf5File(str(path), cf._core.Hdf5Mode.read)
     try:
@@ -307,6 +329,11 @@ def test_more_bad_requests_name_the_parameter():
         suspensions.Feeding(species, hematocrit=0.2, outlet_margin=-1)
     with pytest.raises(ValueError, match="insertion_depth = 0 is not allowed"):
         suspensions.Feeding(species, hematocrit=0.2, insertion_depth=0)
+    for value in (0.2, 1.5, True):
+        with pytest.raises(ValueError, match="smallest_scale = .* is not allowed; allowed: 0.3 <= smallest_scale <= 1"):
+            suspensions.Feeding(species, hematocrit=0.2, smallest_scale=value)
+    with pytest.raises(ValueError, match="growth_steps = 0 is not allowed; allowed: an integer >= 1"):
+        suspensions.Feeding(species, hematocrit=0.2, growth_steps=0)
     system = open_pipe()
     with pytest.raises(ValueError, match="face = 'q-' is not allowed"):
         system.feeding = suspensions.Feeding(species, hematocrit=0.2, inlets=["q-"])
@@ -314,3 +341,65 @@ def test_more_bad_requests_name_the_parameter():
         system.feeding = suspensions.Feeding([suspensions.Species(cf.meshes.icosphere(3.5, 2), count=0)],
                                              hematocrit=None)
     assert system.feeding is None  # a refused feeding is not attached
+
+
+def reference_volume(cell):
+    # The volume the reference shape encloses (divergence theorem over its triangles).
+    x = np.asarray(cell.reference_positions, dtype=float)[np.asarray(cell.mesh.triangles)]
+    return float(np.einsum("ij,ij->i", x[:, 0], np.cross(x[:, 1], x[:, 2])).sum()) / 6.0
+
+
+def test_a_cell_scaled_with_its_reference_stays_stress_free_and_its_targets_scale():
+    # A capsule drawn towards its centre by 0.7 with its reference scaled alike is a smaller
+    # stress-free capsule: no elastic, volume or area energy (round-off), the bending energy of
+    # the sphere unchanged (scale-free: 8 pi kappa on a sphere, discretised). Grown back to full
+    # size (1 / 0.7) with the nodes left small: the energies of the full capsule compressed to 0.7.
+    system = cf.System(box_l=[20, 20, 20], time_step=1.0)
+    cell = system.cells.add(cf.meshes.icosphere(4.0, 2), position=(10, 10, 10))
+    for interaction in (cf.interactions.Skalak(shear_modulus=1e-3, area_dilation=2.0),
+                        cf.interactions.HelfrichBending(bending_modulus=1e-3),
+                        cf.interactions.VolumeConservation(modulus=0.1),
+                        cf.interactions.AreaConservation(global_modulus=0.1, local_modulus=0.1)):
+        cell.add(interaction)
+    full, relaxed = cell.volume(), cell.energies()
+    centre = cell.positions.mean(axis=0)
+    cell.positions = centre + 0.7 * (cell.positions - centre)
+    compressed = cell.energies()
+    assert compressed["volume_conservation"] > 0 and compressed["skalak"] > 0 and compressed["area_conservation"] > 0
+    cell._scale_reference(0.7)
+    assert reference_volume(cell) == pytest.approx(0.7 ** 3 * full, rel=1e-12)
+    small = cell.energies()
+    for name in ("skalak", "volume_conservation", "area_conservation"):
+        assert abs(small[name]) < 1e-12 * compressed[name]
+    assert small["helfrich_bending"] == pytest.approx(relaxed["helfrich_bending"], rel=1e-12)
+    cell._scale_reference(1 / 0.7)
+    for name, value in cell.energies().items():
+        assert value == pytest.approx(compressed[name], rel=1e-9)
+    with pytest.raises(ValueError, match="scale factor"):
+        cell._scale_reference(0.0)
+
+
+def test_cells_whose_place_is_taken_enter_shrunk_and_grow_back():
+    # At 0.25 in the test pipe (2.9 cell diameters) the reservoir's places are often taken by
+    # the slow cells behind the inlet (73 random placements and 24 dropped cells in 12000 steps
+    # without shrinking, doc/suspensions.md). With smallest_scale the cells enter there as
+    # smaller stress-free cells and grow back to full size: their reference encloses scale^3
+    # of the full volume while they grow, the full volume once grown.
+    system = open_pipe()
+    feeding = suspensions.Feeding(capsule_species(), hematocrit=0.25, check_every=20, seed=1, smallest_scale=0.55,
+                                  growth_steps=400)
+    system.feeding = feeding
+    system.integrator.run(3000, progress=False)
+    shrunk = [r for r in feeding.inserted if r["scale"] < 1.0]
+    assert shrunk, "no place was taken"
+    assert all(0.55 <= r["scale"] <= 0.85 for r in shrunk)
+    volume = capsule_species()[0].volume
+    for r in shrunk:  # entered as the smaller cell
+        assert r["volume"] == pytest.approx(r["scale"] ** 3 * volume, rel=0.02)
+    growing = dict(feeding.growing(system))
+    assert len(growing) < len(shrunk)  # some grew back already
+    for k, cell in enumerate(system.cells):
+        assert reference_volume(cell) == pytest.approx(growing.get(k, 1.0) ** 3 * volume, rel=1e-9)
+    assert np.all(np.isfinite(np.concatenate([c.positions for c in system.cells])))
+    # The zone counts a growing cell at the volume it grows to.
+    assert feeding.inlet_hematocrit(system)[0] == pytest.approx(feeding.samples[-1]["hematocrit"][0])

@@ -256,7 +256,8 @@ def _feeding(system, spec, base_dir):
         _species(spec, base_dir, "feeding"), hematocrit=spec["hematocrit"], inlets=spec["inlets"],
         outlets=spec["outlets"], seed=spec["seed"], gap=spec["gap"], check_every=spec["check_every"],
         reservoir_length=spec["reservoir_length"], insertion_depth=spec["insertion_depth"],
-        outlet_margin=spec["outlet_margin"], region=_region(spec, "feeding"))
+        outlet_margin=spec["outlet_margin"], region=_region(spec, "feeding"),
+        smallest_scale=spec["smallest_scale"], growth_steps=spec["growth_steps"])
 
 
 def build(scene, base_dir="."):

@@ -287,7 +287,12 @@ SCHEMA = Table("A scene.", tables={
                                  "spacings plus the gap).", default=None, dimension="length",
                                  exclusive_minimum=0),
         "outlet_margin": Field("quantity", "Remove cells this close to an outlet (default: three lattice "
-                               "spacings).", default=None, dimension="length", minimum=0)},
+                               "spacings).", default=None, dimension="length", minimum=0),
+        "smallest_scale": Field("quantity", "Least linear scale a cell whose place is taken may enter at, as a "
+                                "stress-free smaller cell that grows back (1: never shrunk; at least 0.3).",
+                                default=1.0, minimum=0.3),
+        "growth_steps": Field("int", "Steps in which a cell that entered shrunk grows back to full size.",
+                              default=1000, minimum=1)},
         tables={
             "region": Table("The vessel, a shape's fluid side (default: the fluid's nodes).", kinds=_SHAPES),
             "species": _species("Number of cells per reservoir length (instead of a fraction).")}),
