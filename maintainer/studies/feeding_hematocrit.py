@@ -8,7 +8,7 @@ removed.
     build/pycortexflow maintainer/studies/feeding_hematocrit.py [--steps 12000] [--targets 0.1 0.2 0.25]
         [--smallest-scale 1.0]
 
-With ``--rbc``: red blood cells (15.64 lattice units across, 642 nodes; the membrane of
+With ``--rbc``: red blood cells (15.64 lattice units across, 162 nodes; the membrane of
 samples/suspension_tube.py) in a tube of radius 20 and length 176 (20 um across at agrid
 0.5 um), filled to the target first and then fed, Poiseuille inflow of mean velocity 0.004;
 the zone's hematocrit is averaged over the whole run (default 30000 steps, about 9 minutes).
@@ -68,10 +68,16 @@ def run_rbc(target, steps, seed, smallest_scale=1.0):
     system.integrator.run(steps, progress=False)
     seconds = time.perf_counter() - started
     zone = np.array([s["hematocrit"][0] for s in feeding.samples])
+    step = np.array([s["step"] for s in feeding.samples])
     random = sum(1 for r in feeding.inserted if r["placed"] == "random")
     shrunk = sum(1 for r in feeding.inserted if r.get("scale", 1.0) < 1.0)
     error = 100 * (zone.mean() / target - 1)
-    return (f"| RBC {target:.2f} | {zone.mean():.4f} | {error:+.1f} % | {zone.std():.3f} | {len(feeding.inserted)} "
+    # The vessel starts full (fill): the second half and the last 2000 steps show where the
+    # feeding holds it.
+    late = zone[step > steps // 2].mean()
+    last = zone[step > steps - 2000].mean()
+    return (f"| RBC {target:.2f} | {zone.mean():.4f} (second half {late:.4f}, last 2000 steps {last:.4f}) | "
+            f"{error:+.1f} % | {zone.std():.3f} | {len(feeding.inserted)} "
             f"({random} random, {shrunk} shrunk) | {feeding.skipped} | {len(feeding.removed)} | {seconds:.0f} s |")
 
 

@@ -31,9 +31,10 @@ centre by a linear scale down to ``smallest_scale`` (1, the default: never), as 
 smaller cell (its reference shape and its volume and area targets scaled alike). It then grows
 back to full size over ``growth_steps`` steps: at every check its reference and targets are
 scaled up a little and its own elasticity follows, pushing the cells around aside through the
-fluid and the repulsion (as ``fill``'s shrunk cells grow). Entering at full size with a full
-reference instead (compressed) made stiff capsules spring open in a few steps and stopped the
-run (a node moving 0.52 lattice spacings in a step). Where no scale fits, it is placed
+fluid and the repulsion (as ``fill``'s shrunk cells grow), where its nodes drawn out alike keep
+the gap (else it waits). Entering compressed (a full reference) made stiff capsules spring open
+in a few steps and stopped the run (a node moving 0.52 lattice spacings in a step), and so did
+growing whatever the room. The zone's hematocrit counts a growing cell at its full volume. Where no scale fits, it is placed
 at random in the zone's first part (random sequential addition, also shrunk); a cell that finds
 no room before it has crossed the zone is dropped and counted in ``skipped``. This is
 HemoCell's periodic pre-inlet (Zavodszky et al., Front. Physiol. 8, 563 (2017)) without its

@@ -115,8 +115,9 @@ def test_mpi_traffic_is_zero_on_one_rank_and_checks_its_argument():
     system.lb = cf.LBFluid(kinematic_viscosity=1 / 6)
     system.integrator.run(3, progress=False)
     traffic = cf.mpi_traffic(reset=True)
-    assert set(traffic) == {"halo_bytes", "halo_messages", "exchange_bytes", "exchange_calls", "reduce_bytes",
-                            "reduce_calls", "broadcast_bytes", "broadcast_calls", "gather_bytes", "gather_calls"}
+    assert set(traffic) == {"halo_bytes", "halo_messages", "exchange_bytes", "exchange_calls", "neighbour_bytes",
+                            "neighbour_messages", "reduce_bytes", "reduce_calls", "broadcast_bytes", "broadcast_calls",
+                            "gather_bytes", "gather_calls"}
     assert not any(traffic.values())
     with pytest.raises(ValueError, match="reset = 1 is not allowed"):
         cf.mpi_traffic(reset=1)
