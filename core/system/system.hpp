@@ -13,11 +13,11 @@
 #include "utils/timer.hpp"
 
 #include <array>
-#include <compare>
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -190,7 +190,11 @@ private:
     std::size_t cell = 0;
     int from = 0;
     int to = 0;
-    auto operator<=>(const Delivery&) const = default;
+    bool operator==(const Delivery&) const = default;
+    /// By cell, then sender, then receiver (the order of every rank's list).
+    [[nodiscard]] bool operator<(const Delivery& other) const {
+      return std::tie(cell, from, to) < std::tie(other.cell, other.from, other.to);
+    }
   };
   /// Sends the state of each delivery's cell from its owner to its rank (collective). Sender
   /// and receiver list the deliveries between them alike, in the same order; other ranks'
