@@ -120,3 +120,14 @@ def test_homogeneous_shear_sample_straddling_capsule_deforms_as_at_the_centre(tm
     difference = float(re.search(r"\(([0-9.]+)% apart at most\)", out).group(1))
     assert difference < 1.0
     assert (tmp_path / "shear.png").exists()
+
+
+def test_open_vessel_feeding_sample_feeds_the_tube_and_plots(tmp_path):
+    # Smoke run (a shorter tube, 300 steps): the tube is filled, the feeding's record printed
+    # and the zone's hematocrit plotted (the 30 % study is doc/suspensions.md's).
+    out = run_sample("open_vessel_feeding.py", "--length", "112", "--steps", "300", "--hematocrit", "0.2",
+                     cwd=tmp_path)
+    zone = float(re.search(r"zone hematocrit ([0-9.]+) over the second half", out).group(1))
+    assert 0.1 < zone < 0.3  # filled to 0.2 and 300 steps on: the zone still near its start
+    assert re.search(r"inserted \d+ \(\d+ shrunk\), removed \d+, skipped \d+", out)
+    assert (tmp_path / "feeding.png").exists()
