@@ -46,17 +46,10 @@ void Cell::scale_reference(double factor) {
   if (!(factor > 0.0 && std::isfinite(factor))) {
     throw_parameter_error("Cell", "reference scale factor", factor, "a finite number > 0");
   }
-  const std::size_t n = node_count();
-  double centre[3] = {0.0, 0.0, 0.0};
-  for (std::size_t i = 0; i < n; ++i) {
-    centre[0] += reference_.x[i];
-    centre[1] += reference_.y[i];
-    centre[2] += reference_.z[i];
-  }
-  for (double& c : centre) {
-    c /= static_cast<double>(n);
-  }
-  for (std::size_t i = 0; i < n; ++i) {
+  // About the reference's volume centroid (any fixed point would do: the stress-free state
+  // does not depend on where the reference lies).
+  const auto centre = mesh_->centroid(reference_.to_vertices());
+  for (std::size_t i = 0; i < node_count(); ++i) {
     reference_.x[i] = centre[0] + factor * (reference_.x[i] - centre[0]);
     reference_.y[i] = centre[1] + factor * (reference_.y[i] - centre[1]);
     reference_.z[i] = centre[2] + factor * (reference_.z[i] - centre[2]);

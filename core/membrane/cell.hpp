@@ -37,7 +37,7 @@ public:
   /// ParameterError) and rebases the interactions on it (Interaction::rebase: their volume and
   /// area targets and per-node parameters stay).
   void set_reference(NodeArrays reference);
-  /// Scales the reference shape about its centroid by `factor` (0 < factor, finite; else
+  /// Scales the reference shape about its volume centroid by `factor` (0 < factor, finite; else
   /// ParameterError) and the interactions' size targets with it (Interaction::rescale): the
   /// cell's stress-free size changes, its positions do not.
   void scale_reference(double factor);

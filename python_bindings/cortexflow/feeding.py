@@ -291,6 +291,15 @@ class Feeding:
                              "smallest_scale <= 1 (the linear scale a cell whose place is taken may enter at; 1: "
                              "never shrunk)")
         self.smallest_scale = float(smallest_scale)
+        # The linear scales a cell whose place is taken tries, largest first: 0.85, 0.7, ...
+        # down to smallest_scale (none when it is 1).
+        self._entry_scales = []
+        scale = 0.85
+        while scale > self.smallest_scale + 1e-9:
+            self._entry_scales.append(scale)
+            scale -= 0.15
+        if self.smallest_scale < 1.0:
+            self._entry_scales.append(self.smallest_scale)
         if isinstance(growth_steps, bool) or not isinstance(growth_steps, numbers.Integral) or growth_steps < 1:
             raise ValueError(f"Feeding: growth_steps = {growth_steps!r} is not allowed; allowed: an integer >= 1 "
                              "(steps in which a cell that entered shrunk grows back to full size)")
@@ -481,17 +490,19 @@ class Feeding:
             return
         cells = list(system.cells)
         index = {id(cell): k for k, cell in enumerate(cells)}
+        # Growing a reference moves no node: one snapshot of the cells serves every test.
+        present = _Present(cells)
         box, periodic = np.asarray(system.box_l, dtype=float), system.periodic
         growing = []
         for cell, scale, factors in self._growing:
             if id(cell) not in index:
                 continue
             grown = min(1.0, scale + (1.0 - self.smallest_scale) * self.check_every / self.growth_steps)
-            nodes = np.asarray(cell.positions, dtype=float)
-            centre = nodes.mean(axis=0)
-            others = _Present([c for c in cells if c is not cell])
-            if self._clear(centre + grown / scale * (nodes - centre), np.asarray(cell.mesh.triangles), others,
-                           box, periodic):
+            k = index[id(cell)]
+            nodes = present.nodes[k]
+            centre = present.centres[k]
+            if self._clear(centre + grown / scale * (nodes - centre), present.triangles[k], present, box, periodic,
+                           skip=k):
                 cell._scale_reference(grown / scale)
                 factors.append(grown / scale)
                 scale = grown
@@ -509,23 +520,11 @@ class Feeding:
         index = {id(cell): k for k, cell in enumerate(system.cells)}
         return [(index[id(cell)], scale) for cell, scale, _ in self._growing if id(cell) in index]
 
-    def _scales(self):
-        """The linear scales a cell whose place is taken tries, largest first: 0.85, 0.7, ...
-        down to smallest_scale (none below 1 when it is 1)."""
-        scales = []
-        scale = 0.85
-        while scale > self.smallest_scale + 1e-9:
-            scales.append(scale)
-            scale -= 0.15
-        if self.smallest_scale < 1.0:
-            scales.append(self.smallest_scale)
-        return scales
-
     def _fitting_scale(self, nodes, kind, present, box, periodic):
-        """The largest of _scales at which ``nodes`` drawn towards their centre are clear, or
-        None."""
+        """The largest of the entry scales at which ``nodes`` drawn towards their centre are
+        clear, or None."""
         centre = nodes.mean(axis=0)
-        for scale in self._scales():
+        for scale in self._entry_scales:
             if self._clear(centre + scale * (nodes - centre), self._triangles[kind], present, box, periodic):
                 return scale
         return None
@@ -534,7 +533,7 @@ class Feeding:
         """A random orientation and place for a cell of ``kind`` in the inlet zone's first part
         (its trailing end between the insertion depth and a cell's length before the zone's
         end, anywhere in the inlet's section where the walls leave it room), clear of the walls
-        and the cells, at full size or else at the largest scale of _scales that fits: (nodes,
+        and the cells, at full size or else at the largest entry scale that fits: (nodes,
         rotation, scale), or (None, None, None). ``nodes`` are those of the full cell."""
         axis = reservoir.face[0]
         lateral = [a for a in range(3) if a != axis]
@@ -559,10 +558,10 @@ class Feeding:
                 return trial, rotation, scale
         return None, None, None
 
-    def _clear(self, nodes, triangles, present, box, periodic):
+    def _clear(self, nodes, triangles, present, box, periodic, skip=None):
         """Whether a new cell's ``nodes`` (its mesh's ``triangles``) keep ``gap`` from the walls
-        and from the nodes of every cell ``present`` (a _Present), and lie on neither side of
-        another's membrane."""
+        and from the nodes of every cell ``present`` (a _Present) but the one at index ``skip``
+        (the cell itself, when it grows), and lie on neither side of another's membrane."""
         from scipy.spatial import cKDTree
 
         if self.walls.distance(nodes).min() < self.gap:
@@ -573,6 +572,8 @@ class Feeding:
         radius = float(np.max(np.linalg.norm(nodes - centre, axis=1)))
         offsets = _minimum_image(present.centres - centre, box, periodic)
         near = np.flatnonzero(np.linalg.norm(offsets, axis=1) < radius + present.radii + self.gap)
+        if skip is not None:
+            near = near[near != skip]
         tree = cKDTree(nodes)
         for j in near:
             # The other cell brought next to the new one (minimum image of the centres).
